@@ -1,0 +1,36 @@
+"""lfd-gym: robot learning-from-demonstration tasks on MuJoCo, as Gymnasium environments.
+
+Importing ``lfd_gym`` registers every task id (Gymnasium 1.x has no plugin discovery; without
+the import use ``gym.make("lfd_gym:lfd_gym/SitUp-v0")``). ``ENV_IDS`` lists them all.
+
+Example:
+    >>> import gymnasium as gym
+    >>> import lfd_gym
+    >>> env = gym.make("lfd_gym/SitUp-v0", supported=True)
+    >>> obs, info = env.reset(seed=0)
+    >>> info["sensor_trace"].shape
+    (1, 11)
+"""
+
+from __future__ import annotations
+
+from gymnasium.envs.registration import register, registry
+
+__version__ = "0.1.0"
+
+#: Every registered task id; tests and the benchmark iterate over it.
+ENV_IDS: tuple[str, ...] = (
+    "lfd_gym/SitUp-v0",
+    "lfd_gym/SitUpJoint-v0",
+)
+
+_ENTRY_POINTS: dict[str, tuple[str, int]] = {
+    "lfd_gym/SitUp-v0": ("lfd_gym.envs.sit_up:SitUpEnv", 2),
+    "lfd_gym/SitUpJoint-v0": ("lfd_gym.envs.sit_up_joint:SitUpJointEnv", 60),
+}
+
+for _env_id, (_entry_point, _max_steps) in _ENTRY_POINTS.items():
+    if _env_id not in registry:
+        register(id=_env_id, entry_point=_entry_point, max_episode_steps=_max_steps)
+
+__all__ = ["ENV_IDS", "__version__"]

@@ -1,0 +1,357 @@
+"""Shared base of the child-humanoid tasks (sit-up, walk).
+
+The robot is our own MJCF model (``lfd_gym/assets/child_humanoid_*.xml``): a child-sized humanoid
+about 1.04 m tall and 21.6 kg with the iCub-like joint set used by the phase-transfer-sequence
+paper (torso pitch/roll/yaw, neck, shoulder pitch/roll/yaw, elbow, hip pitch/roll/yaw, knee, ankle
+pitch/roll), one torque-limited position actuator per hinge and internal sensors only (joint
+encoders, six-axis force-torque at the four limb roots, a head IMU).
+
+This module holds what every humanoid task shares and nothing task-specific:
+
+* the physics loop, which steps MuJoCo ``substeps`` times per sensor sample and records the
+  task's sensor channels every ``sensor_dt`` seconds (the sensor-trace contract of lfd-gym:
+  ``sensor_names``, ``sensor_dt`` and ``info["sensor_trace"]``, shape ``(k, len(sensor_names))``);
+* the keyframe trajectory generator (minimum-jerk interpolation of joint targets, as the iCub's
+  position controller moves a joint to a commanded angle);
+* named physics readouts (``head_euler()``, ``head_height()``, ``joint_angles()``);
+* detection of physics blow-ups, which end an episode with ``truncated=True`` and
+  ``info["physics_error"]`` instead of raising or returning NaN.
+
+The recording loop is hand-written (it is this project's own contract) and kept to a few vector
+operations per sample so that an environment runs at >= 90 % of raw ``mj_step`` throughput
+(``benchmarks/env_step.py``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from gymnasium import spaces
+from gymnasium.envs.mujoco import MujocoEnv
+from gymnasium.spaces import Space
+
+ASSET_DIR = os.path.join(os.path.dirname(os.path.dirname(__file__)), "assets")
+
+#: All actuated hinges of the child humanoid, in actuator order.
+JOINT_NAMES: tuple[str, ...] = (
+    "torso_pitch", "torso_roll", "torso_yaw",
+    "neck_pitch", "neck_roll", "neck_yaw",
+    "l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",
+    "r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow",
+    "l_hip_pitch", "l_hip_roll", "l_hip_yaw", "l_knee", "l_ankle_pitch", "l_ankle_roll",
+    "r_hip_pitch", "r_hip_roll", "r_hip_yaw", "r_knee", "r_ankle_pitch", "r_ankle_roll",
+)  # fmt: skip
+
+_INSTABILITY_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADCTRL,
+)
+# They are contiguous in mjtWarning, so one slice of ``data.warning.number`` holds them all.
+_WARNING_SLICE = slice(int(_INSTABILITY_WARNINGS[0]), int(_INSTABILITY_WARNINGS[-1]) + 1)
+
+
+
+def keyframe_targets(angles_deg: dict[str, float]) -> np.ndarray:
+    """Joint-target vector (rad, actuator order) from a ``{joint: degrees}`` keyframe.
+
+    Joints not named are 0. ``"l_/r_"``-less names such as ``"hip_pitch"`` set both sides.
+
+    Parameters
+    ----------
+    angles_deg : dict
+        Joint name (or side-less name) to angle in degrees.
+
+    Returns
+    -------
+    targets : array, shape (26,)
+    """
+    out = np.zeros(len(JOINT_NAMES))
+    for name, value in angles_deg.items():
+        names = [name] if name in JOINT_NAMES else [f"l_{name}", f"r_{name}"]
+        for n in names:
+            if n not in JOINT_NAMES:
+                raise ValueError(f"keyframe joint {name!r} is not one of {JOINT_NAMES}")
+            out[JOINT_NAMES.index(n)] = np.radians(value)
+    return out
+
+
+def min_jerk(tau: float) -> float:
+    """Minimum-jerk progress s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 for tau in [0, 1]."""
+    tau = min(max(tau, 0.0), 1.0)
+    return tau**3 * (10.0 + tau * (-15.0 + 6.0 * tau))
+
+
+@dataclass(frozen=True)
+class SensorChannel:
+    """One channel of a task's sensor trace.
+
+    Attributes
+    ----------
+    name : str
+        Channel name exposed in ``env.unwrapped.sensor_names``.
+    sensor : str
+        Name of the MuJoCo sensor it is read from (``"head_quat"`` for the inertial pitch).
+    component : int
+        Component of that sensor (0 = x, 1 = y, 2 = z); -1 for the inertial pitch derived from
+        the quaternion.
+    """
+
+    name: str
+    sensor: str
+    component: int
+
+
+class ChildHumanoidEnv(MujocoEnv):
+    """Base class of the child-humanoid tasks; see the task classes for the manuals.
+
+    Subclasses set ``_SCENE`` (the MJCF file in ``assets/``), ``_CHANNELS`` (the sensor trace),
+    and implement ``_decision``/``_reward`` logic in their ``step``.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array", "depth_array"]}  # noqa: RUF012
+    _SCENE: str = ""
+    _CHANNELS: tuple[SensorChannel, ...] = ()
+    #: seconds between two recorded sensor samples (the paper's 0.005 s)
+    sensor_dt: float = 0.005
+
+    def __init__(
+        self,
+        *,
+        control_dt: float,
+        observation_space: Space | None,
+        render_mode: str | None,
+        width: int,
+        height: int,
+        camera_name: str,
+    ) -> None:
+        model_path = os.path.join(ASSET_DIR, self._SCENE)
+        # frame_skip is set properly once the model's timestep is known (below).
+        super().__init__(
+            model_path,
+            frame_skip=1,
+            observation_space=observation_space,
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            camera_name=camera_name,
+        )
+        timestep = float(self.model.opt.timestep)
+        self._substeps = round(self.sensor_dt / timestep)
+        if not np.isclose(self._substeps * timestep, self.sensor_dt):
+            raise ValueError(
+                f"sensor_dt={self.sensor_dt} must be a multiple of the MJCF timestep {timestep}"
+            )
+        self._samples_per_step = round(control_dt / self.sensor_dt)
+        if self._samples_per_step < 1 or not np.isclose(
+            self._samples_per_step * self.sensor_dt, control_dt
+        ):
+            raise ValueError(
+                f"control_dt={control_dt} must be a positive multiple of sensor_dt={self.sensor_dt}"
+            )
+        self.frame_skip = self._substeps * self._samples_per_step
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
+
+        m = self.model
+        self._qpos_adr = np.array([m.jnt_qposadr[m.joint(j).id] for j in JOINT_NAMES])
+        self._qvel_adr = np.array([m.jnt_dofadr[m.joint(j).id] for j in JOINT_NAMES])
+        self.joint_low = m.jnt_range[[m.joint(j).id for j in JOINT_NAMES], 0].copy()
+        self.joint_high = m.jnt_range[[m.joint(j).id for j in JOINT_NAMES], 1].copy()
+        self._head_quat_adr = self._sensor_slice("head_quat")
+        self._head_gyro_adr = self._sensor_slice("head_gyro")
+        self._head_id = m.body("head").id
+        # Sensor-trace extraction: which sensordata entries, and which need the pitch formula.
+        cols: list[int] = []
+        self._pitch_channels: list[int] = []
+        for i, ch in enumerate(self._CHANNELS):
+            adr = self._sensor_slice(ch.sensor)
+            if ch.component < 0:
+                self._pitch_channels.append(i)
+                cols.append(adr.start)  # placeholder, overwritten from the quaternion
+            else:
+                cols.append(adr.start + ch.component)
+        self._trace_cols = np.array(cols, dtype=np.intp)
+        self._pitch_idx = np.array(self._pitch_channels, dtype=np.intp)
+        self._quat_cols = np.arange(self._head_quat_adr.start, self._head_quat_adr.stop)
+        self._ctrl_ref = np.zeros(m.nu)
+        self._move_from = np.zeros(m.nu)
+        self._move_to = np.zeros(m.nu)
+        self._move_t0 = 0.0
+        self._move_duration = 0.0
+
+    # ------------------------------------------------------------------ contract
+    @property
+    def sensor_names(self) -> tuple[str, ...]:
+        """Names of the sensor-trace channels (the task's Table I rows)."""
+        return tuple(ch.name for ch in self._CHANNELS)
+
+    # ------------------------------------------------------------------ readouts
+    def _sensor_slice(self, name: str) -> slice:
+        s = self.model.sensor(name)
+        return slice(int(s.adr[0]), int(s.adr[0] + s.dim[0]))
+
+    def joint_angles(self) -> np.ndarray:
+        """Encoder angles of all 26 hinges (rad, ``JOINT_NAMES`` order)."""
+        return self.data.qpos[self._qpos_adr].copy()
+
+    def joint_velocities(self) -> np.ndarray:
+        """Angular velocities of all 26 hinges (rad/s, ``JOINT_NAMES`` order)."""
+        return self.data.qvel[self._qvel_adr].copy()
+
+    def joint_angle(self, name: str) -> float:
+        """Encoder angle of one hinge (rad)."""
+        return float(self.data.qpos[self._qpos_adr[JOINT_NAMES.index(name)]])
+
+    def head_quat(self) -> np.ndarray:
+        """Head IMU orientation quaternion (w, x, y, z) in the world frame."""
+        return self.data.sensordata[self._head_quat_adr].copy()
+
+    def head_gyro(self) -> np.ndarray:
+        """Head IMU angular velocity (rad/s) in the head frame."""
+        return self.data.sensordata[self._head_gyro_adr].copy()
+
+    def head_euler(self) -> np.ndarray:
+        """Head roll, pitch, yaw (rad, intrinsic z-y-x) from the IMU quaternion.
+
+        Pitch is 0 when the face looks at the horizon, -pi/2 lying supine, > 0 leaning forward.
+        """
+        w, x, y, z = self.data.xquat[self._head_id].tolist()
+        roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+        pitch = math.asin(min(1.0, max(-1.0, 2.0 * (w * y - x * z))))
+        yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        return np.array([roll, pitch, yaw])
+
+    def head_pitch(self) -> float:
+        """Head inertial pitch (rad), the second of ``head_euler()``."""
+        w, x, y, z = self.data.xquat[self._head_id].tolist()
+        return math.asin(min(1.0, max(-1.0, 2.0 * (w * y - x * z))))
+
+    def head_position(self) -> np.ndarray:
+        """World position of the head body (m)."""
+        return self.data.xpos[self._head_id].copy()
+
+    def head_height(self) -> float:
+        """Height of the head body above the floor (m)."""
+        return float(self.data.xpos[self._head_id, 2])
+
+    # ------------------------------------------------------------------ physics loop
+    def _start_move(self, target: np.ndarray, duration: float) -> None:
+        """Move the joint targets to ``target`` along a minimum-jerk profile of ``duration`` s."""
+        self._move_from = self._ctrl_ref.copy()
+        self._move_to = np.asarray(target, dtype=np.float64)
+        self._move_t0 = float(self.data.time)
+        self._move_duration = float(duration)
+
+    def _set_targets(self, target: np.ndarray) -> None:
+        """Set joint targets immediately (no interpolation)."""
+        self._ctrl_ref = np.asarray(target, dtype=np.float64).copy()
+        self._move_from = self._ctrl_ref
+        self._move_to = self._ctrl_ref
+        self._move_duration = 0.0
+        self.data.ctrl[:] = self._ctrl_ref
+
+    def _simulate(
+        self, n_samples: int, external: Callable[[float], None] | None = None
+    ) -> tuple[np.ndarray, str | None]:
+        """Advance ``n_samples`` sensor periods; return the recorded trace and any physics error.
+
+        ``external(t)`` (the teacher) is called before each sample to set applied forces.
+        On a physics blow-up the trace holds the samples before it and the error names the
+        MuJoCo warning.
+        """
+        m, d = self.model, self.data
+        raw = np.empty((n_samples, m.nsensordata))
+        times = np.empty(n_samples)
+        ctrl = self._ctrl_schedule(n_samples)
+        t_start = d.time
+        for i in range(n_samples):
+            if ctrl is not None:
+                d.ctrl[:] = ctrl[i]
+            if external is not None:
+                external(d.time)
+            mujoco.mj_step(m, d, self._substeps)
+            raw[i] = d.sensordata
+            times[i] = d.time
+        # MuJoCo resets the state (time included) when it meets a bad qpos/qvel/qacc, so the
+        # samples from a blow-up on are those whose clock fell behind; checking the warning
+        # counters once per step keeps the per-sample loop lean.
+        error = self._physics_error()
+        if error is not None:
+            expected = t_start + self.sensor_dt * np.arange(1, n_samples + 1)
+            behind = np.flatnonzero(times < expected - 0.5 * self.sensor_dt)
+            n_samples = int(behind[0]) if behind.size else n_samples
+        if ctrl is not None and n_samples:
+            self._ctrl_ref = ctrl[n_samples - 1].copy()
+        raw = raw[:n_samples]
+        return self._channels_from_raw(raw[:, self._trace_cols], raw[:, self._quat_cols]), error
+
+    def _ctrl_schedule(self, n_samples: int) -> np.ndarray | None:
+        """Joint targets for each of the next ``n_samples`` periods (None: unchanged)."""
+        if self._move_duration <= 0.0:
+            return None
+        t = self.data.time + self.sensor_dt * np.arange(n_samples)
+        tau = np.clip((t - self._move_t0) / self._move_duration, 0.0, 1.0)
+        s = tau**3 * (10.0 + tau * (-15.0 + 6.0 * tau))
+        if tau[0] >= 1.0:
+            self._move_duration = 0.0
+        return self._move_from + s[:, None] * (self._move_to - self._move_from)
+
+    def _channels_from_raw(self, raw: np.ndarray, quats: np.ndarray) -> np.ndarray:
+        """Trace channels from raw sensor rows; the inertial pitch from the IMU quaternions."""
+        if self._pitch_idx.size and raw.shape[0]:
+            q = quats
+            sin_pitch = 2.0 * (q[:, 0] * q[:, 2] - q[:, 1] * q[:, 3])
+            pitch = np.arcsin(np.clip(sin_pitch, -1.0, 1.0, out=sin_pitch))
+            raw[:, self._pitch_idx] = pitch[:, None]
+        return raw
+
+    def _current_sample(self) -> np.ndarray:
+        """One sensor sample of the current state, shape (1, n_channels)."""
+        mujoco.mj_forward(self.model, self.data)
+        raw = self.data.sensordata[self._trace_cols][None, :].copy()
+        quats = self.data.sensordata[self._quat_cols][None, :].copy()
+        return self._channels_from_raw(raw, quats)
+
+    def _physics_error(self) -> str | None:
+        """Name the MuJoCo instability warning raised since the last reset, if any."""
+        counts = self.data.warning.number[_WARNING_SLICE]
+        if not counts.any():
+            return None
+        w = _INSTABILITY_WARNINGS[int(np.flatnonzero(counts)[0])]
+        return f"MuJoCo {mujoco.mjtWarning(w).name} (t={self.data.time:.4f} s after the reset)"
+
+    def _reset_physics(self, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.ndarray) -> None:
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = qpos
+        self.data.qvel[:] = qvel
+        self._set_targets(ctrl)
+        mujoco.mj_forward(self.model, self.data)
+
+    # ------------------------------------------------------------------ input checks
+    def _check_action(self, action: object) -> np.ndarray:
+        """Return ``action`` as an array; raise ``ValueError`` naming the space unless it is in it.
+
+        Integer actions for ``Discrete`` spaces (a float such as 1.0 is refused rather than
+        truncated); finite numbers of the right shape within the bounds for ``Box`` spaces
+        (NaN fails the bound test). Nothing is clipped.
+        """
+        space = self.action_space
+        arr = np.asarray(action)
+        if isinstance(space, spaces.Box):
+            if (
+                arr.shape == space.shape
+                and arr.dtype.kind in "iuf"
+                and ((arr >= space.low) & (arr <= space.high)).all()
+            ):
+                return arr
+        elif arr.dtype.kind in "iu" and arr.shape == () and space.contains(arr):
+            return arr
+        if arr.shape != space.shape:
+            raise ValueError(f"action of shape {arr.shape} does not match the action space {space}")
+        raise ValueError(f"action {action!r} is not an element of the action space {space}")

@@ -1,0 +1,139 @@
+"""Teachers: the human assistance of the *supported* condition, as forces in the physics.
+
+In the phase-transfer-sequence paper (Section IV) a person lifts the robot by both lower arms to
+teach the sit-up, and holds both arms to teach the walk. Here a teacher is a small stateful
+object that an environment calls before each sensor sample; it writes its forces into
+``data.qfrc_applied`` with ``mujoco.mj_applyFT``.
+
+A teacher's hands follow a minimum-jerk path and pull the robot's grip points towards them
+through a saturating spring-damper (a person's arm is compliant and has finite strength):
+
+    F = clip_norm(K (p_teacher(t) - p_grip) - D v_grip, F_max)
+
+Teachers vary their timing and force from demonstration to demonstration (``sample(rng)``):
+that variation is the non-stationarity the paper is about.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import mujoco
+import numpy as np
+
+from lfd_gym.envs.child_humanoid import min_jerk
+
+# Ranges of the sit-up teacher's variation between demonstrations.
+_SITUP_ONSET = (0.10, 0.20)  # s, start of the lift after the episode start
+_SITUP_DURATION = (0.55, 0.80)  # s, duration of the teacher's hand motion
+_SITUP_STIFFNESS = (600.0, 1000.0)  # N/m, teacher's arm stiffness
+_SITUP_MAX_FORCE = (80.0, 120.0)  # N per hand, teacher's strength
+_SITUP_REACH = (0.24, 0.30)  # m, final hand position in front of the hips (towards the feet)
+_SITUP_LIFT = (0.27, 0.33)  # m, final hand height above the hips
+_SITUP_ARC_HEIGHT = 0.60  # m, height above the hips of the control point of the lifting arc
+
+
+@dataclass
+class SitUpTeacher:
+    """A person lifting the lying robot to sitting by both lower arms.
+
+    Parameters
+    ----------
+    onset : float
+        Time (s) at which the teacher starts to lift.
+    duration : float
+        Duration (s) of the teacher's hand motion from the robot's grip points to the final
+        hand position.
+    stiffness : float
+        Stiffness K (N/m) of the teacher's hold.
+    damping : float
+        Damping D (N s/m) of the teacher's hold.
+    max_force : float
+        Largest force (N) per hand.
+    reach : float
+        Final hand position in front of the robot's hips, towards its feet (m).
+    lift : float
+        Final hand height above the robot's hips (m).
+    """
+
+    onset: float = 0.15
+    duration: float = 0.65
+    stiffness: float = 800.0
+    damping: float = 40.0
+    max_force: float = 100.0
+    reach: float = 0.27
+    lift: float = 0.30
+    _state: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    @classmethod
+    def sample(cls, rng: np.random.Generator) -> SitUpTeacher:
+        """A teacher with timing and force drawn from the documented ranges."""
+        return cls(
+            onset=float(rng.uniform(*_SITUP_ONSET)),
+            duration=float(rng.uniform(*_SITUP_DURATION)),
+            stiffness=float(rng.uniform(*_SITUP_STIFFNESS)),
+            damping=40.0,
+            max_force=float(rng.uniform(*_SITUP_MAX_FORCE)),
+            reach=float(rng.uniform(*_SITUP_REACH)),
+            lift=float(rng.uniform(*_SITUP_LIFT)),
+        )
+
+    def params(self) -> dict[str, float]:
+        """The teacher's parameters as a plain dict (for ``info`` and demonstration metadata)."""
+        return {k: v for k, v in asdict(self).items() if not k.startswith("_")}
+
+    @property
+    def end_time(self) -> float:
+        """Time (s) at which the teacher's hands reach their final position."""
+        return self.onset + self.duration
+
+    def begin(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Grab the robot: remember the grip points and the final hand positions."""
+        sites = [model.site(f"{s}_grip").id for s in "lr"]
+        bodies = [int(model.site_bodyid[i]) for i in sites]
+        hips = 0.5 * (data.body("l_thigh").xpos + data.body("r_thigh").xpos)
+        start = np.array([data.site_xpos[i] for i in sites])
+        goal = np.array([hips + np.array([self.reach, y, self.lift]) for y in (0.11, -0.11)])
+        via = np.array([hips + np.array([0.0, y, _SITUP_ARC_HEIGHT]) for y in (0.12, -0.12)])
+        self._state = {
+            "sites": sites,
+            "bodies": bodies,
+            "start": start,
+            "goal": goal,
+            "via": via,
+            "prev": start.copy(),
+            "prev_t": float(data.time),
+        }
+
+    def hand_targets(self, t: float) -> np.ndarray:
+        """Teacher hand positions (m), shape (2, 3), at time ``t``.
+
+        The hands move along a quadratic Bezier arc (start, a point 0.6 m above the hips, final
+        position) with minimum-jerk timing: first up, then towards the robot's feet.
+        """
+        st = self._state
+        s = min_jerk((t - self.onset) / self.duration) if t > self.onset else 0.0
+        return (1 - s) ** 2 * st["start"] + 2 * (1 - s) * s * st["via"] + s**2 * st["goal"]
+
+    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Write the teacher's forces for the coming sensor period into ``data.qfrc_applied``."""
+        st = self._state
+        t = float(data.time)
+        data.qfrc_applied[:] = 0.0
+        if t < self.onset:
+            st["prev"] = np.array([data.site_xpos[i] for i in st["sites"]])
+            st["prev_t"] = t
+            return
+        targets = self.hand_targets(t)
+        dt = max(t - st["prev_t"], 1e-9)
+        torque = np.zeros(3)
+        for k, (site, body) in enumerate(zip(st["sites"], st["bodies"], strict=True)):
+            p = data.site_xpos[site].copy()
+            v = (p - st["prev"][k]) / dt
+            f = self.stiffness * (targets[k] - p) - self.damping * v
+            norm = float(np.linalg.norm(f))
+            if norm > self.max_force:
+                f *= self.max_force / norm
+            mujoco.mj_applyFT(model, data, f, torque, p, body, data.qfrc_applied)
+            st["prev"][k] = p
+        st["prev_t"] = t
