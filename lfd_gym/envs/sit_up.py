@@ -8,6 +8,7 @@ supported condition and success test defined here.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -73,6 +74,9 @@ class SitUpBase(ChildHumanoidEnv):
     _SCENE = "sit_up.xml"
     _CHANNELS = SITUP_CHANNELS
     pts_config = SITUP_PTS_CONFIG
+    #: s at the start of each episode, before the first action takes effect (Section IV-A).
+    lead_in: float = _SEGMENT_MARGIN
+    _lead_in_pending: bool = False
 
     def __init__(
         self,
@@ -158,12 +162,12 @@ class SitUpBase(ChildHumanoidEnv):
         """``(start, stop)`` samples of the motion in an episode's whole trace.
 
         As in Section IV-A of the paper, from 0.1 s before the motion starts (the teacher's lift
-        onset when supported; the first action at t = 0 otherwise, so there is no lead-in) to
+        onset when supported; the first action, after the lead-in, otherwise) to
         0.1 s after the sitting posture is first reached in the trace (head inertial pitch and
         both hip pitch encoders in the goal ranges), or the whole trace when it never is.
         """
         lead = round(_SEGMENT_MARGIN / self.sensor_dt)
-        onset = self.teacher.onset if self.teacher is not None else 0.0
+        onset = self.teacher.onset if self.teacher is not None else self.lead_in
         start = max(0, round(onset / self.sensor_dt) - lead)
         names = self.sensor_names
         pitch = trace[:, names.index("head_inertial_pitch")]
@@ -180,10 +184,32 @@ class SitUpBase(ChildHumanoidEnv):
     def _get_obs(self) -> np.ndarray:
         return np.concatenate([
             self.joint_angles(), self.joint_velocities(), self.head_quat(), self.head_gyro(),
-            [self.data.time / self._episode_seconds],
+            [self.task_time() / self._episode_seconds],
         ])  # fmt: skip
 
     _episode_seconds: float = 1.2
+
+    def task_time(self) -> float:
+        """Seconds since the end of the lead-in (the paper's t; negative during the lead-in)."""
+        return float(self.data.time) - self.lead_in
+
+    def _advance(self, command: Callable[[], None]) -> tuple[np.ndarray, str | None]:
+        """One env step: run ``command`` (it sets the joint targets), then simulate the step.
+
+        The first step of an episode starts with the lead-in: ``lead_in`` seconds at the
+        current targets before ``command`` runs, because the paper records the sensors from
+        0.1 s before the motion starts (and RSST needs past windows before the first change).
+        """
+        hook = self._teacher_hook()
+        head = None
+        if self._lead_in_pending:
+            self._lead_in_pending = False
+            head, error = self._simulate(round(self.lead_in / self.sensor_dt), hook)
+            if error is not None:
+                return head, error
+        command()
+        trace, error = self._simulate(self._samples_per_step, hook)
+        return (trace if head is None else np.concatenate([head, trace])), error
 
     # ------------------------------------------------------------------ episode
     def reset_model(self) -> np.ndarray:
@@ -195,6 +221,7 @@ class SitUpBase(ChildHumanoidEnv):
         qpos[self._qpos_adr] = np.clip(qpos[self._qpos_adr], self.joint_low, self.joint_high)
         self._reset_physics(qpos, self.init_qvel.copy(), HOME_TARGETS)
         self._lying_head_height = self.head_height()
+        self._lead_in_pending = self.lead_in > 0.0
         if self.supported:
             self.teacher = self._fixed_teacher or SitUpTeacher.sample(self.np_random)
             self.teacher.begin(self.model, self.data)
@@ -224,7 +251,10 @@ class SitUpEnv(SitUpBase):
     The robot (our child humanoid, 1.04 m, 21.6 kg) lies supine on a bed with both ankles
     strapped to it and must sit up by 1.2 s. It chooses one of the sit-up keyframes of Table III
     at t = 0.0 s and t = 0.6 s; the position controller moves the joints to the chosen keyframe
-    along a minimum-jerk profile of ``move_duration`` seconds. In the *supported* condition
+    along a minimum-jerk profile of ``move_duration`` seconds. Each episode starts with a 0.1 s
+    lead-in at the home posture before t = 0 (the paper records the sensors from 0.1 s before the
+    motion; RSST needs past windows before the first change), so the first step covers 0.7 s of
+    physics and the episode 1.3 s; ``task_time()`` is the paper's t. In the *supported* condition
     (``supported=True``) a teacher lifts the robot by both lower arms while the shoulder and hip
     pitch joints are freed and the torso pitch is torque-controlled (compliant, 15 N m/rad), the
     rest held at home, as in Section IV of the paper.
@@ -250,7 +280,8 @@ class SitUpEnv(SitUpBase):
     ## Sensor trace
     ``sensor_names`` are the 11 sit-up rows of Table I (force x at the four limb roots, hip and
     shoulder pitch encoders, torso pitch encoder, head inertial pitch, head gyro y), sampled every
-    ``sensor_dt = 0.005`` s; each step's samples are in ``info["sensor_trace"]``, shape (120, 11).
+    ``sensor_dt = 0.005`` s; each step's samples are in ``info["sensor_trace"]``, shape (140, 11)
+    for the first step (lead-in included) and (120, 11) for the second.
     ``pts_config`` gives Table I's RSST windows (w, n) and labels.
 
     ## Rewards
@@ -326,14 +357,16 @@ class SitUpEnv(SitUpBase):
         self._stage = 0
         return super().reset_model()
 
+    def _target(self, action: int) -> np.ndarray:
+        """Joint targets of an action: a keyframe, or the current encoder angles for action 2."""
+        return self._keyframes[action] if action < 2 else self.joint_angles()
+
     def _get_reset_info(self) -> dict[str, Any]:
         return {**super()._get_reset_info(), "state_index": self.state_index()}
 
     def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = int(self._check_action(action))
-        target = self._keyframes[a] if a < 2 else self.joint_angles()
-        self._start_move(target, self.move_duration)
-        trace, error = self._simulate(self._samples_per_step, self._teacher_hook())
+        trace, error = self._advance(lambda: self._start_move(self._target(a), self.move_duration))
         self._stage += 1
         done = self._stage >= len(self.decision_times)
         success = done and error is None and self.is_sitting()

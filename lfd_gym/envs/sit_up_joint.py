@@ -28,7 +28,8 @@ class SitUpJointEnv(SitUpBase):
     The scene, sensors, supported condition and success test of ``SitUp-v0`` (see ``SitUpEnv``),
     with a continuous action: position targets for ``controlled_joints`` every ``control_dt``
     seconds; the other joints are held at the home keyframe. Episodes last 1.2 s
-    (``max_episode_steps`` = 60 at the default 0.02 s control period).
+    (``max_episode_steps`` = 60 at the default 0.02 s control period) after the 0.1 s lead-in
+    of ``SitUp-v0``, which the first step's trace includes.
 
     ## Action Space
     ``Box(-1, 1, (len(controlled_joints),), float32)``: -1 and +1 are the lower and upper limits
@@ -127,12 +128,14 @@ class SitUpJointEnv(SitUpBase):
         self._prev_action = self.home_action().astype(np.float64)
         return obs
 
-    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        a = np.asarray(self._check_action(action), dtype=np.float64)
+    def _command(self, a: np.ndarray) -> None:
         target = self._ctrl_ref.copy()
         target[self._act_idx] = self._act_mid + a * self._act_half
         self._set_targets(target)
-        trace, error = self._simulate(self._samples_per_step, self._teacher_hook())
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        a = np.asarray(self._check_action(action), dtype=np.float64)
+        trace, error = self._advance(lambda: self._command(a))
         sitting = error is None and self.is_sitting()
         terms = {"reward_success": float(sitting)}
         if self.reward_type == "dense":

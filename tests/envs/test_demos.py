@@ -21,8 +21,8 @@ def test_collect_records_traces_actions_and_success(supported):
     assert len(supported) == 4 and supported.successes.all()
     assert supported.sensor_names[0] == "left_arm_force_x"
     for d in supported:
-        assert d.full_trace.shape == (1 + 2 * 120, 11)
-        assert d.step_lengths.tolist() == [1, 120, 120]
+        assert d.full_trace.shape == (1 + 20 + 2 * 120, 11)
+        assert d.step_lengths.tolist() == [1, 140, 120]
         assert d.actions.tolist() == [2, 2]
         assert d.observations.shape == (3, 60)
         assert d.teacher is not None

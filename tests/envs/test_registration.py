@@ -78,9 +78,11 @@ def test_sensor_trace_contract(env_id):
     _, info = env.reset(seed=0)
     assert info["sensor_trace"].shape == (1, len(u.sensor_names))
     assert info["sensor_trace"].dtype == np.float64
-    _, _, _, _, info = env.step(env.action_space.sample())
     k = round(u.dt / u.sensor_dt)
-    assert info["sensor_trace"].shape == (k, len(u.sensor_names))
+    lead = round(getattr(u, "lead_in", 0.0) / u.sensor_dt)
+    for first in (True, False):
+        _, _, _, _, info = env.step(env.action_space.sample())
+        assert info["sensor_trace"].shape == (k + lead * first, len(u.sensor_names))
     assert np.isfinite(info["sensor_trace"]).all()
     assert isinstance(info["is_success"], bool)
     env.close()

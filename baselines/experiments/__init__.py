@@ -1,0 +1,1 @@
+"""Committed experiment commands that write results/ (each with meta.json)."""
