@@ -38,13 +38,32 @@ def _euclidean_distance(current: np.ndarray, reference: np.ndarray) -> float:
     return 1.0 / euclidean_index(current, reference, 1.0) - 1.0
 
 
+def reference_and_scales(
+    n_supported: int, seed: int
+) -> tuple[DemoSet, int, dict[str, float]]:
+    """Supported demonstrations, the medoid reference's index, and the scales c^E and c^T.
+
+    c = 1 / median distance of the non-reference supported demonstrations to the reference, so
+    the median supported demonstration scores g = 0.5 (the paper gives no value).
+    """
+    config = PTSConfig.from_rows(SITUP_PTS_CONFIG)
+    supported = collect(ENV_ID, n_supported, seed, supported=True)
+    ref_index = select_reference(supported, config=config)
+    reference = supported[ref_index].sensor_trace
+    others = [d.sensor_trace for i, d in enumerate(supported) if i != ref_index]
+    scales = {
+        "c_euclidean": 1.0 / float(np.median([_euclidean_distance(t, reference) for t in others])),
+        "c_time_warping": 1.0 / float(np.median([dtw_channel_sum(t, reference) for t in others])),
+    }
+    return supported, ref_index, scales
+
+
 def analyse(
     n_supported: int, n_unsupported: int, seed: int
 ) -> tuple[pd.DataFrame, dict[str, float | int | str]]:
     """Collect the motions and score them; return the table and the calibration."""
     config = PTSConfig.from_rows(SITUP_PTS_CONFIG)
-    supported = collect(ENV_ID, n_supported, seed, supported=True)
-    ref_index = select_reference(supported, config=config)
+    supported, ref_index, scales = reference_and_scales(n_supported, seed)
     reference = supported[ref_index].sensor_trace
     o_r = phase_transfer_sequence(reference, config)
 
@@ -80,9 +99,7 @@ def analyse(
                 }
             )
     table = pd.DataFrame(rows)
-    sup = table[table.group == "supported"]
-    c_e = 1.0 / float(np.median(sup.d_euclidean))
-    c_t = 1.0 / float(np.median(sup.d_time_warping))
+    c_e, c_t = scales["c_euclidean"], scales["c_time_warping"]
     table["g_euclidean"] = 1.0 / (1.0 + c_e * table.d_euclidean)
     table["g_time_warping"] = 1.0 / (1.0 + c_t * table.d_time_warping)
     calib = {
