@@ -2,13 +2,15 @@
 
 For every id in ``lfd_gym.ENV_IDS`` (or those given on the command line) this runs whole episodes
 through ``env.step`` (keyframe or random actions, sensor recording included, resets included) and
-the same episodes again through a bare ``mujoco.mj_step(model, data, frame_skip)`` loop on the
-env's model (same reset states, the joint targets the env held at the end of each step, the
-same number of physics steps), alternating the two in rounds, and prints:
+each episode again through a bare ``mujoco.mj_step(model, data, frame_skip)`` loop on the env's
+model (same reset state, the joint targets the env held at the end of each step, the same number
+of physics steps), alternating env episode and raw replay so that load changes on a shared
+machine hit both alike, and prints:
 
 * env steps/s and simulated physics steps/s through the env,
 * raw ``mj_step`` steps/s,
-* their ratio (target: >= 0.90; Gymnasium's HumanoidStandup-v5 reaches about 0.95),
+* their ratio (target: >= 0.90; Gymnasium's HumanoidStandup-v5, measured the same way in the
+  same run as the last row, reaches about 0.95 on a quiet machine),
 * wall time of 1000 episodes through the env (the walk issue's budget: <= 60 s on one core).
 
 Usage: ``python benchmarks/env_step.py [ENV_ID ...] [--episodes N] [--rounds R]``
@@ -25,73 +27,83 @@ import mujoco
 
 import lfd_gym
 
+_REFERENCE = "HumanoidStandup-v5"  # Gymnasium's own humanoid, the same measurement as a yardstick
 
-def _env_round(env: gym.Env, n_episodes: int, seed: int, record: bool = False):
-    """Run ``n_episodes`` through the env; return (seconds, env steps, physics steps, episodes).
 
-    With ``record``, also return per episode the reset state and the joint targets after each
-    step, so that the raw loop can replay the same motion.
-    """
-    env.action_space.seed(seed)
-    actions = [env.action_space.sample() for _ in range(4096)]
+def _record(env: gym.Env, actions: list, seeds: list[int]) -> list:
+    """Reset states and the joint targets after each step, per episode (untimed)."""
     u = env.unwrapped
-    steps = 0
     episodes = []
-    t0 = time.perf_counter()
-    for ep in range(n_episodes):
-        env.reset(seed=seed + ep)
-        if record:
-            episodes.append((u.data.qpos.copy(), u.data.qvel.copy(), []))
+    for seed in seeds:
+        env.reset(seed=seed)
+        qpos, qvel, ctrls = u.data.qpos.copy(), u.data.qvel.copy(), []
         done = False
         while not done:
-            _, _, terminated, truncated, _ = env.step(actions[steps % len(actions)])
-            steps += 1
+            _, _, terminated, truncated, _ = env.step(actions[len(ctrls) % len(actions)])
+            ctrls.append(u.data.ctrl.copy())
             done = terminated or truncated
-            if record:
-                episodes[-1][2].append(u.data.ctrl.copy())
-    seconds = time.perf_counter() - t0
-    return seconds, steps, steps * u.frame_skip, episodes
+        episodes.append((qpos, qvel, ctrls))
+    return episodes
 
 
-def _raw_round(model: mujoco.MjModel, episodes: list, frame_skip: int) -> tuple[float, int]:
-    """Replay the recorded episodes with bare ``mj_step(model, data, frame_skip)`` calls."""
-    data = mujoco.MjData(model)
-    n = 0
+def _env_episode(env: gym.Env, actions: list, seed: int) -> tuple[float, int]:
+    """One episode through the env; return (seconds, env steps)."""
+    steps = 0
     t0 = time.perf_counter()
-    for qpos, qvel, ctrls in episodes:
-        mujoco.mj_resetData(model, data)
-        data.qpos[:] = qpos
-        data.qvel[:] = qvel
-        for ctrl in ctrls:
-            data.ctrl[:] = ctrl
-            mujoco.mj_step(model, data, frame_skip)
-            n += frame_skip
-    return time.perf_counter() - t0, n
+    env.reset(seed=seed)
+    done = False
+    while not done:
+        _, _, terminated, truncated, _ = env.step(actions[steps % len(actions)])
+        steps += 1
+        done = terminated or truncated
+    return time.perf_counter() - t0, steps
+
+
+def _raw_episode(model: mujoco.MjModel, data: mujoco.MjData, episode: tuple, frame_skip: int):
+    """Replay one recorded episode with bare ``mj_step(model, data, frame_skip)``."""
+    qpos, qvel, ctrls = episode
+    t0 = time.perf_counter()
+    mujoco.mj_resetData(model, data)
+    data.qpos[:] = qpos
+    data.qvel[:] = qvel
+    for ctrl in ctrls:
+        data.ctrl[:] = ctrl
+        mujoco.mj_step(model, data, frame_skip)
+    return time.perf_counter() - t0
 
 
 def bench(env_id: str, n_episodes: int, rounds: int) -> dict[str, float]:
+    """Alternate env episodes with raw replays of the same episodes; medians over rounds."""
     env = gym.make(env_id)
     u = env.unwrapped
-    model = u.model
-    env_rates, raw_rates, step_rates, per_episode = [], [], [], []
+    model, frame_skip = u.model, u.frame_skip
+    data = mujoco.MjData(model)
+    env.action_space.seed(0)
+    actions = [env.action_space.sample() for _ in range(4096)]
+    ratios, env_rates, raw_rates, step_rates, per_episode = [], [], [], [], []
     for r in range(rounds):
-        seed = 1000 * r
-        *_, episodes = _env_round(env, n_episodes, seed, record=True)
-        seconds, steps, physics, _ = _env_round(env, n_episodes, seed)
-        raw_seconds, raw_physics = _raw_round(model, episodes, u.frame_skip)
-        assert raw_physics == physics
-        env_rates.append(physics / seconds)
-        raw_rates.append(raw_physics / raw_seconds)
-        step_rates.append(steps / seconds)
-        per_episode.append(seconds / n_episodes)
+        seeds = [1000 * r + ep for ep in range(n_episodes)]
+        episodes = _record(env, actions, seeds)
+        env_s = raw_s = 0.0
+        steps = 0
+        for seed, episode in zip(seeds, episodes, strict=True):
+            seconds, n = _env_episode(env, actions, seed)
+            env_s += seconds
+            steps += n
+            raw_s += _raw_episode(model, data, episode, frame_skip)
+        physics = steps * frame_skip
+        assert steps == sum(len(e[2]) for e in episodes)
+        env_rates.append(physics / env_s)
+        raw_rates.append(physics / raw_s)
+        ratios.append(raw_s / env_s)
+        step_rates.append(steps / env_s)
+        per_episode.append(env_s / n_episodes)
     env.close()
-    env_rate = statistics.median(env_rates)
-    raw_rate = statistics.median(raw_rates)
     return {
         "env_steps_per_s": statistics.median(step_rates),
-        "env_physics_steps_per_s": env_rate,
-        "raw_physics_steps_per_s": raw_rate,
-        "ratio": statistics.median(e / w for e, w in zip(env_rates, raw_rates, strict=True)),
+        "env_physics_steps_per_s": statistics.median(env_rates),
+        "raw_physics_steps_per_s": statistics.median(raw_rates),
+        "ratio": statistics.median(ratios),
         "seconds_per_1000_episodes": 1000 * statistics.median(per_episode),
     }
 
@@ -101,6 +113,11 @@ def main() -> None:
     parser.add_argument("env_ids", nargs="*", default=list(lfd_gym.ENV_IDS))
     parser.add_argument("--episodes", type=int, default=40, help="episodes per round")
     parser.add_argument("--rounds", type=int, default=5, help="alternating env/raw rounds")
+    parser.add_argument(
+        "--no-reference",
+        action="store_true",
+        help=f"skip Gymnasium's {_REFERENCE}, measured the same way for comparison",
+    )
     args = parser.parse_args()
     print(
         f"lfd-gym {lfd_gym.__version__}, mujoco {mujoco.__version__}; median of {args.rounds} "
@@ -111,8 +128,11 @@ def main() -> None:
         f"{'ratio':>6s} {'s/1000 ep':>10s}"
     )
     print(header)
-    for env_id in args.env_ids:
-        r = bench(env_id, args.episodes, args.rounds)
+    rows = [(env_id, args.episodes) for env_id in args.env_ids]
+    if not args.no_reference:
+        rows.append((_REFERENCE, 1))  # 1000-step episodes
+    for env_id, n_episodes in rows:
+        r = bench(env_id, n_episodes, args.rounds)
         print(
             f"{env_id:28s} {r['env_steps_per_s']:12.1f} {r['env_physics_steps_per_s']:12.0f} "
             f"{r['raw_physics_steps_per_s']:12.0f} {r['ratio']:6.3f} "

@@ -270,14 +270,21 @@ class ChildHumanoidEnv(MujocoEnv):
         times = np.empty(n_samples)
         ctrl = self._ctrl_schedule(n_samples)
         t_start = d.time
-        for i in range(n_samples):
-            if ctrl is not None:
-                d.ctrl[:] = ctrl[i]
-            if external is not None:
-                external(d.time)
-            mujoco.mj_step(m, d, self._substeps)
-            raw[i] = d.sensordata
-            times[i] = d.time
+        step, substeps, sensordata, d_ctrl = mujoco.mj_step, self._substeps, d.sensordata, d.ctrl
+        if ctrl is None and external is None:  # the common case, kept free of branches
+            for i in range(n_samples):
+                step(m, d, substeps)
+                raw[i] = sensordata
+                times[i] = d.time
+        else:
+            for i in range(n_samples):
+                if ctrl is not None:
+                    d_ctrl[:] = ctrl[i]
+                if external is not None:
+                    external(d.time)
+                step(m, d, substeps)
+                raw[i] = sensordata
+                times[i] = d.time
         # MuJoCo resets the state (time included) when it meets a bad qpos/qvel/qacc, so the
         # samples from a blow-up on are those whose clock fell behind; checking the warning
         # counters once per step keeps the per-sample loop lean.

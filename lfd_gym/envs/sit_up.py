@@ -114,6 +114,12 @@ class SitUpBase(ChildHumanoidEnv):
         if self.supported:
             self._free_joints()
         self._lying_head_height = 0.0
+        self._hip_adr = self._qpos_adr[[JOINT_NAMES.index(f"{s}_hip_pitch") for s in "lr"]]
+        # head quaternion (4) then head gyro (3), contiguous or not
+        self._obs_sensors = np.r_[
+            np.arange(self._head_quat_adr.start, self._head_quat_adr.stop),
+            np.arange(self._head_gyro_adr.start, self._head_gyro_adr.stop),
+        ]
 
     def _free_joints(self) -> None:
         """Supported condition: shoulder and hip pitch freed, torso pitch torque-controlled."""
@@ -133,7 +139,7 @@ class SitUpBase(ChildHumanoidEnv):
     def is_sitting(self) -> bool:
         """True in the sitting posture (the goal state s_g)."""
         pitch = self.head_pitch()
-        hips = min(self.joint_angle("l_hip_pitch"), self.joint_angle("r_hip_pitch"))
+        hips = float(self.data.qpos[self._hip_adr].min())
         rise = self.head_height() - self._lying_head_height
         return bool(
             _SIT_HEAD_PITCH[0] <= pitch <= _SIT_HEAD_PITCH[1]
@@ -182,10 +188,11 @@ class SitUpBase(ChildHumanoidEnv):
         return start, stop
 
     def _get_obs(self) -> np.ndarray:
-        return np.concatenate([
-            self.joint_angles(), self.joint_velocities(), self.head_quat(), self.head_gyro(),
-            [self.task_time() / self._episode_seconds],
-        ])  # fmt: skip
+        d = self.data
+        return np.concatenate((
+            d.qpos[self._qpos_adr], d.qvel[self._qvel_adr], d.sensordata[self._obs_sensors],
+            (self.task_time() / self._episode_seconds,),
+        ))  # fmt: skip
 
     _episode_seconds: float = 1.2
 
