@@ -83,7 +83,12 @@ def write_meta(
     from lfd_gym import __version__
 
     if command is None:
-        command = [os.path.basename(sys.executable), *sys.argv]
+        main = sys.modules.get("__main__")
+        spec = getattr(main, "__spec__", None)
+        if spec is not None and spec.name:  # run as ``python -m package.module``
+            command = ["python", "-m", spec.name.removesuffix(".__main__"), *sys.argv[1:]]
+        else:
+            command = ["python", os.path.relpath(sys.argv[0]), *sys.argv[1:]]
     if not isinstance(command, str):
         command = " ".join(command)
     meta = {
