@@ -3,9 +3,9 @@
 For every id in ``lfd_gym.ENV_IDS`` (or those given on the command line) this runs whole episodes
 through ``env.step`` (keyframe or random actions, sensor recording included, resets included) and
 each episode again through a bare ``mujoco.mj_step(model, data, frame_skip)`` loop on the env's
-model (same reset state, the joint targets the env held at the end of each step, the same number
-of physics steps), alternating env episode and raw replay so that load changes on a shared
-machine hit both alike, and prints:
+model (the full integration state at reset via ``mj_getState``/``mj_setState``, the joint targets
+the env held at the end of each step, the same number of physics steps), alternating env episode
+and raw replay so that load changes on a shared machine hit both alike, and prints:
 
 * env steps/s and simulated physics steps/s through the env,
 * raw ``mj_step`` steps/s,
@@ -24,9 +24,11 @@ import time
 
 import gymnasium as gym
 import mujoco
+import numpy as np
 
 import lfd_gym
 
+_STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # the full state the physics integrates
 _REFERENCE = "HumanoidStandup-v5"  # Gymnasium's own humanoid, the same measurement as a yardstick
 
 
@@ -36,13 +38,15 @@ def _record(env: gym.Env, actions: list, seeds: list[int]) -> list:
     episodes = []
     for seed in seeds:
         env.reset(seed=seed)
-        qpos, qvel, ctrls = u.data.qpos.copy(), u.data.qvel.copy(), []
+        state = np.empty(mujoco.mj_stateSize(u.model, _STATE))
+        mujoco.mj_getState(u.model, u.data, state, _STATE)
+        ctrls = []
         done = False
         while not done:
             _, _, terminated, truncated, _ = env.step(actions[len(ctrls) % len(actions)])
             ctrls.append(u.data.ctrl.copy())
             done = terminated or truncated
-        episodes.append((qpos, qvel, ctrls))
+        episodes.append((state, ctrls))
     return episodes
 
 
@@ -61,11 +65,10 @@ def _env_episode(env: gym.Env, actions: list, seed: int) -> tuple[float, int]:
 
 def _raw_episode(model: mujoco.MjModel, data: mujoco.MjData, episode: tuple, frame_skip: int):
     """Replay one recorded episode with bare ``mj_step(model, data, frame_skip)``."""
-    qpos, qvel, ctrls = episode
+    state, ctrls = episode
     t0 = time.perf_counter()
     mujoco.mj_resetData(model, data)
-    data.qpos[:] = qpos
-    data.qvel[:] = qvel
+    mujoco.mj_setState(model, data, state, _STATE)
     for ctrl in ctrls:
         data.ctrl[:] = ctrl
         mujoco.mj_step(model, data, frame_skip)
@@ -92,7 +95,7 @@ def bench(env_id: str, n_episodes: int, rounds: int) -> dict[str, float]:
             steps += n
             raw_s += _raw_episode(model, data, episode, frame_skip)
         physics = steps * frame_skip
-        assert steps == sum(len(e[2]) for e in episodes)
+        assert steps == sum(len(e[1]) for e in episodes)
         env_rates.append(physics / env_s)
         raw_rates.append(physics / raw_s)
         ratios.append(raw_s / env_s)

@@ -22,11 +22,13 @@ __version__ = "0.1.0"
 ENV_IDS: tuple[str, ...] = (
     "lfd_gym/SitUp-v0",
     "lfd_gym/SitUpJoint-v0",
+    "lfd_gym/AppleReach-v0",
 )
 
 _ENTRY_POINTS: dict[str, tuple[str, int]] = {
     "lfd_gym/SitUp-v0": ("lfd_gym.envs.sit_up:SitUpEnv", 2),
     "lfd_gym/SitUpJoint-v0": ("lfd_gym.envs.sit_up_joint:SitUpJointEnv", 60),
+    "lfd_gym/AppleReach-v0": ("lfd_gym.envs.apple_reach:AppleReachEnv", 200),
 }
 
 for _env_id, (_entry_point, _max_steps) in _ENTRY_POINTS.items():

@@ -502,3 +502,11 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 if __name__ == "__main__":
     main()
+
+def __getattr__(name: str) -> Any:
+    """Lazy re-export of the apple task's human demonstrations (``lfd_gym.human_demos``)."""
+    if name in ("HumanDemo", "human_demonstrations"):
+        from lfd_gym import human_demos
+
+        return getattr(human_demos, name)
+    raise AttributeError(f"module 'lfd_gym.demos' has no attribute {name!r}")

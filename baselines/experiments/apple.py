@@ -1,0 +1,605 @@
+"""Apple reach-to-grasp: the paper's Tables 1-2, Figs. 3-4, and grasp success on AppleReach-v0.
+
+*Integrating simulation with robotic learning from demonstration*. Each sub-command writes
+Markdown + CSV (or PNG) and ``meta.json`` into its own directory under ``results/apple/``:
+
+``table1``  For all six human demonstrations (``lfd_gym.human_demos``, seed ``--demo-seed``)
+            and both costs, the % change after 5000 simulated PI² iterations in distance to goal,
+            distance to the demonstration, acceleration (MSA) or acceleration change (MCA) and
+            total (``baselines.pi2.KinematicResult.percent_change``), ``--seeds`` PI² seeds per
+            demonstration; mean, S.E. and 95 % CI (Student t) over the demonstrations (each the
+            mean over its seeds), the seed-level S.E., and the paper's figures beside ours.
+``table2``  For one demonstration (``--demo``, default A-front), the same terms measured on the
+            MuJoCo arm (grasp site at the 24 via-point times) for the DMPs after each stage:
+            LfD only, after simulation, after simulation + 2 PI² iterations on the arm; % change
+            against LfD only (the paper's Table 2 is "after simulation" against LfD).
+``figures`` Fig. 3 (cost against iterations, MSA and MCA, all demonstrations) and Fig. 4
+            (demonstrated, initial-DMP and learned trajectories per axis and in 3-D, kinematic
+            and executed on the arm).
+``success`` Reach-to-grasp success on ``AppleReach-v0`` over ``--apples`` randomised apples for
+            the DMPs after each stage, learned for the default apple and retargeted to each new
+            apple by moving the DMP goal to the new apple's grasp position.
+``all``     All of the above with their defaults.
+
+Robot start y0: the grasp site at the arm's home posture; goal g: the apple's centre (where the
+grasp site must be); T = 46 s, N = 24 (the paper). Costs and PI² settings as the paper
+(10 roll-outs, σ = 20, 5000 simulated and 2 hardware iterations).
+
+Usage: ``python -m baselines.experiments.apple {table1,table2,figures,success,all} [options]``
+
+The committed results (one core; wall times in each meta.json)::
+
+    python -m baselines.experiments.apple table1      # results/apple/table1, ~0.5 min
+    python -m baselines.experiments.apple table2      # results/apple/table2, ~3 min
+    python -m baselines.experiments.apple figures     # results/apple/figures, ~0.2 min
+    python -m baselines.experiments.apple success     # results/apple/success, ~4.5 min
+    python -m baselines.experiments.apple success --demos B-front B-side C-front C-side \
+        --out results/apple/success_other_demos       # ~9 min
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from baselines.apple_stages import (
+    DURATION,
+    N_POINTS,
+    ArmExecutor,
+    GraspTarget,
+    dmp_via_points,
+    hardware_stage,
+    measured_terms,
+    percent_change,
+    retarget,
+    simulation_stage,
+)
+from baselines.costs import cost_scales
+from baselines.results import atomic_write_text, write_meta
+from lfd_gym.envs.apple_reach import DEFAULT_APPLE_POSITION, DEFAULT_STEM_DIRECTION
+from lfd_gym.human_demos import HumanDemo, human_demonstrations
+
+RESULTS = os.path.join("results", "apple")
+TERMS = ("distance_to_goal", "distance_to_demo", "acceleration", "total")
+TERM_TITLES = {
+    "distance_to_goal": "Distance to goal %",
+    "distance_to_demo": "Distance to demo %",
+    "acceleration": "Acceleration (value/change) %",
+    "total": "Total %",
+}
+#: The paper's Table 1 (% change, S.E.) and Table 2 (% change), keyed by cost and term.
+PAPER_TABLE1 = {
+    "msa": {"distance_to_goal": (-98.0, 0.05), "distance_to_demo": (47.9, 0.6),
+            "acceleration": (-21.9, 0.1), "total": (-52.3, 0.2)},
+    "mca": {"distance_to_goal": (-85.5, 0.2), "distance_to_demo": (166.6, 2.1),
+            "acceleration": (-51.9, 0.3), "total": (-53.1, 0.3)},
+}  # fmt: skip
+PAPER_TABLE2 = {
+    "msa": {"distance_to_goal": -73.0, "distance_to_demo": -14.2, "acceleration": -4.0,
+            "total": -69.5},
+    "mca": {"distance_to_goal": -61.4, "distance_to_demo": 3.4, "acceleration": -20.6,
+            "total": -27.4},
+}  # fmt: skip
+COSTS = ("msa", "mca")
+DEFAULT_SEEDS = (0, 1, 2, 3, 4)
+DEFAULT_DEMO = "A-front"
+SUCCESS_DEMOS = ("A-front", "A-side")
+APPLE_SEED = 10_000  # reset seeds of the randomised apples: 10000, 10001, ...
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _default_target(demo: HumanDemo) -> GraspTarget:
+    return GraspTarget(DEFAULT_APPLE_POSITION, DEFAULT_STEM_DIRECTION, demo.approach)
+
+
+def _pick(demos: Sequence[HumanDemo], name: str) -> HumanDemo:
+    for d in demos:
+        if d.name == name:
+            return d
+    raise ValueError(f"--demo must be one of {[d.name for d in demos]}, got {name!r}")
+
+
+def _mean_se_ci(x: np.ndarray) -> tuple[float, float, float, float]:
+    """Mean, standard error, and the 95 % Student-t interval of the mean."""
+    x = np.asarray(x, dtype=float)
+    mean = float(x.mean())
+    if len(x) < 2:
+        return mean, math.nan, math.nan, math.nan
+    se = float(x.std(ddof=1) / math.sqrt(len(x)))
+    half = float(stats.t.ppf(0.975, len(x) - 1)) * se
+    return mean, se, mean - half, mean + half
+
+
+def _wilson(k: int, n: int) -> tuple[float, float]:
+    """95 % Wilson score interval of a success rate k / n."""
+    if n == 0:
+        return math.nan, math.nan
+    z = 1.959963984540054
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return centre - half, centre + half
+
+
+def _write(out: str, name: str, text: str) -> None:
+    atomic_write_text(os.path.join(out, name), text)
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+# --------------------------------------------------------------------------- Table 1
+
+
+#: The command line recorded in meta.json (set by :func:`main`).
+_COMMAND = {"line": "python -m baselines.experiments.apple"}
+
+
+def _command() -> str:
+    return _COMMAND["line"]
+
+
+def table1(seeds: Sequence[int], demo_seed: int, n_iterations: int, out: str) -> pd.DataFrame:
+    """Run Table 1 and write ``table1.md``, ``table1.csv``, ``runs.csv`` to ``out``."""
+    t0 = time.perf_counter()
+    demos = human_demonstrations(demo_seed)
+    y0 = ArmExecutor().home_mm()
+    rows = []
+    for demo in demos:
+        goal = _default_target(demo).goal_mm
+        for cost in COSTS:
+            for seed in seeds:
+                res = simulation_stage(
+                    demo.trajectory, y0, goal, cost=cost, n_iterations=n_iterations, seed=seed
+                )
+                pc = res.percent_change
+                gd0, gd1 = res.goal_distance
+                dd0, dd1 = res.demo_distance
+                rows.append({
+                    "demo": demo.name, "cost": cost, "seed": seed, **pc,
+                    "goal_distance_mm_initial": gd0, "goal_distance_mm_learned": gd1,
+                    "demo_rms_mm_initial": dd0, "demo_rms_mm_learned": dd1,
+                    "wall_time_s": res.wall_time_s,
+                })  # fmt: skip
+    runs = pd.DataFrame(rows)
+    summary = []
+    for cost in COSTS:
+        sub = runs[runs.cost == cost]
+        per_demo = sub.groupby("demo", sort=False)[list(TERMS)].mean()
+        for term in TERMS:
+            mean, se, lo, hi = _mean_se_ci(per_demo[term].to_numpy())
+            seed_se = float(sub[term].std(ddof=1) / math.sqrt(len(sub)))
+            paper, paper_se = PAPER_TABLE1[cost][term]
+            summary.append({
+                "cost": cost, "term": term, "mean": mean, "se_demos": se, "ci95_low": lo,
+                "ci95_high": hi, "se_runs": seed_se, "n_demos": len(per_demo),
+                "n_runs": len(sub), "paper": paper, "paper_se": paper_se,
+                "agrees_with_paper_sign": bool(np.sign(mean) == np.sign(paper)),
+                "ci_excludes_zero": bool(lo > 0 or hi < 0),
+            })  # fmt: skip
+    table = pd.DataFrame(summary)
+    os.makedirs(out, exist_ok=True)
+    _write(out, "runs.csv", runs.to_csv(index=False))
+    _write(out, "table1.csv", table.to_csv(index=False))
+    _write(out, "table1.md", _table1_markdown(table, runs, seeds, demo_seed, n_iterations))
+    write_meta(
+        out, command=_command(), seeds=list(seeds), wall_time_s=time.perf_counter() - t0,
+        extra={"demo_seed": demo_seed, "n_iterations": n_iterations, "y0_mm": y0.tolist(),
+               "goal_mm": (1000 * DEFAULT_APPLE_POSITION).tolist(), "duration_s": DURATION},
+    )  # fmt: skip
+    return table
+
+
+def _table1_markdown(
+    table: pd.DataFrame, runs: pd.DataFrame, seeds: Sequence[int], demo_seed: int, n_it: int
+) -> str:
+    lines = [
+        "# Table 1: improvement of simulated trajectories after training in simulation",
+        "",
+        f"% change after {n_it} PI² iterations (kinematic model), learned vs LfD DMP; negative "
+        "is an improvement. Ours: mean over the 6 human demonstrations (lfd_gym.human_demos, "
+        f"seed {demo_seed}), each the mean over PI² seeds {list(seeds)}; S.E. and 95 % CI "
+        "(Student t, 5 d.f.) over the demonstrations, S.E. over all runs in brackets. The "
+        "paper: mean (S.E.) over its 6 demonstrations.",
+        "",
+        "| cost | term | ours: mean (S.E. demos; S.E. runs) | 95 % CI | paper: mean (S.E.) | "
+        "agrees with paper's sign | CI excludes 0 |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for _, r in table.iterrows():
+        lines.append(
+            f"| {r.cost.upper()} | {TERM_TITLES[r.term]} | {r['mean']:.1f} ({r.se_demos:.2f}; "
+            f"{r.se_runs:.2f}) | [{r.ci95_low:.1f}, {r.ci95_high:.1f}] | {r.paper:.1f} "
+            f"({r.paper_se:g}) | {'yes' if r.agrees_with_paper_sign else '**no**'} | "
+            f"{'yes' if r.ci_excludes_zero else 'no'} |"
+        )
+    lines += [
+        "",
+        "## Per demonstration (mean over seeds)",
+        "",
+        "| demo | cost | goal % | demo % | accel. % | total % | |p(N)-g| mm LfD -> learned | "
+        "RMS to demo mm LfD -> learned |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    agg = runs.groupby(["demo", "cost"], sort=False).mean(numeric_only=True).reset_index()
+    for _, r in agg.iterrows():
+        lines.append(
+            f"| {r.demo} | {r.cost.upper()} | {r.distance_to_goal:.1f} | "
+            f"{r.distance_to_demo:.1f} | {r.acceleration:.1f} | {r.total:.1f} | "
+            f"{r.goal_distance_mm_initial:.2f} -> {r.goal_distance_mm_learned:.3f} | "
+            f"{r.demo_rms_mm_initial:.1f} -> {r.demo_rms_mm_learned:.1f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------- Table 2
+
+
+def _stage_runs(
+    executor: ArmExecutor, demo: HumanDemo, y0: np.ndarray, cost: str, seed: int, n_it: int
+) -> dict:
+    """LfD, simulation and hardware stages for one demonstration, cost and seed."""
+    target = _default_target(demo)
+    goal = target.goal_mm
+    kin = simulation_stage(demo.trajectory, y0, goal, cost=cost, n_iterations=n_it, seed=seed)
+    hw = hardware_stage(executor, kin.weights_learned, demo.trajectory, y0, target, cost=cost,
+                        seed=seed)  # fmt: skip
+    weights = {"lfd": kin.weights_initial, "sim": kin.weights_learned, "hw": hw.weights_learned}
+    runs = {k: executor.execute(dmp_via_points(w, y0, goal), target) for k, w in weights.items()}
+    return {"kinematic": kin, "hardware": hw, "weights": weights, "executions": runs}
+
+
+def table2(
+    demo_name: str, seeds: Sequence[int], demo_seed: int, n_iterations: int, out: str
+) -> pd.DataFrame:
+    """Run Table 2 and write ``table2.md``, ``table2.csv``, ``runs.csv`` to ``out``."""
+    t0 = time.perf_counter()
+    demo = _pick(human_demonstrations(demo_seed), demo_name)
+    executor = ArmExecutor()
+    y0 = executor.home_mm()
+    goal = _default_target(demo).goal_mm
+    dt = DURATION / (N_POINTS - 1)
+    rows = []
+    for cost in COSTS:
+        for seed in seeds:
+            r = _stage_runs(executor, demo, y0, cost, seed, n_iterations)
+            ex = r["executions"]
+            measured = np.stack([ex[k].measured for k in ("lfd", "sim", "hw")])
+            pool = np.concatenate([measured, r["hardware"].rollouts.reshape(-1, N_POINTS, 3)])
+            scales = cost_scales(pool, demo.trajectory, goal, kind=cost, dt=dt)
+            terms = measured_terms(measured, demo.trajectory, goal, cost=cost, dt=dt,
+                                   scales=scales)  # fmt: skip
+            row = {"cost": cost, "seed": seed}
+            for stage_i, stage in enumerate(("lfd", "sim", "hw")):
+                for term in TERMS:
+                    row[f"{stage}_{term}"] = float(terms[term][stage_i])
+                row[f"{stage}_goal_mm"] = float(np.linalg.norm(measured[stage_i, -1] - goal))
+                row[f"{stage}_success"] = ex[stage].success
+                row[f"{stage}_tracking_mm"] = ex[stage].tracking_error
+            for term in TERMS:
+                row[f"sim_vs_lfd_{term}"] = percent_change(row[f"lfd_{term}"], row[f"sim_{term}"])
+                row[f"hw_vs_lfd_{term}"] = percent_change(row[f"lfd_{term}"], row[f"hw_{term}"])
+                row[f"hw_vs_sim_{term}"] = percent_change(row[f"sim_{term}"], row[f"hw_{term}"])
+                row[f"kinematic_{term}"] = r["kinematic"].percent_change[term]
+            row["hw_rollout_cost_it1"] = float(r["hardware"].rollout_costs[0].mean())
+            row["hw_rollout_cost_it2"] = float(r["hardware"].rollout_costs[-1].mean())
+            rows.append(row)
+            print(f"table2 {cost} seed {seed}: done ({time.perf_counter() - t0:.0f} s)")
+    runs = pd.DataFrame(rows)
+    summary = []
+    for cost in COSTS:
+        sub = runs[runs.cost == cost]
+        for comparison in ("sim_vs_lfd", "hw_vs_lfd", "hw_vs_sim", "kinematic"):
+            for term in TERMS:
+                mean, se, lo, hi = _mean_se_ci(sub[f"{comparison}_{term}"].to_numpy())
+                paper = PAPER_TABLE2[cost][term] if comparison == "sim_vs_lfd" else math.nan
+                summary.append({
+                    "cost": cost, "comparison": comparison, "term": term, "mean": mean,
+                    "se": se, "ci95_low": lo, "ci95_high": hi, "n_seeds": len(sub),
+                    "paper": paper,
+                    "agrees_with_paper_sign": (
+                        bool(np.sign(mean) == np.sign(paper)) if np.isfinite(paper) else None
+                    ),
+                })  # fmt: skip
+    table = pd.DataFrame(summary)
+    os.makedirs(out, exist_ok=True)
+    _write(out, "runs.csv", runs.to_csv(index=False))
+    _write(out, "table2.csv", table.to_csv(index=False))
+    _write(out, "table2.md", _table2_markdown(table, runs, demo, seeds, demo_seed))
+    write_meta(
+        out, command=_command(), seeds=list(seeds), wall_time_s=time.perf_counter() - t0,
+        extra={"demo": demo.name, "demo_seed": demo_seed, "n_iterations_sim": n_iterations,
+               "n_iterations_hw": 2, "duration_s": DURATION, "y0_mm": y0.tolist(),
+               "goal_mm": goal.tolist(), "env_id": "lfd_gym/AppleReach-v0"},
+    )  # fmt: skip
+    return table
+
+
+def _table2_markdown(
+    table: pd.DataFrame, runs: pd.DataFrame, demo: HumanDemo, seeds: Sequence[int], ds: int
+) -> str:
+    lines = [
+        "# Table 2: improvement measured on the (MuJoCo) robot",
+        "",
+        f"Demonstration {demo.name} (lfd_gym.human_demos, seed {ds}); each stage's DMP "
+        "executed on lfd_gym/AppleReach-v0 through its via-point controller (24 via points, "
+        "46 s), the grasp site measured at the via-point times; terms of Eq. (5)/(6) normalised "
+        "by the maxima over all trajectories measured on the arm in that run (the three "
+        "evaluations and the 20 hardware roll-outs). % change, mean (S.E.) and 95 % CI over PI² "
+        f'seeds {list(seeds)}. The paper reports one trajectory per cost, "after simulation" '
+        'against LfD; its hardware iterations "did not change the values".',
+        "",
+        "| cost | comparison | Distance to goal % | Distance to demo % | Acceleration % | "
+        "Total % |",
+        "|---|---|---|---|---|---|",
+    ]
+    names = {
+        "sim_vs_lfd": "after simulation vs LfD (ours)",
+        "hw_vs_lfd": "after simulation + 2 MuJoCo iterations vs LfD",
+        "hw_vs_sim": "2 MuJoCo iterations: after vs before",
+        "kinematic": "kinematic model (Table 1 measure), after simulation vs LfD",
+    }
+    for cost in COSTS:
+        for comp, title in names.items():
+            sub = table[(table.cost == cost) & (table.comparison == comp)].set_index("term")
+            cells = [
+                f"{sub.loc[t, 'mean']:.1f} ({sub.loc[t, 'se']:.2f}) "
+                f"[{sub.loc[t, 'ci95_low']:.1f}, {sub.loc[t, 'ci95_high']:.1f}]"
+                for t in TERMS
+            ]
+            lines.append(f"| {cost.upper()} | {title} | " + " | ".join(cells) + " |")
+        paper = PAPER_TABLE2[cost]
+        sub = table[(table.cost == cost) & (table.comparison == "sim_vs_lfd")].set_index("term")
+        agree = ["yes" if sub.loc[t, "agrees_with_paper_sign"] else "**no**" for t in TERMS]
+        lines.append(
+            f"| {cost.upper()} | paper, after simulation vs LfD (sign agrees?) | "
+            + " | ".join(f"{paper[t]:.1f} ({a})" for t, a in zip(TERMS, agree, strict=True))
+            + " |"
+        )
+    lines += [
+        "",
+        "## Absolute terms on the arm (mean over seeds) and grasp outcome",
+        "",
+        "| cost | stage | goal term | demo term | accel. term | total | |p(N)-g| mm | "
+        "tracking error mm | grasp success |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    agg = runs.groupby("cost", sort=False).mean(numeric_only=True)
+    for cost in COSTS:
+        for stage, title in (("lfd", "LfD only"), ("sim", "after simulation"),
+                             ("hw", "after sim. + 2 MuJoCo it.")):  # fmt: skip
+            r = agg.loc[cost]
+            succ = runs[runs.cost == cost][f"{stage}_success"]
+            lines.append(
+                f"| {cost.upper()} | {title} | {r[f'{stage}_distance_to_goal']:.4f} | "
+                f"{r[f'{stage}_distance_to_demo']:.4f} | {r[f'{stage}_acceleration']:.4f} | "
+                f"{r[f'{stage}_total']:.4f} | {r[f'{stage}_goal_mm']:.2f} | "
+                f"{r[f'{stage}_tracking_mm']:.2f} | {int(succ.sum())}/{len(succ)} |"
+            )
+    return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------- figures
+
+
+def figures(demo_name: str, seed: int, demo_seed: int, n_iterations: int, out: str) -> None:
+    """Fig. 3 (cost curves) and Fig. 4 (trajectories) as PNG in ``out``."""
+    t0 = time.perf_counter()
+    plt = _plt()
+    demos = human_demonstrations(demo_seed)
+    executor = ArmExecutor()
+    y0 = executor.home_mm()
+    os.makedirs(out, exist_ok=True)
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    chosen = {}
+    for ax, cost in zip(axes, COSTS, strict=True):
+        for demo in demos:
+            goal = _default_target(demo).goal_mm
+            res = simulation_stage(demo.trajectory, y0, goal, cost=cost,
+                                   n_iterations=n_iterations, seed=seed)  # fmt: skip
+            highlight = demo.name == demo_name
+            ax.plot(res.cost_curve, lw=1.8 if highlight else 0.8, alpha=1 if highlight else 0.6,
+                    label=demo.name)  # fmt: skip
+            if highlight:
+                chosen[cost] = (demo, res)
+        ax.set_xlabel("PI² iteration")
+        ax.set_ylabel(f"{cost.upper()} cost (Eq. {5 if cost == 'msa' else 6}), sum over axes")
+        ax.set_title(f"{cost.upper()}: noise-free DMP cost, seed {seed}")
+        ax.set_yscale("log")
+    axes[0].legend(fontsize=7, ncol=2)
+    fig.suptitle("Fig. 3: cost against iterations (simulation stage)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig3_cost_curve.png"), dpi=120)
+    plt.close(fig)
+
+    demo, res = chosen["msa"]
+    target = _default_target(demo)
+    lfd_run = executor.execute(res.trajectory_initial, target)
+    sim_run = executor.execute(res.trajectory_learned, target)
+    t = np.linspace(0.0, DURATION, N_POINTS)
+    curves = [
+        ("demonstrated (human wrist)", demo.trajectory, "k", "-"),
+        ("initial DMP (LfD)", res.trajectory_initial, "tab:blue", "-"),
+        ("after simulation (5000 it.)", res.trajectory_learned, "tab:red", "-"),
+        ("LfD DMP executed on the arm", lfd_run.measured, "tab:blue", ":"),
+        ("after simulation, executed on the arm", sim_run.measured, "tab:red", ":"),
+    ]
+    fig = plt.figure(figsize=(13, 3.8))
+    for j, axis in enumerate("xyz"):
+        ax = fig.add_subplot(1, 4, j + 1)
+        for label, Y, color, ls in curves:
+            ax.plot(t, Y[:, j], color=color, ls=ls, marker="." if ls == "-" else None, ms=3,
+                    label=label)  # fmt: skip
+        ax.axhline(target.goal_mm[j], color="gray", lw=0.6, ls="--")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel(f"{axis} (mm, robot base)")
+    fig.axes[0].legend(fontsize=6)
+    ax = fig.add_subplot(1, 4, 4, projection="3d")
+    for label, Y, color, ls in curves:
+        ax.plot(Y[:, 0], Y[:, 1], Y[:, 2], color=color, ls=ls, label=label)
+    ax.scatter(*target.goal_mm, color="darkred", s=30)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
+    fig.suptitle(f"Fig. 4: reach-to-grasp trajectories, demonstration {demo.name}, MSA")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig4_trajectories.png"), dpi=120)
+    plt.close(fig)
+    write_meta(
+        out, command=_command(), seeds=[seed], wall_time_s=time.perf_counter() - t0,
+        extra={"demo": demo_name, "demo_seed": demo_seed, "n_iterations": n_iterations,
+               "files": ["fig3_cost_curve.png", "fig4_trajectories.png"]},
+    )  # fmt: skip
+
+
+# --------------------------------------------------------------------------- success
+
+
+def success(
+    demo_names: Sequence[str], n_apples: int, cost: str, seed: int, demo_seed: int,
+    n_iterations: int, out: str,
+) -> pd.DataFrame:  # fmt: skip
+    """Grasp success over ``n_apples`` randomised apples for each stage's DMP."""
+    t0 = time.perf_counter()
+    demos = human_demonstrations(demo_seed)
+    executor = ArmExecutor()
+    y0 = executor.home_mm()
+    rows = []
+    for name in demo_names:
+        demo = _pick(demos, name)
+        stages = _stage_runs(executor, demo, y0, cost, seed, n_iterations)
+        targets = executor.sample_targets(n_apples, APPLE_SEED, demo.approach)
+        for i, target in enumerate(targets):
+            for stage, w in stages["weights"].items():
+                run = executor.execute(retarget(w, y0, target), target)
+                dist_goal = float(np.linalg.norm(run.measured[-1] - target.goal_mm))
+                rows.append({
+                    "demo": name, "stage": stage, "apple": i, "reset_seed": APPLE_SEED + i,
+                    "apple_x": target.apple_position[0], "apple_y": target.apple_position[1],
+                    "apple_z": target.apple_position[2],
+                    "stem_tilt_deg": math.degrees(math.acos(target.stem_direction[2])),
+                    "success": run.success, "grasped": run.grasped,
+                    "stem_attached": run.stem_attached, "stem_intact": run.stem_intact,
+                    "touched_early": run.touched_early, "grasp_distance_m": run.grasp_distance,
+                    "grasp_angle_deg": math.degrees(run.grasp_angle),
+                    "end_to_goal_mm": dist_goal, "tracking_mm": run.tracking_error,
+                })  # fmt: skip
+        print(f"success {name}: done ({time.perf_counter() - t0:.0f} s)")
+    runs = pd.DataFrame(rows)
+    summary = []
+    for (name, stage), sub in runs.groupby(["demo", "stage"], sort=False):
+        k, n = int(sub.success.sum()), len(sub)
+        lo, hi = _wilson(k, n)
+        summary.append({
+            "demo": name, "stage": stage, "successes": k, "apples": n, "rate": k / n,
+            "wilson95_low": lo, "wilson95_high": hi,
+            "touched_early": int(sub.touched_early.sum()),
+            "knocked_off": int((~sub.stem_attached & ~sub.grasped).sum()),
+            "stem_torn": int((~sub.stem_intact).sum()),
+            "median_end_to_goal_mm": float(sub.end_to_goal_mm.median()),
+        })  # fmt: skip
+    table = pd.DataFrame(summary)
+    os.makedirs(out, exist_ok=True)
+    _write(out, "runs.csv", runs.to_csv(index=False))
+    _write(out, "success.csv", table.to_csv(index=False))
+    _write(out, "success.md", _success_markdown(table, cost, seed, demo_seed, n_apples))
+    write_meta(
+        out, command=_command(), seeds=[seed, *range(APPLE_SEED, APPLE_SEED + n_apples)],
+        wall_time_s=time.perf_counter() - t0,
+        extra={"demos": list(demo_names), "cost": cost, "demo_seed": demo_seed,
+               "pi2_seed": seed, "apple_reset_seeds": [APPLE_SEED, APPLE_SEED + n_apples - 1],
+               "n_iterations_sim": n_iterations, "n_iterations_hw": 2,
+               "env_id": "lfd_gym/AppleReach-v0"},
+    )  # fmt: skip
+    return table
+
+
+def _success_markdown(table: pd.DataFrame, cost: str, seed: int, ds: int, n: int) -> str:
+    titles = {"lfd": "LfD only", "sim": "after simulation",
+              "hw": "after simulation + 2 MuJoCo iterations"}  # fmt: skip
+    lines = [
+        "# Reach-to-grasp success on lfd_gym/AppleReach-v0",
+        "",
+        f"{n} apples drawn from the env's randomisation region (reset seeds {APPLE_SEED}.."
+        f"{APPLE_SEED + n - 1}: centre in x [0.80, 1.00], y [-0.20, 0.20], z [0.70, 1.00] m, "
+        "stem within 20 deg of vertical). The DMPs of each stage were learned for the default "
+        f"apple ({cost.upper()} cost, PI² seed {seed}, demonstrations of lfd_gym.human_demos "
+        f"seed {ds}) and retargeted to each apple by moving the DMP goal to its grasp position "
+        "(the apple centre; weights and start unchanged); the gripper turns to the grasp "
+        "orientation (up axis along the stem, approach = the demonstration's approach made "
+        'perpendicular to the stem). Success: ``info["is_success"]`` after the gripper '
+        "closed (grasp site within 2 cm of the apple centre, up axis within 25 deg of the stem, "
+        "both fingers on the apple, stem intact). 95 % Wilson intervals.",
+        "",
+        "| demo | stage | success | rate [95 % CI] | touched apple before closing | "
+        "knocked off | stem torn | median end-to-goal mm |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in table.iterrows():
+        lines.append(
+            f"| {r.demo} | {titles[r.stage]} | {r.successes}/{r.apples} | {r.rate:.2f} "
+            f"[{r.wilson95_low:.2f}, {r.wilson95_high:.2f}] | {r.touched_early} | "
+            f"{r.knocked_off} | {r.stem_torn} | {r.median_end_to_goal_mm:.2f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------- CLI
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(
+        prog="python -m baselines.experiments.apple", description=__doc__.splitlines()[0]
+    )
+    parser.add_argument("experiment", choices=["table1", "table2", "figures", "success", "all"])
+    parser.add_argument("--seeds", type=int, nargs="+", default=list(DEFAULT_SEEDS),
+                        help="PI² seeds (table1, table2)")  # fmt: skip
+    parser.add_argument("--seed", type=int, default=0, help="PI² seed (figures, success)")
+    parser.add_argument("--demo-seed", type=int, default=0, help="seed of the demonstrations")
+    parser.add_argument("--demo", default=DEFAULT_DEMO, help="demonstration (table2, figures)")
+    parser.add_argument("--demos", nargs="+", default=list(SUCCESS_DEMOS),
+                        help="demonstrations (success)")  # fmt: skip
+    parser.add_argument("--apples", type=int, default=50, help="randomised apples (success)")
+    parser.add_argument("--cost", choices=COSTS, default="msa", help="cost (success)")
+    parser.add_argument("--iterations", type=int, default=5000, help="simulated PI² iterations")
+    parser.add_argument("--out", default=None, help="output directory (one experiment)")
+    args = parser.parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
+    _COMMAND["line"] = " ".join(["python -m baselines.experiments.apple", *words])
+    todo = (
+        ["table1", "table2", "figures", "success"]
+        if args.experiment == "all"
+        else [args.experiment]
+    )
+    for name in todo:
+        out = args.out if (args.out and len(todo) == 1) else os.path.join(RESULTS, name)
+        if name == "table1":
+            print(table1(args.seeds, args.demo_seed, args.iterations, out).to_string())
+        elif name == "table2":
+            print(table2(args.demo, args.seeds, args.demo_seed, args.iterations, out).to_string())
+        elif name == "figures":
+            figures(args.demo, args.seed, args.demo_seed, args.iterations, out)
+        else:
+            print(success(args.demos, args.apples, args.cost, args.seed, args.demo_seed,
+                          args.iterations, out).to_string())  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
