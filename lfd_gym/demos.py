@@ -240,20 +240,19 @@ class DemoSet:
             if problems:
                 raise DemoFileError(f"{path!r}: demo {i} is inconsistent: {'; '.join(problems)}")
             demos.append(
-                Demo(
+                _demo_from_record(
+                    dm,
                     full_trace=trace,
                     step_lengths=arr["step_lengths"],
-                    segment=(int(start), int(stop)),
                     actions=arr["actions"],
                     observations=arr["observations"],
                     rewards=arr["rewards"],
-                    terminated=bool(dm["terminated"]),
-                    truncated=bool(dm["truncated"]),
-                    success=bool(dm["success"]),
-                    seed=int(dm["seed"]),
-                    teacher=dm["teacher"],
                 )
             )
+        return cls._from_metadata(meta, demos)
+
+    @classmethod
+    def _from_metadata(cls, meta: dict[str, Any], demos: list[Demo]) -> DemoSet:
         return cls(
             env_id=meta["env_id"],
             env_kwargs=meta["env_kwargs"],
@@ -339,28 +338,30 @@ class DemoSet:
             padded = np.asarray(ep.infos["sensor_trace"])
             trace = np.concatenate([padded[j, :n] for j, n in enumerate(lengths)])
             demos.append(
-                Demo(
+                _demo_from_record(
+                    dm,
                     full_trace=trace,
                     step_lengths=lengths,
-                    segment=tuple(dm["segment"]),
                     actions=np.asarray(ep.actions),
                     observations=np.asarray(ep.observations),
                     rewards=np.asarray(ep.rewards),
-                    terminated=bool(dm["terminated"]),
-                    truncated=bool(dm["truncated"]),
-                    success=bool(dm["success"]),
-                    seed=int(dm["seed"]),
-                    teacher=dm["teacher"],
                 )
             )
-        return cls(
-            env_id=meta["env_id"],
-            env_kwargs=meta["env_kwargs"],
-            sensor_names=tuple(meta["sensor_names"]),
-            sensor_dt=float(meta["sensor_dt"]),
-            demos=demos,
-            seed=meta["seed"],
-        )
+        return cls._from_metadata(meta, demos)
+
+
+def _demo_from_record(record: dict[str, Any], **arrays: np.ndarray) -> Demo:
+    """A ``Demo`` from its JSON metadata record and its arrays."""
+    start, stop = record["segment"]
+    return Demo(
+        segment=(int(start), int(stop)),
+        terminated=bool(record["terminated"]),
+        truncated=bool(record["truncated"]),
+        success=bool(record["success"]),
+        seed=int(record["seed"]),
+        teacher=record["teacher"],
+        **arrays,
+    )
 
 
 def _import_minari() -> Any:
