@@ -34,9 +34,9 @@ from numpy.typing import ArrayLike
 from reward_shaping.rsst import (
     DEFAULT_NOISE_FLOOR,
     DEFAULT_THRESHOLD,
-    RSSTStream,
     _check_fraction,
     _check_int,
+    _RSSTBank,
     change_points,
     rsst_scores,
 )
@@ -436,12 +436,13 @@ def phase_transfer_sequence(trace: ArrayLike, config: PTSConfig | None = None) -
 class IncrementalPTS:
     """Phase transfer sequence of a trace that arrives step by step.
 
-    One :class:`reward_shaping.rsst.RSSTStream` per channel: :meth:`extend` computes only the
-    change scores the new samples complete; :meth:`sequence` re-normalises (O(n_samples) per
-    channel, no linear algebra) and picks the peaks, cached until the next :meth:`extend`.
-    After any sequence of :meth:`extend` calls, ``sequence()`` equals
-    ``phase_transfer_sequence(trace_so_far, config)`` exactly (the PTS ``O_c(t_s)`` of Eq. (7)),
-    except that channels whose windows do not fit yet contribute no labels instead of raising.
+    One :class:`reward_shaping.rsst._RSSTBank` for all channels: :meth:`extend` computes, in one
+    numba call, only the change scores the new samples complete; :meth:`sequence` re-normalises
+    (O(n_samples) per channel, no linear algebra) and picks the peaks of every channel in one
+    more call, cached until the next :meth:`extend`. After any sequence of :meth:`extend` calls,
+    ``sequence()`` equals ``phase_transfer_sequence(trace_so_far, config)`` exactly (the PTS
+    ``O_c(t_s)`` of Eq. (7)), except that channels whose windows do not fit yet contribute no
+    labels instead of raising.
 
     Parameters
     ----------
@@ -466,22 +467,25 @@ class IncrementalPTS:
         n_channels = _check_int("n_channels", n_channels, 1, "number of trace columns")
         self.config = _resolve_config(config, n_channels, "n_channels")
         self.n_channels = n_channels
-        self._streams = [
-            RSSTStream(ch.w, ch.n, noise_floor=self.config.noise_floor, centre=self.config.centre)
-            for ch in self.config.channels
-        ]
+        self._bank = _RSSTBank(
+            [(ch.w, ch.n) for ch in self.config.channels],
+            noise_floor=self.config.noise_floor,
+            centre=self.config.centre,
+        )
+        self._separations = np.array(
+            [self.config.separation(c) for c in range(n_channels)], dtype=np.int64
+        )
         self._events: list[tuple[int, str]] | None = None
 
     def reset(self) -> None:
         """Start a new episode: forget all samples."""
-        for stream in self._streams:
-            stream.reset()
+        self._bank.reset()
         self._events = None
 
     @property
     def n_samples(self) -> int:
         """Samples received since the last :meth:`reset`."""
-        return self._streams[0].n_samples
+        return self._bank.n_samples
 
     def extend(self, samples: ArrayLike) -> None:
         """Append samples of all channels.
@@ -490,6 +494,12 @@ class IncrementalPTS:
         ----------
         samples : array, shape (k, n_channels)
             Finite; ``k = 0`` is allowed (``info["sensor_trace"]`` of one step).
+
+        Raises
+        ------
+        ValueError
+            For a bad shape or non-finite samples, or if an Eq. (11) filter overflowed (the
+            samples are then not appended).
         """
         arr = _as_trace(samples, "samples")
         if arr.shape[1] != self.n_channels:
@@ -499,29 +509,21 @@ class IncrementalPTS:
             )
         if arr.shape[0] == 0:
             return
-        for c, stream in enumerate(self._streams):
-            stream.extend(arr[:, c])
+        self._bank.extend(arr, "samples")
         self._events = None
 
     def events(self) -> list[tuple[int, str]]:
         """``(sample index, label)`` of every changing time so far, in time order."""
         if self._events is None:
-            config = self.config
-            peaks = []
-            for c, stream in enumerate(self._streams):
-                if stream.n_samples < stream.min_length:
-                    peaks.append(np.zeros(0, dtype=np.intp))
-                    continue
-                peaks.append(
-                    change_points(
-                        stream.scores(),
-                        threshold=config.threshold,
-                        min_separation=config.separation(c),
-                    )
-                )
-            self._events = _merge(peaks, config)
+            times, channels = self._bank.events(self.config.threshold, self._separations)
+            labels = self.config.labels
+            self._events = [
+                (t, labels[c]) for t, c in zip(times.tolist(), channels.tolist(), strict=True)
+            ]
         return list(self._events)
 
     def sequence(self) -> list[str]:
         """The phase transfer sequence ``O_c(t_s)`` of the samples so far."""
-        return [label for _, label in self.events()]
+        if self._events is None:
+            self.events()
+        return [label for _, label in self._events]

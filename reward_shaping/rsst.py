@@ -12,14 +12,25 @@ What is hand-written here, and why
 * The per-window linear algebra is a small numba kernel (Householder tridiagonalisation + implicit
   QL, the EISPACK ``tred2``/``tql2`` pair, on the ``min(w, n)``-square Gram matrix of each Hankel
   matrix) rather than ``np.linalg.svd``: LAPACK's per-call cost dominates for 10 x 10 matrices
-  (about 23 us per ``gesdd`` against about 5 us here), and a kernel whose result for one window
-  depends only on that window's samples makes the incremental :class:`RSSTStream` *exactly* equal
-  (bit for bit) to the offline :func:`rsst_scores`. Every Hankel matrix is decomposed once and
-  used twice (as future matrix at ``t`` and past matrix at ``t + n + 1``).
+  (about 20 us per ``gesdd``, and still about 10 us per matrix for ``np.linalg.eigh`` on a stack
+  of Gram matrices, against about 2 us here), and a kernel whose result for one window depends
+  only on that window's samples makes the incremental :class:`RSSTStream` *exactly* equal (bit
+  for bit) to the offline :func:`rsst_scores`. Every Hankel matrix is decomposed once and used
+  twice (as future matrix at ``t`` and past matrix at ``t + n + 1``). The kernel stores the
+  eigenvectors as rows (contiguous Givens updates), runs the QL sweeps of two matrices
+  interleaved (one sweep is a latency-bound chain of square roots and divisions; each matrix's
+  arithmetic is unchanged, so its result does not depend on its partner), and keeps only the
+  ``l`` essential singular vectors that steps 4-5 read.
 * :func:`rsst_scores_reference` is the plain per-window ``np.linalg.svd`` loop of the same
   definition, kept as the readable specification, the test oracle and the benchmark baseline.
 * Peak picking is ``scipy.signal.find_peaks``; the local maximum of step 7 is
-  ``scipy.ndimage.maximum_filter1d``.
+  ``scipy.ndimage.maximum_filter1d``. The incremental engine behind :class:`RSSTStream` and
+  :class:`reward_shaping.pts.IncrementalPTS` (:class:`_RSSTBank`) redoes both for all channels in
+  one numba call per step, as a running maximum and a transcription of ``find_peaks``'s
+  ``height``/``distance`` rules (the Python-level calls cost ~50 us per channel, more than the
+  work): exact, tested against scipy, and handing a channel to scipy itself where two peaks of
+  equal height compete for one separation (scipy's pick then depends on the order its unstable
+  sort leaves ties in).
 
 The definition, with every interpretation made explicit
 -------------------------------------------------------
@@ -114,6 +125,7 @@ Invariances (tested): with centring, the scores are unchanged by ``x -> a x + b`
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from numbers import Integral, Real
 
 import numpy as np
@@ -149,7 +161,8 @@ _DEGENERATE_TOL = 1e-9  # singular values closer than this times s_1 are equal (
 _RANK_TOL = 1e-7  # singular values below this times s_1 are 0 (numerical rank; Gram accuracy)
 _STAT_TOL = 16.0 * _EPS  # times w * max|x| (means) or w * max|x|^2 (variances), Eq. (11)
 _MAX_QL_ITERATIONS = 100  # per eigenvalue; tql2 needs 1-3 on these matrices
-_INITIAL_CAPACITY = 256  # samples, RSSTStream buffers (doubled when full)
+_INITIAL_CAPACITY = 256  # samples, _RSSTBank buffers (doubled when full)
+_LANES = 2  # Gram matrices diagonalised together (_tql2 interleaves two)
 
 
 # --------------------------------------------------------------------------------------------
@@ -270,7 +283,7 @@ def _tred2(V, d, e, n):  # pragma: no cover - compiled
     transformation.
     """
     for j in range(n):
-        d[j] = V[n - 1, j]
+        d[j] = V[j, n - 1]
     for i in range(n - 1, 0, -1):
         scale = 0.0
         h = 0.0
@@ -279,9 +292,9 @@ def _tred2(V, d, e, n):  # pragma: no cover - compiled
         if scale == 0.0:
             e[i] = d[i - 1]
             for j in range(i):
-                d[j] = V[i - 1, j]
-                V[i, j] = 0.0
+                d[j] = V[j, i - 1]
                 V[j, i] = 0.0
+                V[i, j] = 0.0
         else:
             for k in range(i):
                 d[k] /= scale
@@ -297,11 +310,11 @@ def _tred2(V, d, e, n):  # pragma: no cover - compiled
                 e[j] = 0.0
             for j in range(i):
                 f = d[j]
-                V[j, i] = f
+                V[i, j] = f
                 g = e[j] + V[j, j] * f
                 for k in range(j + 1, i):
-                    g += V[k, j] * d[k]
-                    e[k] += V[k, j] * f
+                    g += V[j, k] * d[k]
+                    e[k] += V[j, k] * f
                 e[j] = g
             f = 0.0
             for j in range(i):
@@ -314,218 +327,328 @@ def _tred2(V, d, e, n):  # pragma: no cover - compiled
                 f = d[j]
                 g = e[j]
                 for k in range(j, i):
-                    V[k, j] -= f * e[k] + g * d[k]
-                d[j] = V[i - 1, j]
-                V[i, j] = 0.0
+                    V[j, k] -= f * e[k] + g * d[k]
+                d[j] = V[j, i - 1]
+                V[j, i] = 0.0
         d[i] = h
     for i in range(n - 1):
-        V[n - 1, i] = V[i, i]
+        V[i, n - 1] = V[i, i]
         V[i, i] = 1.0
         h = d[i + 1]
         if h != 0.0:
             for k in range(i + 1):
-                d[k] = V[k, i + 1] / h
+                d[k] = V[i + 1, k] / h
             for j in range(i + 1):
                 g = 0.0
                 for k in range(i + 1):
-                    g += V[k, i + 1] * V[k, j]
+                    g += V[i + 1, k] * V[j, k]
                 for k in range(i + 1):
-                    V[k, j] -= g * d[k]
+                    V[j, k] -= g * d[k]
         for k in range(i + 1):
-            V[k, i + 1] = 0.0
+            V[i + 1, k] = 0.0
     for j in range(n):
-        d[j] = V[n - 1, j]
-        V[n - 1, j] = 0.0
+        d[j] = V[j, n - 1]
+        V[j, n - 1] = 0.0
     V[n - 1, n - 1] = 1.0
     e[0] = 0.0
 
 
 @njit(cache=True)
-def _tql2(V, d, e, n):  # pragma: no cover - compiled
-    """Eigenvalues ``d`` and eigenvectors (columns of ``V``) of the tridiagonal from _tred2.
+def _ql_start(d, e, el, m, n, f):  # pragma: no cover - compiled
+    """Start of one tql2 iteration on eigenvalue ``el`` (shift, deflation bound ``m``).
 
-    Implicit QL with shifts (EISPACK tql2). The entries are O(1) after the power-of-two
-    scaling in _hankel_decompositions, so ``sqrt(p*p + q*q)`` cannot overflow (and is much
-    cheaper than ``hypot``).
+    Returns ``(p, dl1, el1, f)``: the sweep's first ``p``, ``d[el + 1]`` and ``e[el + 1]`` as
+    the iteration's end needs them, and the accumulated shift.
     """
-    for i in range(1, n):
-        e[i - 1] = e[i]
-    e[n - 1] = 0.0
-    f = 0.0
-    tst1 = 0.0
-    for el in range(n):
-        tst1 = max(tst1, abs(d[el]) + abs(e[el]))
-        m = el
-        while m < n - 1:
-            if abs(e[m]) <= _EPS * tst1:
-                break
-            m += 1
-        if m > el:
-            for _ in range(_MAX_QL_ITERATIONS):
-                g = d[el]
-                p = (d[el + 1] - g) / (2.0 * e[el])
-                r = math.sqrt(p * p + 1.0)
-                if p < 0.0:
-                    r = -r
-                d[el] = e[el] / (p + r)
-                d[el + 1] = e[el] * (p + r)
-                dl1 = d[el + 1]
-                h = g - d[el]
-                for i in range(el + 2, n):
-                    d[i] -= h
-                f += h
-                p = d[m]
-                c = 1.0
-                c2 = c
-                c3 = c
-                el1 = e[el + 1]
-                s = 0.0
-                s2 = 0.0
-                for i in range(m - 1, el - 1, -1):
-                    c3 = c2
-                    c2 = c
-                    s2 = s
-                    g = c * e[i]
-                    h = c * p
-                    r = math.sqrt(p * p + e[i] * e[i])
-                    e[i + 1] = s * r
-                    s = e[i] / r
-                    c = p / r
-                    p = c * d[i] - s * g
-                    d[i + 1] = h + s * (c * g + s * d[i])
-                    for k in range(n):
-                        h = V[k, i + 1]
-                        V[k, i + 1] = s * V[k, i] + c * h
-                        V[k, i] = c * V[k, i] - s * h
-                p = -s * s2 * c3 * el1 * e[el] / dl1
-                e[el] = s * p
-                d[el] = c * p
-                if not (abs(e[el]) > _EPS * tst1):
-                    break
-        d[el] = d[el] + f
-        e[el] = 0.0
+    g = d[el]
+    p = (d[el + 1] - g) / (2.0 * e[el])
+    r = math.sqrt(p * p + 1.0)
+    if p < 0.0:
+        r = -r
+    d[el] = e[el] / (p + r)
+    d[el + 1] = e[el] * (p + r)
+    dl1 = d[el + 1]
+    h = g - d[el]
+    for i in range(el + 2, n):
+        d[i] -= h
+    return d[m], dl1, e[el + 1], f + h
 
 
 @njit(cache=True)
-def _hankel_decompositions(x, k0, k1, n_r, n_c, centre):  # pragma: no cover - compiled
+def _tql2(V0, d0, e0, V1, d1, e1, n):  # pragma: no cover - compiled
+    """Eigenvalues ``d`` and eigenvectors (rows of ``V``) of two tridiagonals from _tred2.
+
+    Implicit QL with shifts (EISPACK tql2), on two independent matrices at once: lane 0
+    ``(V0, d0, e0)`` and lane 1 ``(V1, d1, e1)``, all ``n x n`` / ``n``. One QL sweep is a chain of
+    dependent square roots and divisions, so a lone matrix leaves the CPU waiting on their
+    latency; here the two lanes' sweeps are interleaved, rotation by rotation, in one loop with
+    each lane's state in registers. Each lane's arithmetic is exactly the one-matrix algorithm's,
+    in the same order, so a matrix's result does not depend on its partner (for a lone matrix,
+    pass a zero tridiagonal as lane 1: it converges at once). The entries are O(1) after the
+    power-of-two scaling in _decompose_into, so ``sqrt(p*p + q*q)`` cannot overflow (and is much
+    cheaper than ``hypot``).
+    """
+    for i in range(1, n):
+        e0[i - 1] = e0[i]
+        e1[i - 1] = e1[i]
+    e0[n - 1] = 0.0
+    e1[n - 1] = 0.0
+    f0 = 0.0
+    f1 = 0.0
+    tst0 = 0.0
+    tst1 = 0.0
+    for el in range(n):
+        tst0 = max(tst0, abs(d0[el]) + abs(e0[el]))
+        tst1 = max(tst1, abs(d1[el]) + abs(e1[el]))
+        m0 = el
+        while m0 < n - 1:
+            if abs(e0[m0]) <= _EPS * tst0:
+                break
+            m0 += 1
+        m1 = el
+        while m1 < n - 1:
+            if abs(e1[m1]) <= _EPS * tst1:
+                break
+            m1 += 1
+        on0 = m0 > el  # lane still iterating on eigenvalue el
+        on1 = m1 > el
+        it0 = 0
+        it1 = 0
+        while on0 or on1:
+            p0 = p1 = 0.0
+            dl0 = dl1 = 1.0
+            el0 = el1 = 0.0
+            if on0:
+                p0, dl0, el0, f0 = _ql_start(d0, e0, el, m0, n, f0)
+            if on1:
+                p1, dl1, el1, f1 = _ql_start(d1, e1, el, m1, n, f1)
+            c0 = c20 = c30 = 1.0
+            c1 = c21 = c31 = 1.0
+            s0 = s20 = 0.0
+            s1 = s21 = 0.0
+            top0 = m0 - 1 if on0 else el - 1  # a lane's sweep runs i = m - 1, ..., el
+            top1 = m1 - 1 if on1 else el - 1
+            for i in range(max(top0, top1), el - 1, -1):
+                if i <= top0:
+                    c30 = c20
+                    c20 = c0
+                    s20 = s0
+                    ei = e0[i]
+                    g = c0 * ei
+                    h = c0 * p0
+                    r = math.sqrt(p0 * p0 + ei * ei)
+                    e0[i + 1] = s0 * r
+                    s0 = ei / r
+                    c0 = p0 / r
+                    di = d0[i]
+                    p0 = c0 * di - s0 * g
+                    d0[i + 1] = h + s0 * (c0 * g + s0 * di)
+                    for k in range(n):
+                        h = V0[i + 1, k]
+                        V0[i + 1, k] = s0 * V0[i, k] + c0 * h
+                        V0[i, k] = c0 * V0[i, k] - s0 * h
+                if i <= top1:
+                    c31 = c21
+                    c21 = c1
+                    s21 = s1
+                    ei = e1[i]
+                    g = c1 * ei
+                    h = c1 * p1
+                    r = math.sqrt(p1 * p1 + ei * ei)
+                    e1[i + 1] = s1 * r
+                    s1 = ei / r
+                    c1 = p1 / r
+                    di = d1[i]
+                    p1 = c1 * di - s1 * g
+                    d1[i + 1] = h + s1 * (c1 * g + s1 * di)
+                    for k in range(n):
+                        h = V1[i + 1, k]
+                        V1[i + 1, k] = s1 * V1[i, k] + c1 * h
+                        V1[i, k] = c1 * V1[i, k] - s1 * h
+            if on0:
+                p = -s0 * s20 * c30 * el0 * e0[el] / dl0
+                e0[el] = s0 * p
+                d0[el] = c0 * p
+                it0 += 1
+                on0 = abs(e0[el]) > _EPS * tst0 and it0 < _MAX_QL_ITERATIONS
+            if on1:
+                p = -s1 * s21 * c31 * el1 * e1[el] / dl1
+                e1[el] = s1 * p
+                d1[el] = c1 * p
+                it1 += 1
+                on1 = abs(e1[el]) > _EPS * tst1 and it1 < _MAX_QL_ITERATIONS
+        d0[el] = d0[el] + f0
+        e0[el] = 0.0
+        d1[el] = d1[el] + f1
+        e1[el] = 0.0
+
+
+@njit(cache=True)
+def _finish_decomposition(V, d, H, n_r, n_c, expo, U, S, L, kk, order):  # pragma: no cover
+    """Sort the eigenpairs of one Gram matrix into ``S[kk]``, step 3 into ``L[kk]``, and the
+    ``L[kk]`` essential left singular vectors into ``U[kk, :L[kk]]`` (the only ones read)."""
+    m = min(n_r, n_c)
+    for j in range(m):  # stable insertion sort, descending eigenvalue
+        order[j] = j
+    for j in range(1, m):
+        o = order[j]
+        v = d[o]
+        i = j - 1
+        while i >= 0 and d[order[i]] < v:
+            order[i + 1] = order[i]
+            i -= 1
+        order[i + 1] = o
+    for j in range(m):
+        lam = d[order[j]]
+        S[kk, j] = math.ldexp(math.sqrt(lam), expo) if lam > 0.0 else 0.0
+    # Step 3 (see n_essential): numerical rank, then l = #{i : s_i >= mean(s)} up to ties,
+    # a leading run as s is sorted; a cluster of equal values is kept or dropped whole.
+    tie = _DEGENERATE_TOL * S[kk, 0]
+    total = 0.0
+    for j in range(m):
+        if S[kk, j] < _RANK_TOL * S[kk, 0]:
+            S[kk, j] = 0.0
+        total += S[kk, j]
+    mean = total / m
+    count = 0
+    if total > 0.0:
+        while count < m and S[kk, count] >= mean - tie and S[kk, count] > 0.0:
+            count += 1
+        while 0 < count < m and S[kk, count] > 0.0 and S[kk, count - 1] - S[kk, count] <= tie:
+            count += 1
+    L[kk] = count
+    for j in range(count):  # s_j > 0 for j < count
+        o = order[j]
+        if n_r <= n_c:  # eigenvectors of H H^T are U directly
+            for i in range(n_r):
+                U[kk, j, i] = V[o, i]
+        else:  # U = H V / s, from the eigenvectors V of H^T H
+            sig = math.sqrt(d[o])  # scaled singular value
+            for i in range(n_r):
+                acc = 0.0
+                for b in range(n_c):
+                    acc += H[i, b] * V[o, b]
+                U[kk, j, i] = acc / sig
+
+
+@njit(cache=True)
+def _decompose_into(x, k0, k1, n_r, n_c, centre, U, S, L, base, R):  # pragma: no cover - compiled
     """Left singular vectors, singular values and ``l`` of the Hankel matrices ``k0 <= k < k1``.
 
     Hankel matrix ``k`` is ``M_k[i, j] = x[k + i + j]`` (``n_r x n_c``), i.e. the columns
     ``seq(k + n_r - 1), ..., seq(k + n_r + n_c - 2)``; ``H_p(t) = M_{t-n_c-n_r+1}`` and
-    ``H_f(t) = M_{t-n_r+2}``. Returns ``U`` (K, m, n_r) with the singular vectors as rows, sorted
-    by singular value; ``S`` (K, m) descending; ``L`` (K,) the step-3 count. The result for one
-    ``k`` depends only on ``x[k : k + n_r + n_c - 1]`` (no state carried between matrices).
+    ``H_f(t) = M_{t-n_r+2}``. Matrix ``k`` goes to slot ``(k - base) % R`` of ``S`` (its
+    ``m = min(n_r, n_c)`` singular values ``S[slot, :m]``, descending), ``L`` (the step-3 count
+    ``l``) and ``U`` (its ``l`` essential left singular vectors as rows ``U[slot, :l, :n_r]``, in
+    the order of ``S``; the other rows are not written); the arrays may be larger than that (a
+    ring of decompositions shared by channels of different windows). The result for one ``k``
+    depends only on ``x[k : k + n_r + n_c - 1]``: no state is carried between matrices, and the
+    Gram matrices diagonalised together (_LANES at a time, see _tql2) are each treated exactly as
+    alone.
     """
     m = min(n_r, n_c)
-    n_k = k1 - k0
-    U = np.zeros((n_k, m, n_r))
-    S = np.zeros((n_k, m))
-    L = np.zeros(n_k, np.int64)
-    H = np.empty((n_r, n_c))
-    V = np.empty((m, m))
-    d = np.empty(m)
-    e = np.empty(m)
+    H = np.empty((_LANES, n_r, n_c))
+    V = np.empty((_LANES, m, m))
+    d = np.empty((_LANES, m))
+    e = np.empty((_LANES, m))
+    expo = np.empty(_LANES, np.int64)
+    slot = np.empty(_LANES, np.int64)
     order = np.empty(m, np.int64)
     span = n_r + n_c - 1
-    gram_rows = n_r <= n_c  # eigenvectors of H H^T are U directly
-    for kk in range(n_k):
-        k = k0 + kk
+    gram_rows = n_r <= n_c
+    lanes = 0
+    for k in range(k0, k1):
+        kk = (k - base) % R
         x0 = x[k]
         flat = True
         for i in range(1, span):
             if x[k + i] != x0:
                 flat = False
                 break
-        if flat and (centre or x0 == 0.0):
-            continue  # the zero matrix: s = 0, l = 0
+        Hb = H[lanes]
         amax = 0.0
-        for j in range(n_c):
-            mu = 0.0
-            if centre:
-                total = 0.0
-                for i in range(n_r):
-                    total += x[k + i + j]
-                mu = total / n_r
-            for i in range(n_r):
-                v = x[k + i + j] - mu
-                H[i, j] = v
-                if abs(v) > amax:
-                    amax = abs(v)
-        if amax == 0.0:
-            continue
-        expo = math.frexp(amax)[1]
-        scale = math.ldexp(1.0, -expo)  # exact: a power of two
-        for i in range(n_r):
+        if not (flat and (centre or x0 == 0.0)):
             for j in range(n_c):
-                H[i, j] *= scale
-        if gram_rows:
-            for a in range(m):
-                for b in range(a + 1):
-                    acc = 0.0
-                    for j in range(n_c):
-                        acc += H[a, j] * H[b, j]
-                    V[a, b] = acc
-                    V[b, a] = acc
-        else:
-            for a in range(m):
-                for b in range(a + 1):
-                    acc = 0.0
+                mu = 0.0
+                if centre:
+                    total = 0.0
                     for i in range(n_r):
-                        acc += H[i, a] * H[i, b]
-                    V[a, b] = acc
-                    V[b, a] = acc
-        _tred2(V, d, e, m)
-        _tql2(V, d, e, m)
-        for j in range(m):  # stable insertion sort, descending eigenvalue
-            order[j] = j
-        for j in range(1, m):
-            o = order[j]
-            v = d[o]
-            i = j - 1
-            while i >= 0 and d[order[i]] < v:
-                order[i + 1] = order[i]
-                i -= 1
-            order[i + 1] = o
-        for j in range(m):
-            o = order[j]
-            lam = d[o]
-            sig = math.sqrt(lam) if lam > 0.0 else 0.0  # scaled singular value
-            S[kk, j] = math.ldexp(sig, expo)
-            if gram_rows:
+                        total += x[k + i + j]
+                    mu = total / n_r
                 for i in range(n_r):
-                    U[kk, j, i] = V[i, o]
-            elif sig > 0.0:
-                for i in range(n_r):
-                    acc = 0.0
-                    for b in range(n_c):
-                        acc += H[i, b] * V[b, o]
-                    U[kk, j, i] = acc / sig
-        # Step 3 (see n_essential): numerical rank, then l = #{i : s_i >= mean(s)} up to ties,
-        # a leading run as s is sorted; a cluster of equal values is kept or dropped whole.
-        tie = _DEGENERATE_TOL * S[kk, 0]
-        total = 0.0
-        for j in range(m):
-            if S[kk, j] < _RANK_TOL * S[kk, 0]:
+                    v = x[k + i + j] - mu
+                    Hb[i, j] = v
+                    if abs(v) > amax:
+                        amax = abs(v)
+        if amax == 0.0:  # the zero matrix: s = 0, l = 0
+            for j in range(m):
                 S[kk, j] = 0.0
-            total += S[kk, j]
-        mean = total / m
-        count = 0
-        if total > 0.0:
-            while count < m and S[kk, count] >= mean - tie and S[kk, count] > 0.0:
-                count += 1
-            while 0 < count < m and S[kk, count] > 0.0 and S[kk, count - 1] - S[kk, count] <= tie:
-                count += 1
-        L[kk] = count
+            L[kk] = 0
+        else:
+            ex = math.frexp(amax)[1]
+            scale = math.ldexp(1.0, -ex)  # exact: a power of two
+            for i in range(n_r):
+                for j in range(n_c):
+                    Hb[i, j] *= scale
+            Vb = V[lanes]
+            if gram_rows:
+                for a in range(m):
+                    for b in range(a + 1):
+                        acc = 0.0
+                        for j in range(n_c):
+                            acc += Hb[a, j] * Hb[b, j]
+                        Vb[a, b] = acc
+                        Vb[b, a] = acc
+            else:
+                for a in range(m):
+                    for b in range(a + 1):
+                        acc = 0.0
+                        for i in range(n_r):
+                            acc += Hb[i, a] * Hb[i, b]
+                        Vb[a, b] = acc
+                        Vb[b, a] = acc
+            _tred2(Vb, d[lanes], e[lanes], m)
+            expo[lanes] = ex
+            slot[lanes] = kk
+            lanes += 1
+        if lanes == _LANES or (k == k1 - 1 and lanes > 0):
+            if lanes == 1:  # a lone matrix: a zero tridiagonal as partner
+                for j in range(m):
+                    d[1, j] = 0.0
+                    e[1, j] = 0.0
+            _tql2(V[0], d[0], e[0], V[1], d[1], e[1], m)
+            for b in range(lanes):
+                _finish_decomposition(V[b], d[b], H[b], n_r, n_c, expo[b], U, S, L, slot[b], order)
+            lanes = 0
+
+
+def _hankel_decompositions(
+    x: np.ndarray, k0: int, k1: int, n_r: int, n_c: int, centre: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The decompositions of Hankel matrices ``k0 <= k < k1`` (see _decompose_into), as arrays.
+
+    Returns ``U`` (K, m, n_r), ``S`` (K, m) and ``L`` (K,) for ``K = k1 - k0``, ``m = min(n_r,
+    n_c)``; entry ``k - k0`` holds matrix ``k``, with rows ``U[k - k0, L[k - k0]:]`` left 0.
+    """
+    m = min(n_r, n_c)
+    n_k = max(k1 - k0, 0)
+    U = np.zeros((n_k, m, n_r))
+    S = np.zeros((n_k, m))
+    L = np.zeros(n_k, np.int64)
+    _decompose_into(x, k0, k1, n_r, n_c, bool(centre), U, S, L, k0, max(n_k, 1))
     return U, S, L
 
 
 @njit(cache=True)
-def _raw_kernel(x, t0, t1, n_r, n_c, U, S, L, kbase):  # pragma: no cover - compiled
-    """``x_tilde(t)`` (step 6) for ``t0 <= t < t1``; Hankel data indexed from ``kbase``."""
-    out = np.zeros(t1 - t0)
+def _raw_into(x, t0, t1, n_r, n_c, U, S, L, base, R, out):  # pragma: no cover - compiled
+    """``out[t] = x_tilde(t)`` (steps 4-6) for ``t0 <= t < t1``; returns whether all are finite.
+
+    The Hankel decompositions are read from slots ``(k - base) % R`` (see _decompose_into).
+    """
+    finite = True
     for t in range(t0, t1):
-        kp = t - n_c - n_r + 1 - kbase
-        kf = t - n_r + 2 - kbase
+        kp = (t - n_c - n_r + 1 - base) % R
+        kf = (t - n_r + 2 - base) % R
         lp = L[kp]
         lf = L[kf]
         xhat = 0.0
@@ -579,24 +702,255 @@ def _raw_kernel(x, t0, t1, n_r, n_c, U, S, L, kbase):  # pragma: no cover - comp
             dmean = 0.0
         if dvar <= _STAT_TOL * n_r * amax * amax:
             dvar = 0.0
-        out[t - t0] = xhat * dmean * dvar  # Eq. (11)
-    return out
+        value = xhat * dmean * dvar  # Eq. (11)
+        out[t] = value
+        if not math.isfinite(value):
+            finite = False
+    return finite
+
+
+@njit(cache=True)
+def _extend_channels(
+    x, n_x, raw, ws, ns, centre, U, S, L, t_next, k_next, n_new
+):  # pragma: no cover
+    """Steps 1-6 of every channel for the samples ``x[:, :n_x]`` (the engine of _RSSTBank).
+
+    Channel ``c`` has windows ``(ws[c], ns[c])``, samples ``x[c]``, raw scores ``raw[c]`` (final
+    below ``t_next[c]``) and a ring of Hankel decompositions (slot ``k % R``) that holds matrices
+    up to ``k_next[c]``: ``S[c]``, ``L[c]`` and block ``c`` of the flat ``U``, where the channels'
+    blocks of ``R m w`` values (``m = min(w, n)``) follow one another. Computes the scores
+    ``t_next[c] <= t < n_x - max(n, w - 1)`` that the samples now complete, decomposing only the
+    matrices not in the ring, and sets ``n_new[c]`` to their number. Returns 0; or, changing
+    nothing, the ring size ``R`` the new scores need if the ring is smaller; or -1 if a score
+    overflowed (then ``raw``, ``t_next`` and ``k_next`` are left as they were).
+    """
+    n_ch = x.shape[0]
+    ring = L.shape[1]
+    need = 0
+    for c in range(n_ch):
+        t1 = n_x - max(ns[c], ws[c] - 1)
+        if t1 > t_next[c]:
+            need = max(need, t1 - t_next[c] + ns[c] + 1)  # matrices t0 - n - w + 1 .. t1 - w + 1
+    if need > ring:
+        return need
+    finite = True
+    block = 0  # where channel c's block of U starts
+    for c in range(n_ch):
+        w = ws[c]
+        n = ns[c]
+        m = min(w, n)
+        Uc = U[block : block + ring * m * w].reshape((ring, m, w))
+        block += ring * m * w
+        t0 = t_next[c]
+        t1 = n_x - max(n, w - 1)
+        n_new[c] = 0
+        if t1 <= t0:
+            continue
+        k_lo, k_hi = t0 - n - w + 1, t1 - w + 2  # Hankel matrices needed by t0 <= t < t1
+        start = max(k_lo, k_next[c])  # earlier ones are in the ring (H_f then, H_p now)
+        _decompose_into(x[c], start, k_hi, w, n, centre, Uc, S[c], L[c], 0, ring)
+        if not _raw_into(x[c], t0, t1, w, n, Uc, S[c], L[c], 0, ring, raw[c]):
+            finite = False
+        n_new[c] = t1 - t0
+    if not finite:
+        for c in range(n_ch):
+            for t in range(t_next[c], t_next[c] + n_new[c]):
+                raw[c, t] = 0.0
+            n_new[c] = 0
+        return -1
+    for c in range(n_ch):
+        if n_new[c] > 0:
+            t_next[c] += n_new[c]
+            k_next[c] = t_next[c] - ws[c] + 2  # k_hi
+    return 0
+
+
+@njit(cache=True)
+def _normalise_into(raw, n_x, half, noise_floor, out, queue):  # pragma: no cover - compiled
+    """Step 7 of ``raw[:n_x]`` into ``out[:n_x]``, bit for bit as :func:`normalise_scores`.
+
+    ``M(t)`` is the running maximum over ``|tau - t| <= half`` (a monotone queue of indices in
+    ``queue``, O(n_x)); maxima and the IEEE division are exact, so the result is the same as
+    ``scipy.ndimage.maximum_filter1d`` followed by the same division.
+    """
+    top = 0.0
+    for t in range(n_x):
+        if raw[t] > top:
+            top = raw[t]
+    floor = noise_floor * top
+    head = 0
+    tail = 0
+    nxt = 0  # next index to enter the window
+    for t in range(n_x):
+        hi = min(t + half, n_x - 1)
+        while nxt <= hi:
+            v = raw[nxt]
+            while tail > head and raw[queue[tail - 1]] <= v:
+                tail -= 1
+            queue[tail] = nxt
+            tail += 1
+            nxt += 1
+        while queue[head] < t - half:
+            head += 1
+        den = max(raw[queue[head]], floor)
+        out[t] = raw[t] / den if den > 0.0 else 0.0
+
+
+@njit(cache=True)
+def _sort_by_height(heights, count, order):  # pragma: no cover - compiled
+    """``order[:count]``: indices of ``heights[:count]`` in increasing height (heap sort)."""
+    for a in range(count):
+        order[a] = a
+    for end in range(count, 1, -1):
+        if end == count:  # build the max-heap
+            first = count // 2 - 1
+        else:
+            first = 0
+        for top in range(first, -1, -1):  # sift order[top] down in order[:end]
+            root = top
+            while True:
+                child = 2 * root + 1
+                if child >= end:
+                    break
+                if child + 1 < end and heights[order[child + 1]] > heights[order[child]]:
+                    child += 1
+                if heights[order[child]] <= heights[order[root]]:
+                    break
+                order[root], order[child] = order[child], order[root]
+                root = child
+        order[0], order[end - 1] = order[end - 1], order[0]  # the largest to the end
+
+
+@njit(cache=True)
+def _find_peaks_into(x, n_x, threshold, distance, peaks, heights, scratch):  # pragma: no cover
+    """``scipy.signal.find_peaks(x[:n_x], height=threshold, distance=distance)`` into ``peaks``.
+
+    Returns the number of peaks (``peaks[:count]``, increasing), or -1 when two peaks of equal
+    height are closer than ``distance``: scipy then keeps the one its (unstable) sort of the
+    heights puts last, which this function does not reproduce, so the caller asks scipy.
+    ``peaks``, ``heights`` (``>= n_x // 2 + 1``) and ``scratch`` (int, ``(2, >= n_x // 2 + 1)``)
+    are work space.
+    """
+    # local maxima, plateaus at their middle (rounded down), as scipy's _local_maxima_1d
+    count = 0
+    i = 1
+    i_max = n_x - 1
+    while i < i_max:
+        if x[i - 1] < x[i]:
+            i_ahead = i + 1
+            while i_ahead < i_max and x[i_ahead] == x[i]:
+                i_ahead += 1
+            if x[i_ahead] < x[i]:
+                if threshold <= x[i]:  # the height condition
+                    peaks[count] = (i + i_ahead - 1) // 2
+                    heights[count] = x[i]
+                    count += 1
+                i = i_ahead
+        i += 1
+    if distance <= 1 or count < 2:
+        return count
+    # the distance condition: highest first, a kept peak removes the others within distance
+    for a in range(count):
+        b = a + 1
+        while b < count and peaks[b] - peaks[a] < distance:
+            if heights[b] == heights[a]:
+                return -1
+            b += 1
+    keep = scratch[0]  # 1 keep, 0 removed
+    order = scratch[1]
+    _sort_by_height(heights, count, order)  # order[count - 1] is the highest peak
+    for a in range(count):
+        keep[a] = 1
+    for r in range(count - 1, -1, -1):
+        j = order[r]
+        if keep[j] == 0:
+            continue
+        k = j - 1
+        while k >= 0 and peaks[j] - peaks[k] < distance:
+            keep[k] = 0
+            k -= 1
+        k = j + 1
+        while k < count and peaks[k] - peaks[j] < distance:
+            keep[k] = 0
+            k += 1
+    kept = 0
+    for a in range(count):
+        if keep[a]:
+            peaks[kept] = peaks[a]
+            kept += 1
+    return kept
+
+
+@njit(cache=True)
+def _events_channels(raw, n_x, ws, ns, noise_floor, threshold, seps, scores):  # pragma: no cover
+    """Step 7 and the changing times of every channel, merged in time order (then channel).
+
+    Returns ``(times, channels, inexact)``: the events of the channels whose peaks
+    _find_peaks_into could pick, and a flag per channel where it could not (equal-height peaks
+    within the separation; the caller then asks scipy). ``scores[c, :n_x]`` gets channel ``c``'s
+    normalised score.
+    """
+    n_ch = raw.shape[0]
+    size = n_x // 2 + 1  # more than the local maxima of n_x samples
+    queue = np.empty(max(n_x, 1), np.int64)
+    heights = np.empty(size)
+    scratch = np.empty((2, size), np.int64)
+    ev_t = np.empty(n_ch * size, np.int64)  # channel c's peaks at ev_t[start[c] : start[c + 1]]
+    start = np.zeros(n_ch + 1, np.int64)
+    inexact = np.zeros(n_ch, np.bool_)
+    for c in range(n_ch):
+        _normalise_into(raw[c], n_x, ws[c] + ns[c] - 1, noise_floor, scores[c], queue)
+        count = _find_peaks_into(
+            scores[c], n_x, threshold, seps[c], ev_t[start[c] :], heights, scratch
+        )
+        if count < 0:
+            inexact[c] = True
+            count = 0
+        start[c + 1] = start[c] + count
+    n_ev = start[n_ch]
+    times = np.empty(n_ev, np.int64)
+    channels = np.empty(n_ev, np.int64)
+    pos = start[:n_ch].copy()
+    for out in range(n_ev):  # merge the channels' sorted lists; ties: lower channel first
+        best = -1
+        for c in range(n_ch):
+            if pos[c] < start[c + 1] and (best < 0 or ev_t[pos[c]] < ev_t[pos[best]]):
+                best = c
+        times[out] = ev_t[pos[best]]
+        channels[out] = best
+        pos[best] += 1
+    return times, channels, inexact
 
 
 def _raw_range(x: np.ndarray, t0: int, t1: int, w: int, n: int, centre: bool) -> np.ndarray:
-    """``x_tilde`` for ``t0 <= t < t1`` of a validated signal (all windows inside ``x``)."""
-    k0 = t0 - n - w + 1
-    k1 = t1 - w + 2
-    U, S, L = _hankel_decompositions(x, k0, k1, w, n, centre)
-    return _raw_kernel(x, t0, t1, w, n, U, S, L, k0)
+    """``x_tilde`` of a validated signal, 0 outside ``t0 <= t < t1`` (all windows inside ``x``).
+
+    One call of the incremental engine with all samples at once (so the offline and the
+    incremental scores are one computation); raises if an Eq. (11) filter overflowed.
+    """
+    m = min(w, n)
+    ring = t1 - t0 + n + 1  # Hankel matrices t0 - n - w + 1 .. t1 - w + 1
+    raw = np.zeros((1, x.size))
+    code = _extend_channels(
+        np.ascontiguousarray(x)[None, :], x.size, raw, np.array([w]), np.array([n]), centre,
+        np.zeros(ring * m * w), np.zeros((1, ring, m)), np.zeros((1, ring), np.int64),
+        np.array([t0]), np.zeros(1, np.int64), np.zeros(1, np.int64),
+    )  # fmt: skip
+    if code < 0:
+        raise _overflow_error("x")
+    return raw[0]
+
+
+def _overflow_error(name: str) -> ValueError:
+    return ValueError(
+        f"{name} too large: the Eq. (11) filter |mu_f - mu_p| * |var_f - var_p| "
+        "overflowed; rescale the signal (the scores do not depend on its scale)"
+    )
 
 
 def _check_overflow(raw: np.ndarray, name: str = "x") -> None:
     if not np.all(np.isfinite(raw)):
-        raise ValueError(
-            f"{name} too large: the Eq. (11) filter |mu_f - mu_p| * |var_f - var_p| "
-            "overflowed; rescale the signal (the scores do not depend on its scale)"
-        )
+        raise _overflow_error(name)
 
 
 # --------------------------------------------------------------------------------------------
@@ -633,10 +987,7 @@ def rsst_raw_scores(x: ArrayLike, w: int, n: int, *, centre: bool = True) -> np.
     arr = _as_signal(x)
     _check_long_enough(arr.size, w, n)
     start, stop = w + n - 1, arr.size - max(n, w - 1)
-    raw = np.zeros(arr.size)
-    raw[start:stop] = _raw_range(arr, start, stop, w, n, bool(centre))
-    _check_overflow(raw)
-    return raw
+    return _raw_range(arr, start, stop, w, n, bool(centre))
 
 
 def normalise_scores(
@@ -880,6 +1231,205 @@ def rsst_scores_reference(
 # --------------------------------------------------------------------------------------------
 
 
+class _RSSTBank:
+    """Incremental RSST of several channels that arrive together (one trace, one column each).
+
+    The engine of :class:`RSSTStream` (one channel) and :class:`reward_shaping.pts.IncrementalPTS`
+    (a sensor trace): each :meth:`extend` is one numba call for all channels, which decomposes
+    only the Hankel matrices the new samples complete (into a ring that keeps the ``n + 1`` a
+    later chunk needs again) and computes the ``x_tilde(t)`` that became final; :meth:`events`
+    runs step 7 and the peak picking of all channels in one more call (:meth:`scores`: step 7).
+
+    The results are those of the offline functions, bit for bit, after any chunking: row ``c``
+    of :meth:`raw_scores` and :meth:`scores` equals ``rsst_raw_scores`` / ``rsst_scores`` of
+    channel ``c`` of the samples so far (once it has ``min_length`` samples; zeros before), and
+    :meth:`events` equals ``change_points(scores[c], threshold=..., min_separation=...)`` of every
+    channel. Step 7 here is a running maximum plus the same IEEE division as
+    :func:`normalise_scores` (exact); the peaks are ``scipy.signal.find_peaks``'s, re-implemented
+    for the batch, with scipy itself asked for a channel where two equal-height peaks compete
+    for one separation (scipy's pick then depends on the order its unstable sort leaves ties in).
+
+    Memory: the samples and raw scores of the current episode (``(n_channels, capacity)``,
+    doubled when full) and the ring of decompositions (``n + 1`` plus the largest chunk of
+    matrices per channel); :meth:`reset` keeps the capacity.
+
+    Parameters
+    ----------
+    windows : sequence of (int, int)
+        ``(w, n)`` of each channel: window length ``n_r`` (>= 2) and number of windows ``n_c``.
+    noise_floor : float in [0, 1], default 0.05
+        As in :func:`rsst_scores`.
+    centre : bool, default True
+        As in :func:`rsst_scores`.
+    """
+
+    def __init__(
+        self,
+        windows: Sequence[tuple[int, int]],
+        *,
+        noise_floor: float = DEFAULT_NOISE_FLOOR,
+        centre: bool = True,
+    ) -> None:
+        pairs = [_check_windows(w, n) for w, n in windows]
+        if not pairs:
+            raise ValueError("windows must hold at least one (w, n) pair, got none")
+        self.noise_floor = _check_fraction("noise_floor", noise_floor, allow_zero=True)
+        self.centre = bool(centre)
+        self.n_channels = len(pairs)
+        self.ws = np.array([w for w, _ in pairs], np.int64)
+        self.ns = np.array([n for _, n in pairs], np.int64)
+        self._m_max = max(min(w, n) for w, n in pairs)
+        self._block = [min(w, n) * w for w, n in pairs]  # U values per slot, per channel
+        self._x = np.empty((self.n_channels, _INITIAL_CAPACITY))
+        self._raw = np.zeros((self.n_channels, _INITIAL_CAPACITY))
+        self._U = np.zeros(0)
+        self._S = np.zeros((self.n_channels, 0, self._m_max))
+        self._L = np.zeros((self.n_channels, 0), np.int64)
+        self._t_next = np.zeros(self.n_channels, np.int64)
+        self._k_next = np.zeros(self.n_channels, np.int64)
+        self._n_new = np.zeros(self.n_channels, np.int64)
+        self._n = 0
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget all samples (start a new episode); the buffers keep their capacity."""
+        self._raw[:, : self._n] = 0.0
+        self._n = 0
+        self._t_next[:] = self.ws + self.ns - 1  # first sample whose x_tilde is not final yet
+        self._k_next[:] = 0  # first Hankel matrix not decomposed yet
+        self._n_new[:] = 0
+        self._scores: np.ndarray | None = None
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples (rows) received since the last :meth:`reset`."""
+        return self._n
+
+    def _reserve(self, size: int) -> None:
+        if size <= self._x.shape[1]:
+            return
+        capacity = max(size, 2 * self._x.shape[1])
+        x = np.empty((self.n_channels, capacity))
+        x[:, : self._n] = self._x[:, : self._n]
+        raw = np.zeros((self.n_channels, capacity))
+        raw[:, : self._n] = self._raw[:, : self._n]
+        self._x, self._raw = x, raw
+
+    def _grow_ring(self, size: int) -> None:
+        """Ring of ``size`` decompositions per channel, keeping those a later score needs."""
+        old = self._L.shape[1]
+        U = np.zeros(size * sum(self._block))
+        S = np.zeros((self.n_channels, size, self._m_max))
+        L = np.zeros((self.n_channels, size), np.int64)
+        at = 0
+        for c, block in enumerate(self._block):
+            k_lo = max(int(self._t_next[c] - self.ns[c] - self.ws[c] + 1), 0)
+            live = np.arange(k_lo, int(self._k_next[c]))
+            if live.size:
+                new_u = U[size * at : size * (at + block)].reshape(size, block)
+                old_u = self._U[old * at : old * (at + block)].reshape(old, block)
+                new_u[live % size] = old_u[live % old]
+                S[c, live % size] = self._S[c, live % old]
+                L[c, live % size] = self._L[c, live % old]
+            at += block
+        self._U, self._S, self._L = U, S, L
+
+    def extend(self, block: np.ndarray, name: str = "samples") -> np.ndarray:
+        """Append samples and compute the change scores they complete.
+
+        Parameters
+        ----------
+        block : array, shape (k, n_channels)
+            Finite float64 samples in time order (validated by the caller); ``k = 0`` is allowed.
+        name : str
+            The argument's name, for the overflow error message.
+
+        Returns
+        -------
+        array of int, shape (n_channels,)
+            Per channel, the number of samples whose ``x_tilde`` became final with this block
+            (a view, overwritten by the next call).
+
+        Raises
+        ------
+        ValueError
+            If an Eq. (11) filter overflowed; the bank is then left as it was.
+        """
+        k = block.shape[0]
+        if k == 0:
+            self._n_new[:] = 0
+            return self._n_new
+        self._reserve(self._n + k)
+        self._x[:, self._n : self._n + k] = block.T
+        while True:
+            code = _extend_channels(
+                self._x, self._n + k, self._raw, self.ws, self.ns, self.centre,
+                self._U, self._S, self._L, self._t_next, self._k_next, self._n_new,
+            )  # fmt: skip
+            if code <= 0:
+                break
+            self._grow_ring(code)
+        if code < 0:
+            raise _overflow_error(name)
+        self._n += k
+        self._scores = None
+        return self._n_new
+
+    def raw_scores(self) -> np.ndarray:
+        """``x_tilde`` so far, shape (n_channels, n_samples) (0 where not final yet); a copy."""
+        return self._raw[:, : self._n].copy()
+
+    def scores(self) -> np.ndarray:
+        """Normalised scores so far, shape (n_channels, n_samples); a copy.
+
+        Row ``c`` equals ``rsst_scores`` of channel ``c`` of the samples so far once it has
+        ``min_length`` samples, and is all zeros before.
+        """
+        if self._scores is None:
+            self._scores = np.zeros((self.n_channels, self._n))
+            queue = np.empty(max(self._n, 1), np.int64)
+            for c in range(self.n_channels):
+                _normalise_into(
+                    self._raw[c], self._n, int(self.ws[c] + self.ns[c] - 1), self.noise_floor,
+                    self._scores[c], queue,
+                )  # fmt: skip
+        return self._scores.copy()
+
+    def events(self, threshold: float, separations: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Changing times of every channel so far, sorted by time, then channel.
+
+        Parameters
+        ----------
+        threshold : float in (0, 1]
+            As in :func:`change_points`.
+        separations : array of int, shape (n_channels,)
+            ``min_separation`` of each channel (>= 1).
+
+        Returns
+        -------
+        times, channels : arrays of int, shape (n_events,)
+            Channel ``c``'s times are ``change_points(scores()[c], threshold=threshold,
+            min_separation=separations[c])``.
+        """
+        scores = np.zeros((self.n_channels, self._n))
+        times, channels, inexact = _events_channels(
+            self._raw, self._n, self.ws, self.ns, self.noise_floor, float(threshold),
+            separations, scores,
+        )  # fmt: skip
+        self._scores = scores
+        if inexact.any():  # equal-height peaks compete for one separation: scipy decides
+            extra = [
+                (change_points(scores[c], threshold=threshold, min_separation=int(sep)), c)
+                for c, sep in enumerate(separations)
+                if inexact[c]
+            ]
+            times = np.concatenate([times, *(p for p, _ in extra)])
+            channels = np.concatenate([channels, *(np.full(p.size, c) for p, c in extra)])
+            order = np.lexsort((channels, times))
+            times, channels = times[order], channels[order]
+        return times, channels
+
+
 class RSSTStream:
     """RSST of a signal fed chunk by chunk; ``scores()`` equals :func:`rsst_scores` exactly.
 
@@ -890,10 +1440,12 @@ class RSSTStream:
     re-normalises the stored raw scores (O(n_samples), no linear algebra). After any chunking,
     ``scores()`` is bit-for-bit ``rsst_scores(samples_so_far, w, n, ...)``; before
     ``min_length(w, n)`` samples have arrived it is all zeros (``rsst_scores`` would raise).
+    A one-channel :class:`_RSSTBank`.
 
     Memory: the samples and raw scores of the current episode (two float arrays, doubled when
-    full) plus the ``n + 1`` most recent Hankel decompositions; :meth:`reset` empties them and
-    keeps the allocated capacity, so memory is bounded by the longest episode.
+    full) plus a ring of Hankel decompositions (the ``n + 1`` a later chunk needs again plus the
+    largest chunk); :meth:`reset` empties them and keeps the allocated capacity, so memory is
+    bounded by the longest episode (and the largest chunk).
 
     Parameters
     ----------
@@ -927,41 +1479,31 @@ class RSSTStream:
         self.noise_floor = _check_fraction("noise_floor", noise_floor, allow_zero=True)
         self.centre = bool(centre)
         self.min_length = self.w + self.n + max(self.n, self.w - 1)
-        self._x = np.empty(_INITIAL_CAPACITY)
-        self._raw = np.zeros(_INITIAL_CAPACITY)
-        self.reset()
+        self._bank = _RSSTBank([(self.w, self.n)], noise_floor=self.noise_floor, centre=centre)
 
     def reset(self) -> None:
         """Forget all samples (start a new episode); the buffers keep their capacity."""
-        self._n = 0
-        self._t_next = self.w + self.n - 1  # first sample whose x_tilde is not computed yet
-        self._raw[:] = 0.0
-        m = min(self.w, self.n)
-        self._kbase = 0
-        self._U = np.zeros((0, m, self.w))
-        self._S = np.zeros((0, m))
-        self._L = np.zeros(0, np.int64)
-        self._scores: np.ndarray | None = None
+        self._bank.reset()
 
     @property
     def n_samples(self) -> int:
         """Number of samples received since the last :meth:`reset`."""
-        return self._n
+        return self._bank.n_samples
 
     @property
     def n_final(self) -> int:
         """Samples ``[0, n_final)`` have their final ``x_tilde`` (later ones are still 0)."""
-        return max(self._t_next, 0) if self._n >= self.min_length else 0
+        return int(self._bank._t_next[0]) if self.n_samples >= self.min_length else 0
 
-    def _reserve(self, size: int) -> None:
-        if size <= self._x.size:
-            return
-        capacity = max(size, 2 * self._x.size)
-        x = np.empty(capacity)
-        x[: self._n] = self._x[: self._n]
-        raw = np.zeros(capacity)
-        raw[: self._n] = self._raw[: self._n]
-        self._x, self._raw = x, raw
+    @property
+    def _x(self) -> np.ndarray:
+        """The sample buffer (its size is the capacity)."""
+        return self._bank._x[0]
+
+    @property
+    def _L(self) -> np.ndarray:
+        """The step-3 counts of the ring of Hankel decompositions (its size is the ring's)."""
+        return self._bank._L[0]
 
     def extend(self, samples: ArrayLike) -> int:
         """Append samples and compute the change scores they complete.
@@ -979,39 +1521,15 @@ class RSSTStream:
         new = _as_signal(samples, "samples", allow_scalar=True)
         if new.size == 0:
             return 0
-        w, n = self.w, self.n
-        self._reserve(self._n + new.size)
-        self._x[self._n : self._n + new.size] = new
-        self._n += new.size
-        self._scores = None
-        t0, t1 = self._t_next, self._n - max(n, w - 1)
-        if t1 <= t0:
-            return 0
-        k_lo, k_hi = t0 - n - w + 1, t1 - w + 2  # Hankel matrices needed by t0 <= t < t1
-        cached_hi = self._kbase + self._L.size
-        start = max(k_lo, cached_hi)
-        U, S, L = _hankel_decompositions(self._x, start, k_hi, w, n, self.centre)
-        keep = slice(max(k_lo - self._kbase, 0), None)
-        if start > k_lo:  # reuse the decompositions of H_f(t) computed earlier as H_p now
-            U = np.concatenate((self._U[keep], U))
-            S = np.concatenate((self._S[keep], S))
-            L = np.concatenate((self._L[keep], L))
-        raw = _raw_kernel(self._x, t0, t1, w, n, U, S, L, k_lo)
-        if not np.all(np.isfinite(raw)):
-            self._n -= new.size  # leave the stream as it was
-            _check_overflow(raw, "samples")
-        self._raw[t0:t1] = raw
-        self._t_next = t1
-        self._U, self._S, self._L, self._kbase = U, S, L, k_lo
-        return t1 - t0
+        return int(self._bank.extend(new[:, None])[0])
 
     def samples(self) -> np.ndarray:
         """Copy of the samples so far, shape (n_samples,)."""
-        return self._x[: self._n].copy()
+        return self._bank._x[0, : self.n_samples].copy()
 
     def raw_scores(self) -> np.ndarray:
         """``x_tilde`` so far, shape (n_samples,) (0 where not final yet, as at the edges)."""
-        return self._raw[: self._n].copy()
+        return self._bank._raw[0, : self.n_samples].copy()
 
     def scores(self) -> np.ndarray:
         """Normalised scores of the samples so far, shape (n_samples,).
@@ -1019,11 +1537,4 @@ class RSSTStream:
         Equal (``np.array_equal``) to ``rsst_scores(self.samples(), w, n, ...)`` whenever at
         least ``min_length(w, n)`` samples have arrived; zeros before.
         """
-        if self._scores is None:
-            if self._n < self.min_length:
-                self._scores = np.zeros(self._n)
-            else:
-                self._scores = normalise_scores(
-                    self._raw[: self._n], self.w, self.n, noise_floor=self.noise_floor
-                )
-        return self._scores.copy()
+        return self._bank.scores()[0]

@@ -258,6 +258,32 @@ def test_incremental_reset_starts_a_new_episode() -> None:
         assert pts.sequence() == phase_transfer_sequence(trace, WALK_PTS_CONFIG)
 
 
+def test_incremental_overflow_leaves_every_channel_unchanged() -> None:
+    """All channels are extended in one call: a chunk that overflows in one is not appended."""
+    trace = _noisy_steps(3)
+    pts = IncrementalPTS(None, 3)
+    pts.extend(trace[:150])
+    huge = trace[150:200].copy()
+    huge[:, 1] = 1e120  # Eq. (11) overflows in channel 1 only
+    with pytest.raises(ValueError, match="samples too large"):
+        pts.extend(huge)
+    assert pts.n_samples == 150
+    assert pts.sequence() == phase_transfer_sequence(trace[:150])
+    pts.extend(trace[150:])
+    assert pts.sequence() == phase_transfer_sequence(trace)
+
+
+def test_incremental_equals_offline_with_equal_peaks() -> None:
+    """Piecewise-constant channels repeat windows exactly, so equal change scores (ties) occur."""
+    trace = _steps(400, [[60, 75, 200, 215], [100, 112, 300], [150, 160, 170, 350]])
+    config = PTSConfig.default(3, min_separation=40)  # wider than w + n: peaks of 1 compete
+    pts = IncrementalPTS(config, 3)
+    for chunk in np.array_split(trace, 7):
+        pts.extend(chunk)
+        assert pts.events() == phase_transfer_events(trace[: pts.n_samples], config)
+    assert len(pts.sequence()) >= 6
+
+
 # ------------------------------------------------------------------ bad input
 
 

@@ -6,12 +6,16 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from scipy.signal import find_peaks
 
 from benchmarks.shaping_rsst import SIGNAL_KINDS, match_change_points, rsst_accuracy
 from reward_shaping.rsst import (
     DEFAULT_NOISE_FLOOR,
     RSSTStream,
+    _events_channels,
+    _find_peaks_into,
     _hankel_decompositions,
+    _RSSTBank,
     change_points,
     min_length,
     n_essential,
@@ -97,6 +101,39 @@ def test_kernel_singular_values_vectors_and_step3_count() -> None:
             assert L[k] == n_essential(s)
             overlap = np.abs(np.sum(u.T * U[k], axis=1))  # same vectors up to sign
             np.testing.assert_allclose(overlap[: L[k]], 1.0, atol=1e-12)
+
+
+def _same_decompositions(a, b, offset: int = 0) -> bool:
+    """Bit-for-bit equal S, L and essential rows of U; b holds a's matrices from ``offset``."""
+    (Ua, Sa, La), (Ub, Sb, Lb) = a, b
+    part = slice(offset, offset + Lb.size)
+    if not (np.array_equal(Sa[part], Sb) and np.array_equal(La[part], Lb)):
+        return False
+    return all(np.array_equal(Ua[offset + k, : Lb[k]], Ub[k, : Lb[k]]) for k in range(Lb.size))
+
+
+@pytest.mark.parametrize("centre", [True, False])
+@pytest.mark.parametrize("w,n", [(10, 10), (8, 4), (4, 12), (6, 6), (3, 1)])
+def test_kernel_result_does_not_depend_on_its_partner(w: int, n: int, centre: bool) -> None:
+    """The QL sweeps of two matrices run interleaved: every pairing gives the same bits."""
+    rng = np.random.default_rng([w, n])
+    spikes = np.zeros(90)
+    spikes[[20, 47, 48, 70]] = [1.0, -2.0, 2.0, 1.0]  # sparse Gram matrices (zero rows)
+    signals = [
+        rng.standard_normal(90),
+        np.repeat(rng.integers(0, 3, 10).astype(float), 9),  # ties, flat stretches
+        spikes,
+        np.r_[np.zeros(30), np.ones(30), 3.0 + rng.standard_normal(30)],
+    ]
+    for x in signals:
+        n_mats = x.size - w - n + 2
+        whole = _hankel_decompositions(x, 0, n_mats, w, n, centre)
+        assert whole[2].max() > 0
+        for start in (1, 2, 3):  # shifts which matrices share the QL sweeps
+            part = _hankel_decompositions(x, start, n_mats - start, w, n, centre)
+            assert _same_decompositions(whole, part, start)
+        for k in (0, 5, n_mats - 1):  # alone
+            assert _same_decompositions(whole, _hankel_decompositions(x, k, k + 1, w, n, centre), k)
 
 
 # ------------------------------------------------------------------ the interpretation choices
@@ -234,6 +271,84 @@ def test_change_points_threshold_and_separation() -> None:
     assert change_points(np.zeros(10)).dtype == np.intp
 
 
+def _peaks(x: np.ndarray, threshold: float, distance: int) -> np.ndarray | None:
+    """_find_peaks_into as find_peaks would be called; None where it defers to scipy."""
+    size = x.size // 2 + 1
+    peaks, heights, scratch = (
+        np.empty(size, np.int64),
+        np.empty(size),
+        np.empty((2, size), np.int64),
+    )
+    count = _find_peaks_into(x, x.size, threshold, distance, peaks, heights, scratch)
+    return None if count < 0 else peaks[:count]
+
+
+def _check_peaks(x: np.ndarray, threshold: float, distance: int) -> bool:
+    """Assert the transcription equals find_peaks, or defers only where equal peaks compete."""
+    ours = _peaks(x, threshold, distance)
+    if ours is not None:
+        assert np.array_equal(ours, find_peaks(x, height=threshold, distance=distance)[0])
+        return True
+    candidates, props = find_peaks(x, height=threshold)
+    h = props["peak_heights"]
+    close = np.abs(candidates[:, None] - candidates[None, :]) < distance
+    assert np.any(close & (h[:, None] == h[None, :]) & ~np.eye(h.size, dtype=bool))
+    return False
+
+
+@SETTINGS
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n_samples=st.integers(0, 120),
+    levels=st.integers(2, 12),
+    threshold=st.sampled_from([0.05, 0.3, 0.5, 1.0]),
+    distance=st.integers(1, 25),
+)
+def test_find_peaks_transcription_matches_scipy(
+    seed: int, n_samples: int, levels: int, threshold: float, distance: int
+) -> None:
+    """Quantised signals: plateaus, equal heights."""
+    rng = np.random.default_rng(seed)
+    x = rng.integers(0, levels, n_samples) / (levels - 1)
+    x[rng.random(n_samples) < 0.3] = 0.0
+    _check_peaks(x, threshold, distance)
+
+
+def test_find_peaks_transcription_on_real_scores() -> None:
+    """Separations up to w + n never see equal peaks on noisy signals; wider ones may (two
+    local maxima of x_s = 1 within the separation), where scipy decides."""
+    rng = np.random.default_rng(5)
+    deferred = 0
+    for kind in range(3):
+        scores = rsst_scores(_random_signal(rng, 400, kind), 10, 10)
+        for distance in (1, 5, 20):
+            assert _check_peaks(scores, 0.5, distance)
+        deferred += not _check_peaks(scores, 0.5, 60)
+    assert deferred > 0
+
+
+def test_bank_events_ask_scipy_where_equal_peaks_compete() -> None:
+    bank = _RSSTBank([(5, 5), (5, 5)])
+    bank.extend(np.zeros((60, 2)))
+    raw = np.zeros(60)
+    raw[[20, 24, 45]] = [1.0, 1.0, 0.7]  # 20 and 24: equal maxima closer than w + n = 10
+    bank._raw[0, :60] = raw
+    bank._raw[1, :60] = 0.5 * raw[::-1]
+    seps = np.array([10, 3], np.int64)
+    _, _, inexact = _events_channels(
+        bank._raw, 60, bank.ws, bank.ns, bank.noise_floor, 0.5, seps, np.zeros((2, 60))
+    )
+    assert inexact.tolist() == [True, False]
+    times, channels = bank.events(0.5, seps)
+    expected = sorted(
+        (int(t), c)
+        for c, r in enumerate(bank.raw_scores())
+        for t in change_points(normalise_scores(r, 5, 5), min_separation=int(seps[c]))
+    )
+    assert list(zip(times.tolist(), channels.tolist(), strict=True)) == expected
+    assert 20 in times[channels == 0] or 24 in times[channels == 0]
+
+
 # ------------------------------------------------------------------ synthetic accuracy
 
 
@@ -323,6 +438,40 @@ def test_stream_equals_offline_for_any_chunking(
     stream = RSSTStream(w, n, centre=centre, noise_floor=0.1)
     final = _feed(stream, x, sizes)[-1]
     assert np.array_equal(final, rsst_scores(x, w, n, centre=centre, noise_floor=0.1))
+
+
+@SETTINGS
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    sizes=st.lists(st.integers(0, 70), min_size=1, max_size=10),
+    centre=st.booleans(),
+)
+def test_bank_of_channels_equals_offline_per_channel(
+    seed: int, sizes: list[int], centre: bool
+) -> None:
+    """Channels of different windows fed together; each row is its channel's offline result."""
+    windows = [(10, 10), (16, 4), (4, 12), (3, 1), (8, 6)]
+    rng = np.random.default_rng(seed)
+    trace = np.column_stack([_random_signal(rng, 260, c % 3) for c in range(len(windows))])
+    bank = _RSSTBank(windows, centre=centre, noise_floor=0.1)
+    pos = 0
+    for size in [*sizes, trace.shape[0]]:
+        new = bank.extend(trace[pos : pos + size])
+        pos = min(pos + size, trace.shape[0])
+        assert bank.n_samples == pos and new.shape == (len(windows),)
+        raw, scores = bank.raw_scores(), bank.scores()
+        times, channels = bank.events(0.5, np.array([w + n for w, n in windows]))
+        expected = []
+        for c, (w, n) in enumerate(windows):
+            if pos < min_length(w, n):
+                assert not raw[c].any() and not scores[c].any()
+                continue
+            x = trace[:pos, c]
+            assert np.array_equal(raw[c], rsst_raw_scores(x, w, n, centre=centre))
+            s = rsst_scores(x, w, n, centre=centre, noise_floor=0.1)
+            assert np.array_equal(scores[c], s)
+            expected += [(int(t), c) for t in change_points(s, min_separation=w + n)]
+        assert list(zip(times.tolist(), channels.tolist(), strict=True)) == sorted(expected)
 
 
 def test_stream_reset_and_bounded_memory() -> None:
