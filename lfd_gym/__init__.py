@@ -22,12 +22,16 @@ __version__ = "0.1.0"
 ENV_IDS: tuple[str, ...] = (
     "lfd_gym/SitUp-v0",
     "lfd_gym/SitUpJoint-v0",
+    "lfd_gym/Walk-v0",
+    "lfd_gym/WalkJoint-v0",
     "lfd_gym/AppleReach-v0",
 )
 
 _ENTRY_POINTS: dict[str, tuple[str, int]] = {
     "lfd_gym/SitUp-v0": ("lfd_gym.envs.sit_up:SitUpEnv", 2),
     "lfd_gym/SitUpJoint-v0": ("lfd_gym.envs.sit_up_joint:SitUpJointEnv", 60),
+    "lfd_gym/Walk-v0": ("lfd_gym.envs.walk:WalkEnv", 4),
+    "lfd_gym/WalkJoint-v0": ("lfd_gym.envs.walk_joint:WalkJointEnv", 80),
     "lfd_gym/AppleReach-v0": ("lfd_gym.envs.apple_reach:AppleReachEnv", 200),
 }
 

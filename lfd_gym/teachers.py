@@ -137,3 +137,154 @@ class SitUpTeacher:
             mujoco.mj_applyFT(model, data, f, torque, p, body, data.qfrc_applied)
             st["prev"][k] = p
         st["prev_t"] = t
+
+
+# Ranges of the walk teacher's variation between demonstrations.
+_WALK_ONSET = (0.10, 0.20)  # s, start of the first pull after the episode start
+_WALK_PERIOD = (0.38, 0.42)  # s, between two pulls (alternating arms)
+_WALK_LIFT = (0.05, 0.07)  # m, how far a pulled hand is raised
+_WALK_SWAY = (0.04, 0.05)  # m, how far both hands sway towards the pulled arm's side
+_WALK_CARRY = (30.0, 40.0)  # N per hand, part of the robot's weight the teacher carries
+_WALK_PULL_DURATION = (0.16, 0.24)  # s, up and down of one pull
+_WALK_SPEED = (0.22, 0.25)  # m/s, the teacher's hands lead the robot forward at this speed
+_WALK_STIFFNESS = (1000.0, 1500.0)  # N/m, teacher's hold
+_WALK_MAX_FORCE = (90.0, 110.0)  # N per hand, teacher's strength
+_WALK_LEAD_RAMP = 0.2  # s, the hands accelerate to the walking speed over this time
+
+
+@dataclass
+class WalkTeacher:
+    """A person walking the standing robot by both lower arms (Section IV, Figs. 5 and 11a).
+
+    The teacher holds the robot's grip points (``l_grip``/``r_grip``) with compliant hands
+    (the saturating spring-damper of this module, plus an upward ``carry`` force per hand: the
+    teacher bears part of the robot's weight, as an adult walking a toddler does) that lead the
+    robot forward at ``speed`` and steady it. Every ``period`` seconds it pulls one hand up by
+    ``lift`` for ``pull_duration``, alternating arms (``first`` arm first), and sways both hands
+    by ``sway`` towards the pulled arm's side, moving the robot's weight onto that leg. The
+    robot's reactive leg controller (``WalkEnv``) answers each pull by stepping with the
+    opposite leg. The hand targets are in ``hand_targets(t)``; ``sample(rng)`` varies timing,
+    reach and force between demonstrations.
+
+    Parameters
+    ----------
+    onset : float
+        Time (s) of the first pull; the hands start leading forward at the same time.
+    period : float
+        Time (s) between the starts of two pulls.
+    n_pulls : int
+        Number of pulls (steps asked for).
+    first : str
+        ``"left"`` or ``"right"``: the arm pulled first.
+    lift : float
+        Height (m) by which a pulled hand is raised.
+    sway : float
+        Distance (m) by which both hands sway towards the pulled arm's side during a pull and
+        stay there until the next pull (shifting the robot's weight onto that side's leg).
+    carry : float
+        Upward force (N) per hand with which the teacher holds part of the robot's weight.
+    pull_duration : float
+        Duration (s) of one pull, up and down (a sin^2 bump).
+    speed : float
+        Forward speed (m/s) of the teacher's hands.
+    stiffness : float
+        Stiffness K (N/m) of the teacher's hold.
+    damping : float
+        Damping D (N s/m) of the teacher's hold.
+    max_force : float
+        Largest force (N) per hand.
+    """
+
+    onset: float = 0.15
+    period: float = 0.40
+    n_pulls: int = 4
+    first: str = "left"
+    lift: float = 0.06
+    sway: float = 0.045
+    carry: float = 35.0
+    pull_duration: float = 0.20
+    speed: float = 0.235
+    stiffness: float = 1250.0
+    damping: float = 20.0
+    max_force: float = 100.0
+    _state: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.first not in ("left", "right"):
+            raise ValueError(f"first must be 'left' or 'right', got {self.first!r}")
+
+    @classmethod
+    def sample(cls, rng: np.random.Generator) -> WalkTeacher:
+        """A teacher with timing and force drawn from the documented ranges."""
+        return cls(
+            onset=float(rng.uniform(*_WALK_ONSET)),
+            period=float(rng.uniform(*_WALK_PERIOD)),
+            lift=float(rng.uniform(*_WALK_LIFT)),
+            sway=float(rng.uniform(*_WALK_SWAY)),
+            carry=float(rng.uniform(*_WALK_CARRY)),
+            pull_duration=float(rng.uniform(*_WALK_PULL_DURATION)),
+            speed=float(rng.uniform(*_WALK_SPEED)),
+            stiffness=float(rng.uniform(*_WALK_STIFFNESS)),
+            max_force=float(rng.uniform(*_WALK_MAX_FORCE)),
+        )
+
+    def params(self) -> dict[str, float | int | str]:
+        """The teacher's parameters as a plain dict (for ``info`` and demonstration metadata)."""
+        return {k: v for k, v in asdict(self).items() if not k.startswith("_")}
+
+    def pull_times(self) -> list[tuple[float, str]]:
+        """Start time (s) and arm of each pull."""
+        other = {"left": "right", "right": "left"}
+        arms = [self.first if k % 2 == 0 else other[self.first] for k in range(self.n_pulls)]
+        return [(self.onset + k * self.period, arm) for k, arm in enumerate(arms)]
+
+    def begin(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Take hold of the robot: remember its grip points."""
+        sites = [model.site(f"{s}_grip").id for s in "lr"]
+        start = np.array([data.site_xpos[i] for i in sites])
+        self._state = {
+            "sites": sites,
+            "bodies": [int(model.site_bodyid[i]) for i in sites],
+            "start": start,
+            "prev": start.copy(),
+            "prev_t": float(data.time),
+        }
+
+    def hand_targets(self, t: float) -> np.ndarray:
+        """Teacher hand positions (m), shape (2, 3) (left, right), at time ``t``."""
+        targets = self._state["start"].copy()
+        u = t - self.onset
+        if u > 0.0:
+            r = _WALK_LEAD_RAMP
+            targets[:, 0] += self.speed * (0.5 * u * u / r if u < r else u - 0.5 * r)
+        side = 0.0
+        for t_k, arm in self.pull_times():
+            tau = (t - t_k) / self.pull_duration
+            if tau <= 0.0:
+                break
+            to = self.sway if arm == "left" else -self.sway
+            side += (to - side) * min_jerk(tau)
+            if tau < 1.0:
+                targets[0 if arm == "left" else 1, 2] += self.lift * np.sin(np.pi * tau) ** 2
+        targets[:, 1] += side
+        return targets
+
+    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Write the teacher's forces for the coming sensor period into ``data.qfrc_applied``."""
+        st = self._state
+        t = float(data.time)
+        data.qfrc_applied[:] = 0.0
+        targets = self.hand_targets(t)
+        dt = max(t - st["prev_t"], 1e-9)
+        torque = np.zeros(3)
+        for k, (site, body) in enumerate(zip(st["sites"], st["bodies"], strict=True)):
+            p = data.site_xpos[site].copy()
+            v = (p - st["prev"][k]) / dt
+            f = self.stiffness * (targets[k] - p) - self.damping * v
+            f[2] += self.carry
+            norm = float(np.linalg.norm(f))
+            if norm > self.max_force:
+                f *= self.max_force / norm
+            mujoco.mj_applyFT(model, data, f, torque, p, body, data.qfrc_applied)
+            st["prev"][k] = p
+        st["prev_t"] = t

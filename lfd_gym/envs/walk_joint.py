@@ -1,0 +1,180 @@
+"""Child-humanoid walk with continuous joint targets: ``lfd_gym/WalkJoint-v0`` (deep RL)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from lfd_gym.envs.child_humanoid import JOINT_NAMES
+from lfd_gym.envs.walk import WalkBase
+from lfd_gym.teachers import WalkTeacher
+
+#: Joints the agent commands by default: those the walk keyframes move, plus knees and ankles.
+DEFAULT_WALK_JOINTS: tuple[str, ...] = (
+    "torso_roll",
+    "l_hip_pitch", "r_hip_pitch", "l_hip_roll", "r_hip_roll",
+    "l_knee", "r_knee", "l_ankle_pitch", "r_ankle_pitch", "l_ankle_roll", "r_ankle_roll",
+)  # fmt: skip
+
+_UPRIGHT_LIMIT = np.radians(20.0)  # rad, the fall angle of Walk-v0 (head roll/pitch/yaw)
+
+
+class WalkJointEnv(WalkBase):
+    """Child-humanoid walk with normalised joint-position targets (for deep RL).
+
+    ## Description
+    The scene, servo gains, sensors, state grid, fall test and supported condition of
+    ``Walk-v0`` (see ``WalkEnv``), with a continuous action: position targets for
+    ``controlled_joints`` every ``control_dt`` seconds; the other joints are held at the
+    home posture of Table II. Episodes last 1.6 s (``max_episode_steps`` = 80 at the default
+    0.02 s control period). While supported the reactive leg controller drives the joints (as in
+    ``Walk-v0``) and the action has no effect.
+
+    ## Action Space
+    ``Box(-1, 1, (len(controlled_joints),), float32)``: -1 and +1 are the lower and upper limits
+    of each joint's range in the MJCF (``env.unwrapped.joint_low/high``); the default joints are
+    torso_roll, l/r_hip_pitch, l/r_hip_roll, l/r_knee, l/r_ankle_pitch, l/r_ankle_roll. An action
+    outside the box raises ``ValueError`` (nothing is clipped).
+
+    ## Observation Space
+    As ``Walk-v0``: ``Box(-inf, inf, (63,), float64)``.
+
+    ## Rewards
+    ``reward = reward_forward + reward_upright + reward_success + reward_ctrl`` with
+    ``reward_type="dense"``:
+    ``reward_forward = forward_weight * (x_head(t) - x_head(t - control_dt)) / control_dt``
+    (forward head speed, m/s),
+    ``reward_upright = upright_weight * (1 - max(|roll|, |pitch|) / 20 deg)`` of the head (1 when
+    level, 0 at the fall angle),
+    ``reward_success = 1`` while the head is in the goal cell s_19 of ``Walk-v0`` and upright,
+    ``reward_ctrl = -ctrl_cost_weight * ||a_t - a_{t-1}||^2``. With ``reward_type="sparse"`` only
+    ``reward_success``. Each term is in ``info["reward_<term>"]``.
+
+    ## Starting State
+    As ``Walk-v0``.
+
+    ## Episode End
+    Terminates on a fall (a head Euler angle beyond +-20 degrees, the fail test of ``Walk-v0``);
+    otherwise the registered ``TimeLimit`` (80 steps = 1.6 s) truncates. A physics blow-up
+    truncates with ``info["physics_error"]``. ``info["is_success"]``: at the goal at this step.
+
+    ## Arguments
+    | kwarg | default | meaning |
+    |---|---|---|
+    | ``supported`` | False | teacher's assistance and the reactive leg controller |
+    | ``teacher`` | None | a fixed ``WalkTeacher``; None draws one per episode |
+    | ``controlled_joints`` | the 11 leg and torso-roll joints | joints in the action |
+    | ``control_dt`` | 0.02 | s, a multiple of ``sensor_dt`` |
+    | ``reward_type`` | "dense" | "dense" or "sparse" |
+    | ``forward_weight`` | 1.0 | weight of the forward head speed |
+    | ``upright_weight`` | 0.1 | weight of the upright term |
+    | ``ctrl_cost_weight`` | 0.01 | weight of the action-change penalty |
+    | ``reset_noise_scale`` | 0.01 | rad, uniform joint noise at reset |
+    | ``render_mode``, ``width``, ``height`` | None, 480, 480 | rendering |
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    def __init__(
+        self,
+        *,
+        supported: bool = False,
+        teacher: WalkTeacher | None = None,
+        controlled_joints: tuple[str, ...] = DEFAULT_WALK_JOINTS,
+        control_dt: float = 0.02,
+        reward_type: str = "dense",
+        forward_weight: float = 1.0,
+        upright_weight: float = 0.1,
+        ctrl_cost_weight: float = 0.01,
+        reset_noise_scale: float = 0.01,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 480,
+    ) -> None:
+        unknown = [j for j in controlled_joints if j not in JOINT_NAMES]
+        if unknown or not controlled_joints or len(set(controlled_joints)) < len(controlled_joints):
+            raise ValueError(
+                f"controlled_joints must be distinct names from {JOINT_NAMES}, "
+                f"got {controlled_joints!r}"
+            )
+        if reward_type not in ("dense", "sparse"):
+            raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
+        for name, value in (
+            ("forward_weight", forward_weight),
+            ("upright_weight", upright_weight),
+            ("ctrl_cost_weight", ctrl_cost_weight),
+        ):
+            if not (np.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value}")
+        super().__init__(
+            control_dt=control_dt,
+            supported=supported,
+            teacher=teacher,
+            reset_noise_scale=reset_noise_scale,
+            render_mode=render_mode,
+            width=width,
+            height=height,
+        )
+        self.controlled_joints = tuple(controlled_joints)
+        self.reward_type = reward_type
+        self.forward_weight = float(forward_weight)
+        self.upright_weight = float(upright_weight)
+        self.ctrl_cost_weight = float(ctrl_cost_weight)
+        self._act_idx = np.array([JOINT_NAMES.index(j) for j in self.controlled_joints])
+        self._act_mid = 0.5 * (self.joint_low + self.joint_high)[self._act_idx]
+        self._act_half = 0.5 * (self.joint_high - self.joint_low)[self._act_idx]
+        n = len(self.controlled_joints)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
+        self._prev_action = np.zeros(n)
+        self._prev_head_x = 0.0
+
+    def home_action(self) -> np.ndarray:
+        """The normalised action that holds the home posture."""
+        return ((self._home[self._act_idx] - self._act_mid) / self._act_half).astype(np.float32)
+
+    def teaching_action(self) -> np.ndarray:
+        """Action while the teacher walks the robot: hold the home posture (it has no effect)."""
+        return self.home_action()
+
+    def reset_model(self) -> np.ndarray:
+        obs = super().reset_model()
+        self._prev_action = self.home_action().astype(np.float64)
+        self._prev_head_x = float(self.head_position()[0])
+        return obs
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        a = np.asarray(self._check_action(action), dtype=np.float64)
+        if not self.supported:
+            target = self._ctrl_ref.copy()
+            target[self._act_idx] = self._act_mid + a * self._act_half
+            self._set_targets(target)
+        trace, error = self._simulate(self._samples_per_step, self._physics_hook())
+        _, fell = self._step_outcome()
+        fell = fell and error is None
+        success = error is None and not fell and self.at_goal()
+        terms = {"reward_success": float(success)}
+        x = float(self.data.xpos[self._head_id, 0])
+        if self.reward_type == "dense":
+            terms["reward_forward"] = self.forward_weight * (x - self._prev_head_x) / self.dt
+            roll, pitch, _ = self.head_euler()
+            tilt = max(abs(roll), abs(pitch))
+            terms["reward_upright"] = self.upright_weight * (1.0 - tilt / _UPRIGHT_LIMIT)
+            change = float(np.dot(a - self._prev_action, a - self._prev_action))
+            terms["reward_ctrl"] = -self.ctrl_cost_weight * change
+        self._prev_action = a
+        self._prev_head_x = x
+        reward = float(sum(terms.values()))
+        info: dict[str, Any] = {
+            "sensor_trace": trace,
+            **terms,
+            "is_success": success,
+            "state_index": self.state_index(),
+        }
+        if error is not None:
+            info["physics_error"] = error
+        if self.render_mode == "human":
+            self.render()
+        return self._get_obs(), reward, fell, error is not None, info
