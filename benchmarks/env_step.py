@@ -2,9 +2,10 @@
 
 For every id in ``lfd_gym.ENV_IDS`` (or those given on the command line) this runs whole episodes
 through ``env.step`` (keyframe or random actions, sensor recording included, resets included) and
-each episode again through a bare ``mujoco.mj_step(model, data, frame_skip)`` loop on the env's
-model (the full integration state at reset via ``mj_getState``/``mj_setState``, the joint targets
-the env held at the end of each step, the same number of physics steps), alternating env episode
+each episode again through bare ``mujoco.mj_step`` calls on the env's
+model (the full integration state at reset via ``mj_getState``/``mj_setState``, and the controls
+and applied forces of every ``mj_step`` call the env made, recorded in an untimed pass), alternating
+env episode
 and raw replay so that load changes on a shared machine hit both alike, and prints:
 
 * env steps/s and simulated physics steps/s through the env,
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import sys
 import time
 
 import gymnasium as gym
@@ -32,21 +34,66 @@ _STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # the full state the physics integ
 _REFERENCE = "HumanoidStandup-v5"  # Gymnasium's own humanoid, the same measurement as a yardstick
 
 
+class _RecordingMujoco:
+    """Stands in for the ``mujoco`` module inside lfd_gym's env modules while recording: logs
+    the controls and step count of every ``mj_step`` call, so the raw loop replays exactly."""
+
+    def __init__(self, log: list) -> None:
+        self._log = log
+
+    def __getattr__(self, name: str):
+        return getattr(mujoco, name)
+
+    def mj_step(self, model, data, nstep: int = 1) -> None:
+        self._log.append((data.ctrl.copy(), data.qfrc_applied.copy(), nstep))
+        mujoco.mj_step(model, data, nstep)
+
+
 def _record(env: gym.Env, actions: list, seeds: list[int]) -> list:
-    """Reset states and the joint targets after each step, per episode (untimed)."""
+    """Full state at reset and every (ctrl, applied force, nstep) the env stepped (untimed)."""
+    u = env.unwrapped
+    modules = [
+        m
+        for name, m in sys.modules.items()
+        if name.startswith("lfd_gym.envs.") and getattr(m, "mujoco", None) is mujoco
+    ]
+    episodes = []
+    for seed in seeds:
+        env.reset(seed=seed)
+        state = np.empty(mujoco.mj_stateSize(u.model, _STATE))
+        mujoco.mj_getState(u.model, u.data, state, _STATE)
+        calls: list = []
+        for m in modules:
+            m.mujoco = _RecordingMujoco(calls)
+        try:
+            done, steps = False, 0
+            while not done:
+                _, _, terminated, truncated, _ = env.step(actions[steps % len(actions)])
+                steps += 1
+                done = terminated or truncated
+        finally:
+            for m in modules:
+                m.mujoco = mujoco
+        if not calls:  # an env that steps MuJoCo elsewhere (e.g. Gymnasium's): per-step ctrl
+            raise RuntimeError("no mj_step calls were recorded")
+        episodes.append((state, calls, steps))
+    return episodes
+
+
+def _record_gymnasium(env: gym.Env, actions: list, seeds: list[int]) -> list:
+    """For Gymnasium's own envs: full reset state and the ctrl held during each step."""
     u = env.unwrapped
     episodes = []
     for seed in seeds:
         env.reset(seed=seed)
         state = np.empty(mujoco.mj_stateSize(u.model, _STATE))
         mujoco.mj_getState(u.model, u.data, state, _STATE)
-        ctrls = []
-        done = False
+        calls, done = [], False
         while not done:
-            _, _, terminated, truncated, _ = env.step(actions[len(ctrls) % len(actions)])
-            ctrls.append(u.data.ctrl.copy())
+            _, _, terminated, truncated, _ = env.step(actions[len(calls) % len(actions)])
+            calls.append((u.data.ctrl.copy(), u.data.qfrc_applied.copy(), u.frame_skip))
             done = terminated or truncated
-        episodes.append((state, ctrls))
+        episodes.append((state, calls, len(calls)))
     return episodes
 
 
@@ -63,15 +110,16 @@ def _env_episode(env: gym.Env, actions: list, seed: int) -> tuple[float, int]:
     return time.perf_counter() - t0, steps
 
 
-def _raw_episode(model: mujoco.MjModel, data: mujoco.MjData, episode: tuple, frame_skip: int):
-    """Replay one recorded episode with bare ``mj_step(model, data, frame_skip)``."""
-    state, ctrls = episode
+def _raw_episode(model: mujoco.MjModel, data: mujoco.MjData, episode: tuple) -> float:
+    """Replay one recorded episode with bare ``mj_step`` calls (same controls and forces)."""
+    state, calls, _ = episode
     t0 = time.perf_counter()
     mujoco.mj_resetData(model, data)
     mujoco.mj_setState(model, data, state, _STATE)
-    for ctrl in ctrls:
+    for ctrl, applied, nstep in calls:
         data.ctrl[:] = ctrl
-        mujoco.mj_step(model, data, frame_skip)
+        data.qfrc_applied[:] = applied
+        mujoco.mj_step(model, data, nstep)
     return time.perf_counter() - t0
 
 
@@ -79,23 +127,24 @@ def bench(env_id: str, n_episodes: int, rounds: int) -> dict[str, float]:
     """Alternate env episodes with raw replays of the same episodes; medians over rounds."""
     env = gym.make(env_id)
     u = env.unwrapped
-    model, frame_skip = u.model, u.frame_skip
+    model = u.model
     data = mujoco.MjData(model)
     env.action_space.seed(0)
     actions = [env.action_space.sample() for _ in range(4096)]
     ratios, env_rates, raw_rates, step_rates, per_episode = [], [], [], [], []
     for r in range(rounds):
         seeds = [1000 * r + ep for ep in range(n_episodes)]
-        episodes = _record(env, actions, seeds)
+        record = _record if env_id.startswith("lfd_gym/") else _record_gymnasium
+        episodes = record(env, actions, seeds)
         env_s = raw_s = 0.0
         steps = 0
         for seed, episode in zip(seeds, episodes, strict=True):
             seconds, n = _env_episode(env, actions, seed)
             env_s += seconds
             steps += n
-            raw_s += _raw_episode(model, data, episode, frame_skip)
-        physics = steps * frame_skip
-        assert steps == sum(len(e[1]) for e in episodes)
+            raw_s += _raw_episode(model, data, episode)
+        assert steps == sum(e[2] for e in episodes)
+        physics = sum(n for e in episodes for *_, n in e[1])  # lead-ins included
         env_rates.append(physics / env_s)
         raw_rates.append(physics / raw_s)
         ratios.append(raw_s / env_s)
