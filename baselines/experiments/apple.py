@@ -40,6 +40,7 @@ The committed results (one core; wall times in each meta.json)::
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import sys
@@ -568,7 +569,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(
         prog="python -m baselines.experiments.apple", description=__doc__.splitlines()[0]
     )
-    parser.add_argument("experiment", choices=["table1", "table2", "figures", "success", "all"])
+    parser.add_argument(
+        "experiment", choices=["table1", "table2", "figures", "success", "all", "index"]
+    )
     parser.add_argument("--seeds", type=int, nargs="+", default=list(DEFAULT_SEEDS),
                         help="PI² seeds (table1, table2)")  # fmt: skip
     parser.add_argument("--seed", type=int, default=0, help="PI² seed (figures, success)")
@@ -586,7 +589,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     todo = (
         ["table1", "table2", "figures", "success"]
         if args.experiment == "all"
-        else [args.experiment]
+        else [] if args.experiment == "index" else [args.experiment]
     )
     for name in todo:
         out = args.out if (args.out and len(todo) == 1) else os.path.join(RESULTS, name)
@@ -599,6 +602,32 @@ def main(argv: Sequence[str] | None = None) -> None:
         else:
             print(success(args.demos, args.apples, args.cost, args.seed, args.demo_seed,
                           args.iterations, out).to_string())  # fmt: skip
+    write_index(RESULTS)
+
+
+def write_index(directory: str) -> None:
+    """``directory/meta.json`` for the group: each sub-experiment's command, seeds and revision.
+
+    Rebuilt from the sub-directories' own meta.json after every run (or with ``index``).
+    """
+    t0 = time.perf_counter()
+    experiments, seeds, wall = {}, set(), 0.0
+    for name in sorted(os.listdir(directory)):
+        path = os.path.join(directory, name, "meta.json")
+        if not os.path.isfile(path):
+            continue
+        with open(path) as f:
+            sub = json.load(f)
+        experiments[name] = {k: sub.get(k) for k in ("command", "revision", "dirty", "wall_time_s")}
+        seeds.update(sub.get("seeds") or [])
+        wall += float(sub.get("wall_time_s") or 0.0)
+    write_meta(
+        directory,
+        command="python -m baselines.experiments.apple index",
+        seeds=sorted(seeds),
+        wall_time_s=wall + time.perf_counter() - t0,
+        extra={"experiments": experiments, "note": "index of the sub-directories' meta.json"},
+    )
 
 
 if __name__ == "__main__":
