@@ -33,6 +33,38 @@ _SITUP_LIFT = (0.27, 0.33)  # m, final hand height above the hips
 _SITUP_ARC_HEIGHT = 0.60  # m, height above the hips of the control point of the lifting arc
 
 
+def _hold(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    state: dict,
+    targets: np.ndarray,
+    stiffness: float,
+    damping: float,
+    max_force: float,
+    lift_force: float = 0.0,
+) -> None:
+    """The teachers' grip: F = clip_norm(K (target - p) - D v + lift e_z, F_max) at each grip site.
+
+    ``state`` holds the grip ``sites``, their ``bodies``, the previous positions ``prev`` and time
+    ``prev_t`` (the velocity is their finite difference over one sensor period); it is updated.
+    """
+    t = float(data.time)
+    dt = max(t - state["prev_t"], 1e-9)
+    torque = np.zeros(3)
+    for k, (site, body) in enumerate(zip(state["sites"], state["bodies"], strict=True)):
+        p = data.site_xpos[site].copy()
+        v = (p - state["prev"][k]) / dt
+        f = stiffness * (targets[k] - p) - damping * v
+        if lift_force:
+            f[2] += lift_force
+        norm = float(np.linalg.norm(f))
+        if norm > max_force:
+            f *= max_force / norm
+        mujoco.mj_applyFT(model, data, f, torque, p, body, data.qfrc_applied)
+        state["prev"][k] = p
+    state["prev_t"] = t
+
+
 @dataclass
 class SitUpTeacher:
     """A person lifting the lying robot to sitting by both lower arms.
@@ -124,19 +156,7 @@ class SitUpTeacher:
             st["prev"] = np.array([data.site_xpos[i] for i in st["sites"]])
             st["prev_t"] = t
             return
-        targets = self.hand_targets(t)
-        dt = max(t - st["prev_t"], 1e-9)
-        torque = np.zeros(3)
-        for k, (site, body) in enumerate(zip(st["sites"], st["bodies"], strict=True)):
-            p = data.site_xpos[site].copy()
-            v = (p - st["prev"][k]) / dt
-            f = self.stiffness * (targets[k] - p) - self.damping * v
-            norm = float(np.linalg.norm(f))
-            if norm > self.max_force:
-                f *= self.max_force / norm
-            mujoco.mj_applyFT(model, data, f, torque, p, body, data.qfrc_applied)
-            st["prev"][k] = p
-        st["prev_t"] = t
+        _hold(model, data, st, self.hand_targets(t), self.stiffness, self.damping, self.max_force)
 
 
 # Ranges of the walk teacher's variation between demonstrations.
@@ -274,17 +294,13 @@ class WalkTeacher:
         st = self._state
         t = float(data.time)
         data.qfrc_applied[:] = 0.0
-        targets = self.hand_targets(t)
-        dt = max(t - st["prev_t"], 1e-9)
-        torque = np.zeros(3)
-        for k, (site, body) in enumerate(zip(st["sites"], st["bodies"], strict=True)):
-            p = data.site_xpos[site].copy()
-            v = (p - st["prev"][k]) / dt
-            f = self.stiffness * (targets[k] - p) - self.damping * v
-            f[2] += self.carry
-            norm = float(np.linalg.norm(f))
-            if norm > self.max_force:
-                f *= self.max_force / norm
-            mujoco.mj_applyFT(model, data, f, torque, p, body, data.qfrc_applied)
-            st["prev"][k] = p
-        st["prev_t"] = t
+        _hold(
+            model,
+            data,
+            st,
+            self.hand_targets(t),
+            self.stiffness,
+            self.damping,
+            self.max_force,
+            lift_force=self.carry,
+        )
