@@ -504,6 +504,7 @@ def main(argv: Sequence[str] | None = None) -> None:
 if __name__ == "__main__":
     main()
 
+
 def __getattr__(name: str) -> Any:
     """Lazy re-export of the apple task's human demonstrations (``lfd_gym.human_demos``)."""
     if name in ("HumanDemo", "human_demonstrations"):

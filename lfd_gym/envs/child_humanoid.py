@@ -28,6 +28,7 @@ import math
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any, Protocol
 
 import mujoco
 import numpy as np
@@ -55,7 +56,6 @@ _INSTABILITY_WARNINGS = (
 )
 # They are contiguous in mjtWarning, so one slice of ``data.warning.number`` holds them all.
 _WARNING_SLICE = slice(int(_INSTABILITY_WARNINGS[0]), int(_INSTABILITY_WARNINGS[-1]) + 1)
-
 
 
 def keyframe_targets(angles_deg: dict[str, float]) -> np.ndarray:
@@ -88,6 +88,21 @@ def min_jerk(tau: float) -> float:
     return tau**3 * (10.0 + tau * (-15.0 + 6.0 * tau))
 
 
+class Teacher(Protocol):
+    """What a humanoid task needs of its teacher (``lfd_gym.teachers``)."""
+
+    onset: float
+
+    @classmethod
+    def sample(cls, rng: np.random.Generator) -> Teacher: ...
+
+    def begin(self, model: mujoco.MjModel, data: mujoco.MjData) -> None: ...
+
+    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None: ...
+
+    def params(self) -> dict[str, Any]: ...
+
+
 @dataclass(frozen=True)
 class SensorChannel:
     """One channel of a task's sensor trace.
@@ -112,12 +127,19 @@ class ChildHumanoidEnv(MujocoEnv):
     """Base class of the child-humanoid tasks; see the task classes for the manuals.
 
     Subclasses set ``_SCENE`` (the MJCF file in ``assets/``), ``_CHANNELS`` (the sensor trace),
-    and implement ``_decision``/``_reward`` logic in their ``step``.
+    ``_TEACHER`` (the supported condition's teacher class), optionally ``_MONITORED``, set
+    ``_home_targets`` and implement ``step``. The constructor checks the arguments every
+    humanoid task shares (``supported``, ``teacher``, ``reset_noise_scale``).
     """
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"]}  # noqa: RUF012
     _SCENE: str = ""
     _CHANNELS: tuple[SensorChannel, ...] = ()
+    #: The task's teacher class (supported condition), or None.
+    _TEACHER: type[Teacher] | None = None
+    #: MuJoCo sensors recorded at every sample besides the trace (``monitored()``); the head
+    #: IMU quaternion always is.
+    _MONITORED: tuple[str, ...] = ()
     #: seconds between two recorded sensor samples (the paper's 0.005 s)
     sensor_dt: float = 0.005
 
@@ -125,12 +147,30 @@ class ChildHumanoidEnv(MujocoEnv):
         self,
         *,
         control_dt: float,
+        supported: bool,
+        teacher: Teacher | None,
+        reset_noise_scale: float,
         observation_space: Space | None,
         render_mode: str | None,
         width: int,
         height: int,
-        camera_name: str,
+        camera_name: str = "side",
     ) -> None:
+        if not isinstance(supported, bool | np.bool_):
+            raise TypeError(f"supported must be a bool, got {supported!r}")
+        kind = self._TEACHER
+        if teacher is not None and (kind is None or not isinstance(teacher, kind)):
+            expected = "no teacher" if kind is None else f"a {kind.__name__}"
+            raise TypeError(f"teacher must be {expected} or None, got {type(teacher).__name__}")
+        if not (np.isfinite(reset_noise_scale) and reset_noise_scale >= 0.0):
+            raise ValueError(
+                f"reset_noise_scale must be a finite number >= 0, got {reset_noise_scale}"
+            )
+        self.supported = bool(supported)
+        self.reset_noise_scale = float(reset_noise_scale)
+        self._fixed_teacher = teacher
+        #: The teacher of the current episode (supported condition only), else None.
+        self.teacher: Teacher | None = None
         model_path = os.path.join(ASSET_DIR, self._SCENE)
         # frame_skip is set properly once the model's timestep is known (below).
         super().__init__(
@@ -179,6 +219,16 @@ class ChildHumanoidEnv(MujocoEnv):
         self._trace_cols = np.array(cols, dtype=np.intp)
         self._pitch_idx = np.array(self._pitch_channels, dtype=np.intp)
         self._quat_cols = np.arange(self._head_quat_adr.start, self._head_quat_adr.stop)
+        # Monitored sensors: recorded at every sample next to the trace, not part of it.
+        monitored = ("head_quat", *(n for n in self._MONITORED if n != "head_quat"))
+        self._monitor_cols = {}
+        for name in monitored:
+            sl = self._sensor_slice(name)
+            self._monitor_cols[name] = np.arange(sl.start, sl.stop)
+        self._monitor: dict[str, np.ndarray] = {}
+        self._clear_monitor()
+        #: Joint targets (rad, actuator order) of the task's home posture; set by the task.
+        self._home_targets = np.zeros(m.nu)
         self._ctrl_ref = np.zeros(m.nu)
         self._move_from = np.zeros(m.nu)
         self._move_to = np.zeros(m.nu)
@@ -296,7 +346,21 @@ class ChildHumanoidEnv(MujocoEnv):
         if ctrl is not None and n_samples:
             self._ctrl_ref = ctrl[n_samples - 1].copy()
         raw = raw[:n_samples]
-        return self._channels_from_raw(raw[:, self._trace_cols], raw[:, self._quat_cols]), error
+        self._monitor = {name: raw[:, cols] for name, cols in self._monitor_cols.items()}
+        return self._channels_from_raw(raw[:, self._trace_cols], self._monitor["head_quat"]), error
+
+    def _clear_monitor(self) -> None:
+        self._monitor = {name: np.zeros((0, len(c))) for name, c in self._monitor_cols.items()}
+
+    def monitored(self, name: str) -> np.ndarray:
+        """Per-sample values of a monitored sensor over the last step, shape (k, sensor dim).
+
+        ``name`` is ``"head_quat"`` or one of the task's ``_MONITORED`` sensors; the rows are
+        the samples of the last step's ``info["sensor_trace"]`` (none after a reset).
+        """
+        if name not in self._monitor:
+            raise KeyError(f"{name!r} is not monitored; monitored: {tuple(self._monitor)}")
+        return self._monitor[name]
 
     def _ctrl_schedule(self, n_samples: int) -> np.ndarray | None:
         """Joint targets for each of the next ``n_samples`` periods (None: unchanged)."""
@@ -340,6 +404,42 @@ class ChildHumanoidEnv(MujocoEnv):
         self._set_targets(ctrl)
         mujoco.mj_forward(self.model, self.data)
 
+    def _reset_to_home(self) -> None:
+        """Start an episode at the home posture; draw this episode's teacher when supported.
+
+        Every joint starts at ``_home_targets`` + U(-``reset_noise_scale``, +) rad (clipped into
+        its range), at rest, with the home posture as the servo targets. In the supported
+        condition the teacher is the fixed one given at construction, or one drawn with
+        ``Teacher.sample(np_random)``, and takes hold of the robot.
+        """
+        noise = self.np_random.uniform(
+            -self.reset_noise_scale, self.reset_noise_scale, size=len(JOINT_NAMES)
+        )
+        qpos = self.init_qpos.copy()
+        qpos[self._qpos_adr] = np.clip(self._home_targets + noise, self.joint_low, self.joint_high)
+        self._reset_physics(qpos, self.init_qvel.copy(), self._home_targets)
+        self._clear_monitor()
+        self.teacher = None
+        if self.supported and self._TEACHER is not None:
+            self.teacher = self._fixed_teacher or self._TEACHER.sample(self.np_random)
+            self.teacher.begin(self.model, self.data)
+
+    def _get_reset_info(self) -> dict[str, Any]:
+        info: dict[str, Any] = {"sensor_trace": self._current_sample(), "is_success": False}
+        if self.teacher is not None:
+            info["teacher"] = self.teacher.params()
+        return info
+
+    def _step_info(self, trace: np.ndarray, error: str | None, **items: Any) -> dict[str, Any]:
+        """The info dict of a step (``sensor_trace`` first, ``physics_error`` when there was
+        one); renders the frame in ``render_mode="human"``."""
+        info: dict[str, Any] = {"sensor_trace": trace, **items}
+        if error is not None:
+            info["physics_error"] = error
+        if self.render_mode == "human":
+            self.render()
+        return info
+
     # ------------------------------------------------------------------ input checks
     def _check_action(self, action: object) -> np.ndarray:
         """Return ``action`` as an array; raise ``ValueError`` naming the space unless it is in it.
@@ -362,3 +462,72 @@ class ChildHumanoidEnv(MujocoEnv):
         if arr.shape != space.shape:
             raise ValueError(f"action of shape {arr.shape} does not match the action space {space}")
         raise ValueError(f"action {action!r} is not an element of the action space {space}")
+
+
+class JointTargetControl:
+    """Continuous joint-target actions of the ``*Joint-v0`` humanoid ids (for deep RL).
+
+    Mixed into a ``ChildHumanoidEnv`` task: ``Box(-1, 1, (len(controlled_joints),), float32)``,
+    where -1 and +1 are the lower and upper limits of each joint's MJCF range; the joints not
+    controlled keep their current targets. ``_init_joint_control`` checks the shared kwargs.
+    """
+
+    controlled_joints: tuple[str, ...]
+    reward_type: str
+    _home_targets: np.ndarray
+    joint_low: np.ndarray
+    joint_high: np.ndarray
+    _ctrl_ref: np.ndarray
+
+    def _init_joint_control(
+        self, controlled_joints: tuple[str, ...], reward_type: str, **weights: float
+    ) -> None:
+        """Check and store ``controlled_joints``, ``reward_type`` and the reward weights.
+
+        Each weight becomes an attribute of the same name; all must be finite and >= 0.
+        """
+        joints = tuple(controlled_joints)
+        unknown = [j for j in joints if j not in JOINT_NAMES]
+        if unknown or not joints or len(set(joints)) < len(joints):
+            raise ValueError(
+                f"controlled_joints must be distinct names from {JOINT_NAMES}, got {joints!r}"
+            )
+        if reward_type not in ("dense", "sparse"):
+            raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
+        for name, value in weights.items():
+            if not (np.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value}")
+            setattr(self, name, float(value))
+        self.controlled_joints = joints
+        self.reward_type = reward_type
+        self._act_idx = np.array([JOINT_NAMES.index(j) for j in joints])
+        self._act_mid = 0.5 * (self.joint_low + self.joint_high)[self._act_idx]
+        self._act_half = 0.5 * (self.joint_high - self.joint_low)[self._act_idx]
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(len(joints),), dtype=np.float32)
+        self._prev_action = np.zeros(len(joints))
+
+    def reset_model(self) -> np.ndarray:
+        obs = super().reset_model()  # type: ignore[misc]
+        self._prev_action = self.home_action().astype(np.float64)
+        return obs
+
+    def home_action(self) -> np.ndarray:
+        """The normalised action that holds the task's home posture."""
+        home = self._home_targets[self._act_idx]
+        return ((home - self._act_mid) / self._act_half).astype(np.float32)
+
+    def teaching_action(self) -> np.ndarray:
+        """Action while the teacher moves the robot: hold the home posture."""
+        return self.home_action()
+
+    def _joint_targets(self, action: np.ndarray) -> np.ndarray:
+        """Joint targets (rad, actuator order) of a normalised action."""
+        target = self._ctrl_ref.copy()
+        target[self._act_idx] = self._act_mid + action * self._act_half
+        return target
+
+    def _action_change_cost(self, action: np.ndarray) -> float:
+        """``||a_t - a_{t-1}||^2``, and remember ``a_t``."""
+        diff = action - self._prev_action
+        self._prev_action = action
+        return float(np.dot(diff, diff))

@@ -73,6 +73,7 @@ class SitUpBase(ChildHumanoidEnv):
 
     _SCENE = "sit_up.xml"
     _CHANNELS = SITUP_CHANNELS
+    _TEACHER = SitUpTeacher
     pts_config = SITUP_PTS_CONFIG
     #: s at the start of each episode, before the first action takes effect (Section IV-A).
     lead_in: float = _SEGMENT_MARGIN
@@ -89,28 +90,18 @@ class SitUpBase(ChildHumanoidEnv):
         width: int,
         height: int,
     ) -> None:
-        if not isinstance(supported, bool | np.bool_):
-            raise TypeError(f"supported must be a bool, got {supported!r}")
-        if teacher is not None and not isinstance(teacher, SitUpTeacher):
-            raise TypeError(f"teacher must be a SitUpTeacher or None, got {type(teacher).__name__}")
-        if not (np.isfinite(reset_noise_scale) and reset_noise_scale >= 0.0):
-            raise ValueError(
-                f"reset_noise_scale must be a finite number >= 0, got {reset_noise_scale}"
-            )
         obs_dim = 2 * len(JOINT_NAMES) + 4 + 3 + 1
-        obs_space = spaces.Box(-np.inf, np.inf, shape=(obs_dim,), dtype=np.float64)
         super().__init__(
             control_dt=control_dt,
-            observation_space=obs_space,
+            supported=supported,
+            teacher=teacher,
+            reset_noise_scale=reset_noise_scale,
+            observation_space=spaces.Box(-np.inf, np.inf, shape=(obs_dim,), dtype=np.float64),
             render_mode=render_mode,
             width=width,
             height=height,
-            camera_name="side",
         )
-        self.supported = bool(supported)
-        self.reset_noise_scale = float(reset_noise_scale)
-        self._fixed_teacher = teacher
-        self.teacher: SitUpTeacher | None = None
+        self._home_targets = HOME_TARGETS.copy()
         if self.supported:
             self._free_joints()
         self._lying_head_height = 0.0
@@ -220,29 +211,13 @@ class SitUpBase(ChildHumanoidEnv):
 
     # ------------------------------------------------------------------ episode
     def reset_model(self) -> np.ndarray:
-        noise = self.np_random.uniform(
-            -self.reset_noise_scale, self.reset_noise_scale, size=len(JOINT_NAMES)
-        )
-        qpos = self.init_qpos.copy()
-        qpos[self._qpos_adr] = HOME_TARGETS + noise
-        qpos[self._qpos_adr] = np.clip(qpos[self._qpos_adr], self.joint_low, self.joint_high)
-        self._reset_physics(qpos, self.init_qvel.copy(), HOME_TARGETS)
+        self._reset_to_home()
         self._lying_head_height = self.head_height()
         self._lead_in_pending = self.lead_in > 0.0
-        if self.supported:
-            self.teacher = self._fixed_teacher or SitUpTeacher.sample(self.np_random)
-            self.teacher.begin(self.model, self.data)
         return self._get_obs()
 
     def _get_reset_info(self) -> dict[str, Any]:
-        info: dict[str, Any] = {
-            "sensor_trace": self._current_sample(),
-            "is_success": False,
-            "sitting": self.is_sitting(),
-        }
-        if self.teacher is not None:
-            info["teacher"] = self.teacher.params()
-        return info
+        return {**super()._get_reset_info(), "sitting": self.is_sitting()}
 
     def _teacher_hook(self):
         if self.teacher is None:
@@ -378,15 +353,12 @@ class SitUpEnv(SitUpBase):
         done = self._stage >= len(self.decision_times)
         success = done and error is None and self.is_sitting()
         reward = 1.0 if success else (-1.0 if (done or error) else 0.0)
-        info: dict[str, Any] = {
-            "sensor_trace": trace,
-            "reward_goal": reward,
-            "is_success": success,
-            "sitting": self.is_sitting(),
-            "state_index": self.state_index(),
-        }
-        if error is not None:
-            info["physics_error"] = error
-        if self.render_mode == "human":
-            self.render()
+        info = self._step_info(
+            trace,
+            error,
+            reward_goal=reward,
+            is_success=success,
+            sitting=self.is_sitting(),
+            state_index=self.state_index(),
+        )
         return self._get_obs(), reward, done and error is None, error is not None, info

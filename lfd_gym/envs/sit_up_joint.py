@@ -5,10 +5,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from gymnasium import spaces
 
-from lfd_gym.envs.child_humanoid import JOINT_NAMES
-from lfd_gym.envs.sit_up import HOME_TARGETS, SitUpBase
+from lfd_gym.envs.child_humanoid import JointTargetControl
+from lfd_gym.envs.sit_up import SitUpBase
 from lfd_gym.teachers import SitUpTeacher
 
 #: Joints the agent commands by default: the sagittal joints that the sit-up keyframes move.
@@ -21,7 +20,7 @@ DEFAULT_SITUP_JOINTS: tuple[str, ...] = (
 _HEAD_RISE_SCALE = 0.31  # m, head rise of the sitting posture (normalises reward_height)
 
 
-class SitUpJointEnv(SitUpBase):
+class SitUpJointEnv(JointTargetControl, SitUpBase):
     """Child-humanoid sit-up with normalised joint-position targets (for deep RL).
 
     ## Description
@@ -84,18 +83,6 @@ class SitUpJointEnv(SitUpBase):
         width: int = 480,
         height: int = 480,
     ) -> None:
-        unknown = [j for j in controlled_joints if j not in JOINT_NAMES]
-        if unknown or not controlled_joints or len(set(controlled_joints)) < len(controlled_joints):
-            raise ValueError(
-                f"controlled_joints must be distinct names from {JOINT_NAMES}, "
-                f"got {controlled_joints!r}"
-            )
-        if reward_type not in ("dense", "sparse"):
-            raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
-        if not (np.isfinite(ctrl_cost_weight) and ctrl_cost_weight >= 0.0):
-            raise ValueError(
-                f"ctrl_cost_weight must be a finite number >= 0, got {ctrl_cost_weight}"
-            )
         super().__init__(
             control_dt=control_dt,
             supported=supported,
@@ -105,54 +92,18 @@ class SitUpJointEnv(SitUpBase):
             width=width,
             height=height,
         )
-        self.controlled_joints = tuple(controlled_joints)
-        self.reward_type = reward_type
-        self.ctrl_cost_weight = float(ctrl_cost_weight)
-        self._act_idx = np.array([JOINT_NAMES.index(j) for j in self.controlled_joints])
-        self._act_mid = 0.5 * (self.joint_low + self.joint_high)[self._act_idx]
-        self._act_half = 0.5 * (self.joint_high - self.joint_low)[self._act_idx]
-        n = len(self.controlled_joints)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
-        self._prev_action = np.zeros(n)
-
-    def home_action(self) -> np.ndarray:
-        """The normalised action that holds the home keyframe."""
-        return ((HOME_TARGETS[self._act_idx] - self._act_mid) / self._act_half).astype(np.float32)
-
-    def teaching_action(self) -> np.ndarray:
-        """Action while a teacher moves the robot: hold the home keyframe."""
-        return self.home_action()
-
-    def reset_model(self) -> np.ndarray:
-        obs = super().reset_model()
-        self._prev_action = self.home_action().astype(np.float64)
-        return obs
-
-    def _command(self, a: np.ndarray) -> None:
-        target = self._ctrl_ref.copy()
-        target[self._act_idx] = self._act_mid + a * self._act_half
-        self._set_targets(target)
+        self._init_joint_control(controlled_joints, reward_type, ctrl_cost_weight=ctrl_cost_weight)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = np.asarray(self._check_action(action), dtype=np.float64)
-        trace, error = self._advance(lambda: self._command(a))
+        trace, error = self._advance(lambda: self._set_targets(self._joint_targets(a)))
         sitting = error is None and self.is_sitting()
         terms = {"reward_success": float(sitting)}
+        change = self._action_change_cost(a)
         if self.reward_type == "dense":
             rise = self.head_height() - self._lying_head_height
             terms["reward_height"] = rise / _HEAD_RISE_SCALE
-            change = float(np.sum((a - self._prev_action) ** 2))
             terms["reward_ctrl"] = -self.ctrl_cost_weight * change
-        self._prev_action = a
         reward = float(sum(terms.values()))
-        info: dict[str, Any] = {
-            "sensor_trace": trace,
-            **terms,
-            "is_success": sitting,
-            "sitting": sitting,
-        }
-        if error is not None:
-            info["physics_error"] = error
-        if self.render_mode == "human":
-            self.render()
+        info = self._step_info(trace, error, **terms, is_success=sitting, sitting=sitting)
         return self._get_obs(), reward, False, error is not None, info

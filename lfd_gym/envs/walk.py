@@ -155,13 +155,15 @@ def _tilted(quats: np.ndarray) -> np.ndarray:
 class WalkBase(ChildHumanoidEnv):
     """Scene, gains, sensors, state grid, failure test and supported condition of the walk ids.
 
-    The per-sample monitor reads the head position sensor of the scene alongside the trace (its
-    columns ride on ``_trace_cols`` and are split off in ``_channels_from_raw``), so every sensor
-    sample is checked without a Python call per sample.
+    The head position sensor of the scene is monitored (``monitored("head_pos")``: recorded at
+    every sample next to the trace), so the grid and fall tests check every sensor sample
+    without a Python call per sample.
     """
 
     _SCENE = "walk.xml"
     _CHANNELS = WALK_CHANNELS
+    _TEACHER = WalkTeacher
+    _MONITORED = ("head_pos",)
     pts_config = WALK_PTS_CONFIG
     #: Decision times t_j (s) of the paper's protocol and the end time of an episode.
     decision_times: tuple[float, ...] = (0.0, 0.4, 0.8, 1.2)
@@ -178,36 +180,19 @@ class WalkBase(ChildHumanoidEnv):
         width: int,
         height: int,
     ) -> None:
-        if not isinstance(supported, bool | np.bool_):
-            raise TypeError(f"supported must be a bool, got {supported!r}")
-        if teacher is not None and not isinstance(teacher, WalkTeacher):
-            raise TypeError(f"teacher must be a WalkTeacher or None, got {type(teacher).__name__}")
-        if not (np.isfinite(reset_noise_scale) and reset_noise_scale >= 0.0):
-            raise ValueError(
-                f"reset_noise_scale must be a finite number >= 0, got {reset_noise_scale}"
-            )
         obs_dim = 2 * len(JOINT_NAMES) + 4 + 3 + 3 + 1
-        obs_space = spaces.Box(-np.inf, np.inf, shape=(obs_dim,), dtype=np.float64)
         super().__init__(
             control_dt=control_dt,
-            observation_space=obs_space,
+            supported=supported,
+            teacher=teacher,
+            reset_noise_scale=reset_noise_scale,
+            observation_space=spaces.Box(-np.inf, np.inf, shape=(obs_dim,), dtype=np.float64),
             render_mode=render_mode,
             width=width,
             height=height,
-            camera_name="side",
         )
-        self.supported = bool(supported)
-        self.reset_noise_scale = float(reset_noise_scale)
-        self._fixed_teacher = teacher
-        self.teacher: WalkTeacher | None = None
         self._set_walk_gains()
-        n = len(self._CHANNELS)
-        head = self._sensor_slice("head_pos")
-        self._trace_cols = np.concatenate([self._trace_cols, np.arange(head.start, head.stop)])
-        self._sample_head_pos = np.zeros((0, 3))
-        self._sample_head_quat = np.zeros((0, 4))
-        self._n_channels = n
-        self._home = paper_keyframe(TEACHING_HOME if self.supported else REPRODUCTION_HOME)
+        self._home_targets = paper_keyframe(TEACHING_HOME if self.supported else REPRODUCTION_HOME)
         self._reactions = {k: paper_keyframe(v) for k, v in REACTION_KEYFRAMES.items()}
         self._move_delay = np.where(_LEG_JOINTS, _STEP_DELAY, 0.0)
         self._move_span = np.where(_LEG_JOINTS, _STEP_DURATION, _LEAN_DURATION)
@@ -257,13 +242,6 @@ class WalkBase(ChildHumanoidEnv):
         return self._move_from + s * (self._move_to - self._move_from)
 
     # ------------------------------------------------------------------ per-sample monitor
-    def _channels_from_raw(self, raw: np.ndarray, quats: np.ndarray) -> np.ndarray:
-        """Split the head position columns off the trace and keep them with the head quaternions."""
-        n = self._n_channels
-        self._sample_head_pos = raw[:, n:]
-        self._sample_head_quat = quats
-        return np.ascontiguousarray(raw[:, :n])
-
     def _step_outcome(self) -> tuple[str | None, bool]:
         """Why the last step failed (first failing sample), and whether the robot fell in it.
 
@@ -271,7 +249,7 @@ class WalkBase(ChildHumanoidEnv):
         +-20 degrees) or ``"left_grid"``, whichever happened first; ``fell`` is True when a fall
         happened at any sample of the step.
         """
-        pos, quat = self._sample_head_pos, self._sample_head_quat
+        pos, quat = self.monitored("head_pos"), self.monitored("head_quat")
         if not len(pos):
             return None, False
         fell = _tilted(quat)
@@ -305,11 +283,11 @@ class WalkBase(ChildHumanoidEnv):
 
     def is_upright(self) -> bool:
         """True while every head Euler angle is within +-20 degrees (the paper's fail test)."""
-        return max(abs(a) for a in self.head_euler()) <= _FAIL_ANGLE
+        return bool(np.max(np.abs(self.head_euler())) <= _FAIL_ANGLE)
 
     def at_goal(self) -> bool:
         """True when the head is in the goal cell s_19 and the robot is upright."""
-        return self._raw_cell() == GOAL_CELL and self.is_upright()
+        return bool(self._raw_cell() == GOAL_CELL and self.is_upright())
 
     def state_index(self) -> int:
         """The paper's discrete state: the head's grid cell as ``cell_index`` (0 .. 23)."""
@@ -382,31 +360,15 @@ class WalkBase(ChildHumanoidEnv):
 
     # ------------------------------------------------------------------ episode
     def reset_model(self) -> np.ndarray:
-        noise = self.np_random.uniform(
-            -self.reset_noise_scale, self.reset_noise_scale, size=len(JOINT_NAMES)
-        )
-        qpos = self.init_qpos.copy()
-        qpos[self._qpos_adr] = np.clip(self._home + noise, self.joint_low, self.joint_high)
-        self._reset_physics(qpos, self.init_qvel.copy(), self._home)
+        self._reset_to_home()
         self._steps = []
-        self._sample_head_pos = np.zeros((0, 3))
-        self._sample_head_quat = np.zeros((0, 4))
-        if self.supported:
-            self.teacher = self._fixed_teacher or WalkTeacher.sample(self.np_random)
-            self.teacher.begin(self.model, self.data)
+        if self.teacher is not None:
             self._reaction = {"last": None, "t0": -np.inf, "frm": None, "to": None,
-                              "ctrl": self._home.copy(), "pull": 0.0}  # fmt: skip
+                              "ctrl": self._home_targets.copy(), "pull": 0.0}  # fmt: skip
         return self._get_obs()
 
     def _get_reset_info(self) -> dict[str, Any]:
-        info: dict[str, Any] = {
-            "sensor_trace": self._current_sample(),
-            "is_success": False,
-            "state_index": self.state_index(),
-        }
-        if self.teacher is not None:
-            info["teacher"] = self.teacher.params()
-        return info
+        return {**super()._get_reset_info(), "state_index": self.state_index()}
 
 
 class WalkEnv(WalkBase):
@@ -559,15 +521,12 @@ class WalkEnv(WalkBase):
         success = error is None and failure is None and self.at_goal()
         done = success or failure is not None or self._stage >= len(self.decision_times)
         reward = 1.0 if success else (-1.0 if (failure or error) else 0.0)
-        info: dict[str, Any] = {
-            "sensor_trace": trace,
-            "reward_goal": reward,
-            "is_success": success,
-            "state_index": self.state_index(),
-            "failure": failure,
-        }
-        if error is not None:
-            info["physics_error"] = error
-        if self.render_mode == "human":
-            self.render()
+        info = self._step_info(
+            trace,
+            error,
+            reward_goal=reward,
+            is_success=success,
+            state_index=self.state_index(),
+            failure=failure,
+        )
         return self._get_obs(), reward, done and error is None, error is not None, info

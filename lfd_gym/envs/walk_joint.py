@@ -5,9 +5,8 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from gymnasium import spaces
 
-from lfd_gym.envs.child_humanoid import JOINT_NAMES
+from lfd_gym.envs.child_humanoid import JointTargetControl
 from lfd_gym.envs.walk import WalkBase
 from lfd_gym.teachers import WalkTeacher
 
@@ -21,7 +20,7 @@ DEFAULT_WALK_JOINTS: tuple[str, ...] = (
 _UPRIGHT_LIMIT = np.radians(20.0)  # rad, the fall angle of Walk-v0 (head roll/pitch/yaw)
 
 
-class WalkJointEnv(WalkBase):
+class WalkJointEnv(JointTargetControl, WalkBase):
     """Child-humanoid walk with normalised joint-position targets (for deep RL).
 
     ## Description
@@ -94,21 +93,6 @@ class WalkJointEnv(WalkBase):
         width: int = 480,
         height: int = 480,
     ) -> None:
-        unknown = [j for j in controlled_joints if j not in JOINT_NAMES]
-        if unknown or not controlled_joints or len(set(controlled_joints)) < len(controlled_joints):
-            raise ValueError(
-                f"controlled_joints must be distinct names from {JOINT_NAMES}, "
-                f"got {controlled_joints!r}"
-            )
-        if reward_type not in ("dense", "sparse"):
-            raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
-        for name, value in (
-            ("forward_weight", forward_weight),
-            ("upright_weight", upright_weight),
-            ("ctrl_cost_weight", ctrl_cost_weight),
-        ):
-            if not (np.isfinite(value) and value >= 0.0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value}")
         super().__init__(
             control_dt=control_dt,
             supported=supported,
@@ -118,63 +102,40 @@ class WalkJointEnv(WalkBase):
             width=width,
             height=height,
         )
-        self.controlled_joints = tuple(controlled_joints)
-        self.reward_type = reward_type
-        self.forward_weight = float(forward_weight)
-        self.upright_weight = float(upright_weight)
-        self.ctrl_cost_weight = float(ctrl_cost_weight)
-        self._act_idx = np.array([JOINT_NAMES.index(j) for j in self.controlled_joints])
-        self._act_mid = 0.5 * (self.joint_low + self.joint_high)[self._act_idx]
-        self._act_half = 0.5 * (self.joint_high - self.joint_low)[self._act_idx]
-        n = len(self.controlled_joints)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
-        self._prev_action = np.zeros(n)
+        self._init_joint_control(
+            controlled_joints,
+            reward_type,
+            forward_weight=forward_weight,
+            upright_weight=upright_weight,
+            ctrl_cost_weight=ctrl_cost_weight,
+        )
         self._prev_head_x = 0.0
-
-    def home_action(self) -> np.ndarray:
-        """The normalised action that holds the home posture."""
-        return ((self._home[self._act_idx] - self._act_mid) / self._act_half).astype(np.float32)
-
-    def teaching_action(self) -> np.ndarray:
-        """Action while the teacher walks the robot: hold the home posture (it has no effect)."""
-        return self.home_action()
 
     def reset_model(self) -> np.ndarray:
         obs = super().reset_model()
-        self._prev_action = self.home_action().astype(np.float64)
         self._prev_head_x = float(self.head_position()[0])
         return obs
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = np.asarray(self._check_action(action), dtype=np.float64)
         if not self.supported:
-            target = self._ctrl_ref.copy()
-            target[self._act_idx] = self._act_mid + a * self._act_half
-            self._set_targets(target)
+            self._set_targets(self._joint_targets(a))
         trace, error = self._simulate(self._samples_per_step, self._physics_hook())
         _, fell = self._step_outcome()
         fell = fell and error is None
         success = error is None and not fell and self.at_goal()
         terms = {"reward_success": float(success)}
         x = float(self.data.xpos[self._head_id, 0])
+        change = self._action_change_cost(a)
         if self.reward_type == "dense":
             terms["reward_forward"] = self.forward_weight * (x - self._prev_head_x) / self.dt
             roll, pitch, _ = self.head_euler()
             tilt = max(abs(roll), abs(pitch))
             terms["reward_upright"] = self.upright_weight * (1.0 - tilt / _UPRIGHT_LIMIT)
-            change = float(np.dot(a - self._prev_action, a - self._prev_action))
             terms["reward_ctrl"] = -self.ctrl_cost_weight * change
-        self._prev_action = a
         self._prev_head_x = x
         reward = float(sum(terms.values()))
-        info: dict[str, Any] = {
-            "sensor_trace": trace,
-            **terms,
-            "is_success": success,
-            "state_index": self.state_index(),
-        }
-        if error is not None:
-            info["physics_error"] = error
-        if self.render_mode == "human":
-            self.render()
+        info = self._step_info(
+            trace, error, **terms, is_success=success, state_index=self.state_index()
+        )
         return self._get_obs(), reward, fell, error is not None, info
