@@ -269,6 +269,8 @@ class AppleReachEnv(MujocoEnv):
                 f"control_dt={control_dt} must be a positive multiple of sensor_dt={self.sensor_dt}"
             )
         self.frame_skip = self._substeps * self._samples_per_step
+        #: The most rows one step's ``info["sensor_trace"]`` can have.
+        self.max_trace_samples = self._samples_per_step
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
         self.action_space = spaces.Box(-1.0, 1.0, shape=(7,), dtype=np.float32)
 

@@ -142,6 +142,8 @@ class ChildHumanoidEnv(MujocoEnv):
     _MONITORED: tuple[str, ...] = ()
     #: seconds between two recorded sensor samples (the paper's 0.005 s)
     sensor_dt: float = 0.005
+    #: s of physics before the first action takes effect, recorded in the first step's trace
+    lead_in: float = 0.0
 
     def __init__(
         self,
@@ -196,6 +198,8 @@ class ChildHumanoidEnv(MujocoEnv):
                 f"control_dt={control_dt} must be a positive multiple of sensor_dt={self.sensor_dt}"
             )
         self.frame_skip = self._substeps * self._samples_per_step
+        #: The most rows one step's ``info["sensor_trace"]`` can have (the lead-in included).
+        self.max_trace_samples = self._samples_per_step + round(self.lead_in / self.sensor_dt)
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
 
         m = self.model
@@ -222,9 +226,13 @@ class ChildHumanoidEnv(MujocoEnv):
         # Monitored sensors: recorded at every sample next to the trace, not part of it.
         monitored = ("head_quat", *(n for n in self._MONITORED if n != "head_quat"))
         self._monitor_cols = {}
+        self._monitor_parts: list[tuple[str, slice]] = []  # columns of each in _monitor_all
         for name in monitored:
             sl = self._sensor_slice(name)
+            start = sum(len(c) for c in self._monitor_cols.values())
+            self._monitor_parts.append((name, slice(start, start + sl.stop - sl.start)))
             self._monitor_cols[name] = np.arange(sl.start, sl.stop)
+        self._monitor_all = np.concatenate(list(self._monitor_cols.values()))
         self._monitor: dict[str, np.ndarray] = {}
         self._clear_monitor()
         #: Joint targets (rad, actuator order) of the task's home posture; set by the task.
@@ -346,7 +354,8 @@ class ChildHumanoidEnv(MujocoEnv):
         if ctrl is not None and n_samples:
             self._ctrl_ref = ctrl[n_samples - 1].copy()
         raw = raw[:n_samples]
-        self._monitor = {name: raw[:, cols] for name, cols in self._monitor_cols.items()}
+        rows = raw[:, self._monitor_all]
+        self._monitor = {name: rows[:, part] for name, part in self._monitor_parts}
         return self._channels_from_raw(raw[:, self._trace_cols], self._monitor["head_quat"]), error
 
     def _clear_monitor(self) -> None:
@@ -383,8 +392,11 @@ class ChildHumanoidEnv(MujocoEnv):
         return raw
 
     def _current_sample(self) -> np.ndarray:
-        """One sensor sample of the current state, shape (1, n_channels)."""
-        mujoco.mj_forward(self.model, self.data)
+        """One sensor sample of the current state, shape (1, n_channels).
+
+        Reads ``data.sensordata`` as it is: the state must be forwarded (``_reset_physics``
+        ends with ``mj_forward``; ``mj_step`` leaves the sensors of its state).
+        """
         raw = self.data.sensordata[self._trace_cols][None, :].copy()
         quats = self.data.sensordata[self._quat_cols][None, :].copy()
         return self._channels_from_raw(raw, quats)

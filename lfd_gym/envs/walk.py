@@ -7,7 +7,10 @@ scene, servo gains, sensors, state grid, failure test and supported condition de
 
 What is this project's own and why it is hand-written: the keyframe execution (upper body leads,
 legs follow), the reactive leg controller of the supported condition and the per-sample
-grid/failure monitor are the task itself; everything else comes from Gymnasium and MuJoCo.
+grid/failure monitor are the task itself; everything else comes from Gymnasium and MuJoCo. The
+monitor (fall and grid test on every sensor sample of a step) is one numba-compiled pass, since
+a dozen numpy calls on a 4-sample step of ``WalkJoint-v0`` cost as much as a quarter of its
+physics; ``_first_failure_numpy`` is the same test in numpy (fallback and test reference).
 """
 
 from __future__ import annotations
@@ -17,6 +20,11 @@ from typing import Any
 
 import numpy as np
 from gymnasium import spaces
+
+try:  # numba is a declared dependency; the numpy fallback gives the same answers.
+    import numba
+except ImportError:  # pragma: no cover
+    numba = None
 
 from lfd_gym.envs.child_humanoid import (
     JOINT_NAMES,
@@ -137,19 +145,98 @@ _GRID_SCALE = np.array(GRID_SHAPE) / np.array(
 _GRID_SHAPE = np.array(GRID_SHAPE, dtype=np.float64)
 
 
+def _clip_cell(cell: tuple[int, int, int]) -> tuple[int, int, int]:
+    """The nearest grid cell to a raw cell (indices clipped into the 4 x 3 x 2 grid)."""
+    ix, iy, iz = cell
+    nx, ny, nz = GRID_SHAPE
+    return (min(max(ix, 0), nx - 1), min(max(iy, 0), ny - 1), min(max(iz, 0), nz - 1))
+
+
 def cell_index(cell: tuple[int, int, int]) -> int:
     """State index of a grid cell: ``(ix * 3 + iy) * 2 + iz`` (s_0 = (0,0,0), s_1 = (0,0,1))."""
     ix, iy, iz = cell
     return (ix * GRID_SHAPE[1] + iy) * GRID_SHAPE[2] + iz
 
 
+def _fall_forms() -> np.ndarray:
+    """Quadratic forms A_j (6, 4, 4) of the fall test on head quaternions q = (w, x, y, z).
+
+    With v_j = q^T A_j q and the Euler angles of ``head_euler``: v_0 = sin(pitch) =
+    2 (w y - x z), v_1 = 2 (w x + y z) and v_2 = 2 (w z + x y) (the numerators of roll and yaw);
+    v_3 = s |q|^2, v_4 = t (|q|^2 - 2 (x^2 + y^2)), v_5 = t (|q|^2 - 2 (y^2 + z^2)) with
+    s = sin(20 deg), t = tan(20 deg) (the denominators of roll and yaw, times t). An Euler angle
+    is beyond 20 degrees exactly when |v_j| > v_{j+3}, j = 0, 1, 2 (a negative denominator, an
+    angle past 90 degrees, always fails). 1 is written as |q|^2 so that every term is a form.
+    """
+    a = np.zeros((6, 4, 4))
+    for j, pairs in enumerate(
+        (((0, 2, 1.0), (1, 3, -1.0)), ((0, 1, 1.0), (2, 3, 1.0)), ((0, 3, 1.0), (1, 2, 1.0)))
+    ):
+        for i, k, sign in pairs:
+            a[j, i, k] = a[j, k, i] = sign
+    tan = math.tan(_FAIL_ANGLE)
+    a[3] = np.eye(4) * math.sin(_FAIL_ANGLE)
+    a[4] = np.diag([1.0, -1.0, -1.0, 1.0]) * tan
+    a[5] = np.diag([1.0, 1.0, -1.0, -1.0]) * tan
+    return a
+
+
+# (4, 24): q @ _FALL_FORMS then a row-wise dot with q gives the six forms in two numpy calls.
+_FALL_FORMS = _fall_forms().transpose(1, 0, 2).reshape(4, 24)
+
+
 def _tilted(quats: np.ndarray) -> np.ndarray:
-    """Per quaternion, whether any Euler angle (as ``euler_from_quats``) exceeds 20 degrees."""
-    w, x, y, z = quats[:, 0], quats[:, 1], quats[:, 2], quats[:, 3]
-    roll = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    sin_pitch = np.abs(2.0 * (w * y - x * z))
-    return (np.abs(roll) > _FAIL_ANGLE) | (np.abs(yaw) > _FAIL_ANGLE) | (sin_pitch > _SIN_FAIL)
+    """Per quaternion, whether any Euler angle (as ``head_euler``) is beyond 20 degrees."""
+    v = ((quats @ _FALL_FORMS).reshape(-1, 6, 4) * quats[:, None, :]).sum(axis=2)
+    return (np.abs(v[:, :3]) > v[:, 3:]).any(axis=1)
+
+
+def _first_failure_numpy(quats: np.ndarray, pos: np.ndarray) -> tuple[int, bool, bool]:
+    """``(i, fell_i, fell_any)``: the first sample that fell or left the grid (-1: none)."""
+    tilted = _tilted(quats)
+    u = (pos - _GRID_LO) * _GRID_SCALE  # floor(u) is the cell: out when u < 0 or u >= n
+    bad = tilted | ((u < 0.0) | (u >= _GRID_SHAPE)).any(axis=1)
+    if not bad.any():
+        return -1, False, False
+    i = int(bad.argmax())
+    return i, bool(tilted[i]), bool(tilted.any())
+
+
+_TAN_FAIL = math.tan(_FAIL_ANGLE)
+
+
+def _first_failure_kernel(
+    quats: np.ndarray, pos: np.ndarray, lo: np.ndarray, scale: np.ndarray, shape: np.ndarray
+) -> tuple[int, bool, bool]:
+    """As ``_first_failure_numpy``, one pass over the samples (compiled with numba)."""
+    first, first_fell, any_fell = -1, False, False
+    for i in range(quats.shape[0]):
+        w, x, y, z = quats[i, 0], quats[i, 1], quats[i, 2], quats[i, 3]
+        n2 = w * w + x * x + y * y + z * z
+        fell = (
+            abs(2.0 * (w * y - x * z)) > _SIN_FAIL * n2
+            or abs(2.0 * (w * x + y * z)) > _TAN_FAIL * (n2 - 2.0 * (x * x + y * y))
+            or abs(2.0 * (w * z + x * y)) > _TAN_FAIL * (n2 - 2.0 * (y * y + z * z))
+        )
+        out = False
+        for j in range(3):
+            u = (pos[i, j] - lo[j]) * scale[j]
+            if u < 0.0 or u >= shape[j]:
+                out = True
+        any_fell = any_fell or fell
+        if first < 0 and (fell or out):
+            first, first_fell = i, fell
+    return first, first_fell, any_fell
+
+
+if numba is not None:
+    _kernel = numba.njit(cache=True, nogil=True)(_first_failure_kernel)
+
+    def _first_failure(quats: np.ndarray, pos: np.ndarray) -> tuple[int, bool, bool]:
+        """``(i, fell_i, fell_any)``: the first sample that fell or left the grid (-1: none)."""
+        return _kernel(quats, pos, _GRID_LO, _GRID_SCALE, _GRID_SHAPE)
+else:  # pragma: no cover - numba is a declared dependency
+    _first_failure = _first_failure_numpy
 
 
 class WalkBase(ChildHumanoidEnv):
@@ -192,6 +279,10 @@ class WalkBase(ChildHumanoidEnv):
             height=height,
         )
         self._set_walk_gains()
+        # head quaternion (4) then head gyro (3), as one index
+        self._obs_sensors = np.r_[
+            self._quat_cols, np.arange(self._head_gyro_adr.start, self._head_gyro_adr.stop)
+        ]
         self._home_targets = paper_keyframe(TEACHING_HOME if self.supported else REPRODUCTION_HOME)
         self._reactions = {k: paper_keyframe(v) for k, v in REACTION_KEYFRAMES.items()}
         self._move_delay = np.where(_LEG_JOINTS, _STEP_DELAY, 0.0)
@@ -242,24 +333,21 @@ class WalkBase(ChildHumanoidEnv):
         return self._move_from + s * (self._move_to - self._move_from)
 
     # ------------------------------------------------------------------ per-sample monitor
-    def _step_outcome(self) -> tuple[str | None, bool]:
-        """Why the last step failed (first failing sample), and whether the robot fell in it.
+    def _step_outcome(self) -> tuple[str | None, bool, tuple[int, int, int]]:
+        """Why the last step failed (first failing sample), whether it fell, and the head's cell.
 
-        Returns ``(failure, fell)``: ``failure`` is None, ``"fell"`` (a head Euler angle beyond
-        +-20 degrees) or ``"left_grid"``, whichever happened first; ``fell`` is True when a fall
-        happened at any sample of the step.
+        Returns ``(failure, fell, cell)``: ``failure`` is None, ``"fell"`` (a head Euler angle
+        beyond +-20 degrees) or ``"left_grid"``, whichever happened first; ``fell`` is True when
+        a fall happened at any sample of the step; ``cell`` is the head's raw grid cell now.
         """
-        pos, quat = self.monitored("head_pos"), self.monitored("head_quat")
+        pos, quat = self._monitor["head_pos"], self._monitor["head_quat"]
+        cell = self._raw_cell()
         if not len(pos):
-            return None, False
-        fell = _tilted(quat)
-        cells = np.floor((pos - _GRID_LO) * _GRID_SCALE)
-        out = ((cells < 0.0) | (cells >= _GRID_SHAPE)).any(axis=1)
-        bad = fell | out
-        if not bad.any():
-            return None, False
-        i = int(bad.argmax())
-        return ("fell" if fell[i] else "left_grid"), bool(fell.any())
+            return None, False, cell
+        i, fell_i, fell = _first_failure(quat, pos)
+        if i < 0:
+            return None, False, cell
+        return ("fell" if fell_i else "left_grid"), fell, cell
 
     # ------------------------------------------------------------------ task readouts
     def _raw_cell(self) -> tuple[int, int, int]:
@@ -273,9 +361,7 @@ class WalkBase(ChildHumanoidEnv):
 
     def head_cell(self) -> tuple[int, int, int]:
         """Grid cell (ix, iy, iz) of the head, clipped into the grid."""
-        ix, iy, iz = self._raw_cell()
-        nx, ny, nz = GRID_SHAPE
-        return (min(max(ix, 0), nx - 1), min(max(iy, 0), ny - 1), min(max(iz, 0), nz - 1))
+        return _clip_cell(self._raw_cell())
 
     def in_grid(self) -> bool:
         """True while the head is inside the state grid."""
@@ -314,10 +400,11 @@ class WalkBase(ChildHumanoidEnv):
         return list(self._steps)
 
     def _get_obs(self) -> np.ndarray:
-        return np.concatenate([
-            self.joint_angles(), self.joint_velocities(), self.head_quat(), self.head_gyro(),
-            self.head_position(), [self.data.time / self.end_time],
-        ])  # fmt: skip
+        d = self.data
+        return np.concatenate((
+            d.qpos[self._qpos_adr], d.qvel[self._qvel_adr], d.sensordata[self._obs_sensors],
+            d.xpos[self._head_id], (d.time / self.end_time,),
+        ))  # fmt: skip
 
     # ------------------------------------------------------------------ supported condition
     def _reactive_controller(self) -> None:
@@ -517,8 +604,9 @@ class WalkEnv(WalkBase):
         self._command(a)
         trace, error = self._simulate(self._samples_per_step, self._physics_hook())
         self._stage += 1
-        failure, _ = self._step_outcome()
-        success = error is None and failure is None and self.at_goal()
+        failure, _, cell = self._step_outcome()
+        # no failure: every sample of the step, the last (now) included, was upright
+        success = error is None and failure is None and cell == GOAL_CELL
         done = success or failure is not None or self._stage >= len(self.decision_times)
         reward = 1.0 if success else (-1.0 if (failure or error) else 0.0)
         info = self._step_info(
@@ -526,7 +614,7 @@ class WalkEnv(WalkBase):
             error,
             reward_goal=reward,
             is_success=success,
-            state_index=self.state_index(),
+            state_index=cell_index(_clip_cell(cell)),
             failure=failure,
         )
         return self._get_obs(), reward, done and error is None, error is not None, info

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from lfd_gym.envs.child_humanoid import JointTargetControl
-from lfd_gym.envs.walk import WalkBase
+from lfd_gym.envs.walk import GOAL_CELL, WalkBase, _clip_cell, cell_index
 from lfd_gym.teachers import WalkTeacher
 
 #: Joints the agent commands by default: those the walk keyframes move, plus knees and ankles.
@@ -110,6 +110,7 @@ class WalkJointEnv(JointTargetControl, WalkBase):
             ctrl_cost_weight=ctrl_cost_weight,
         )
         self._prev_head_x = 0.0
+        self._dt = self.dt
 
     def reset_model(self) -> np.ndarray:
         obs = super().reset_model()
@@ -121,14 +122,15 @@ class WalkJointEnv(JointTargetControl, WalkBase):
         if not self.supported:
             self._set_targets(self._joint_targets(a))
         trace, error = self._simulate(self._samples_per_step, self._physics_hook())
-        _, fell = self._step_outcome()
+        _, fell, cell = self._step_outcome()
         fell = fell and error is None
-        success = error is None and not fell and self.at_goal()
+        # not fell: every sample of the step, the last (now) included, was upright
+        success = error is None and not fell and cell == GOAL_CELL
         terms = {"reward_success": float(success)}
         x = float(self.data.xpos[self._head_id, 0])
         change = self._action_change_cost(a)
         if self.reward_type == "dense":
-            terms["reward_forward"] = self.forward_weight * (x - self._prev_head_x) / self.dt
+            terms["reward_forward"] = self.forward_weight * (x - self._prev_head_x) / self._dt
             roll, pitch, _ = self.head_euler()
             tilt = max(abs(roll), abs(pitch))
             terms["reward_upright"] = self.upright_weight * (1.0 - tilt / _UPRIGHT_LIMIT)
@@ -136,6 +138,6 @@ class WalkJointEnv(JointTargetControl, WalkBase):
         self._prev_head_x = x
         reward = float(sum(terms.values()))
         info = self._step_info(
-            trace, error, **terms, is_success=success, state_index=self.state_index()
+            trace, error, **terms, is_success=success, state_index=cell_index(_clip_cell(cell))
         )
         return self._get_obs(), reward, fell, error is not None, info

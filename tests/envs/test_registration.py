@@ -92,7 +92,8 @@ def test_sensor_trace_contract(env_id):
 def test_async_vector_env_runs(env_id):
     # Both sub-envs get the same seed and actions so that their episodes end together:
     # Gymnasium stacks info["sensor_trace"] across sub-envs, which needs equal k (a reset trace,
-    # k = 1, next to a step trace fails) -- a known limitation of variable-length episodes.
+    # k = 1, next to a step trace fails); lfd_gym.wrappers.PadSensorTrace lifts that
+    # (tests/envs/test_wrappers.py).
     envs = gym.make_vec(env_id, num_envs=2, vectorization_mode="async")
     obs, _ = envs.reset(seed=[0, 0])
     assert obs.shape[0] == 2

@@ -253,3 +253,42 @@ def test_walk_joint_terminates_on_a_fall():
         if terminated or truncated:
             break
     assert terminated and not truncated and not info["is_success"]
+
+
+def _euler_reference(quats: np.ndarray) -> np.ndarray:
+    """The fall test written with arctan2/arcsin, as ``head_euler`` computes the angles."""
+    w, x, y, z = quats.T
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    pitch = np.arcsin(np.clip(2 * (w * y - x * z), -1, 1))
+    return np.max(np.abs([roll, pitch, yaw]), axis=0) > np.radians(20.0)
+
+
+def test_per_sample_fall_and_grid_monitor_matches_the_euler_angle_test():
+    from lfd_gym.envs.walk import _first_failure, _first_failure_numpy, _tilted
+
+    rng = np.random.default_rng(0)
+    # rotations of 0-40 degrees about random axes: about half beyond 20 degrees in some angle
+    angle = rng.uniform(0.0, np.radians(40.0), size=(4000, 1))
+    axis = rng.normal(size=(4000, 3))
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    quats = np.hstack([np.cos(angle / 2), np.sin(angle / 2) * axis])
+    quats = np.vstack([quats, -quats[:50], rng.normal(size=(500, 4))])  # sign flip, big angles
+    quats /= np.linalg.norm(quats, axis=1, keepdims=True)
+    expected = _euler_reference(quats)
+    assert 0.2 < expected.mean() < 0.8
+    np.testing.assert_array_equal(_tilted(quats), expected)
+    inside = np.tile([0.0, -0.2, 0.8], (len(quats), 1))
+    for k in range(0, len(quats), 97):  # chunks as a step would record them
+        q = quats[k : k + 8]
+        want = np.flatnonzero(expected[k : k + 8])
+        got = _first_failure(q, inside[: len(q)])
+        assert got == _first_failure_numpy(q, inside[: len(q)])
+        assert got[0] == (want[0] if want.size else -1)
+        assert got[2] == bool(want.size)
+    level = np.tile([1.0, 0.0, 0.0, 0.0], (3, 1))
+    for pos, first in (([0.2, 0.0, 0.8], -1), ([0.5, 0.0, 0.8], 0), ([0.0, -0.26, 0.8], 0),
+                       ([0.0, 0.0, 0.49], 0), ([-0.1, -0.25, 0.5], -1)):  # fmt: skip
+        rows = np.array([pos, [0.0, 0.0, 0.8], [0.0, 0.0, 0.8]])
+        assert _first_failure(level, rows) == (first, False, False)
+        assert _first_failure_numpy(level, rows) == (first, False, False)
