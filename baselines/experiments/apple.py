@@ -589,7 +589,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     todo = (
         ["table1", "table2", "figures", "success"]
         if args.experiment == "all"
-        else [] if args.experiment == "index" else [args.experiment]
+        else []
+        if args.experiment == "index"
+        else [args.experiment]
     )
     for name in todo:
         out = args.out if (args.out and len(todo) == 1) else os.path.join(RESULTS, name)

@@ -513,6 +513,15 @@ class WalkEnv(WalkBase):
     straight ahead, in the start's y row. After the head has left the grid the index is that
     of the nearest cell.
 
+    The paper's state is not Markov for our robot: every walk that reaches the goal has its
+    head in cell (1, 0, 1) = s_7 both at t = 0.4 s and at t = 0.8 s (the first step is mostly a
+    weight shift, the head moves about 2 cm), and needs keyframe 1 at the first visit and 0 or 2
+    at the second. No stationary policy on the 24 states walks; an epsilon-greedy learner
+    reaches the goal only when exploration picks the other keyframe the second time.
+    ``timed_state=True`` (our addition, off by default) adds the decision index:
+    ``state_index = stage * 24 + cell`` with stage = decisions taken (0 .. 4), ``n_states`` =
+    120, ``goal_state`` the goal cell's index at stage 0 (compare ``state_index % 24``).
+
     ## Sensor trace
     ``sensor_names`` are the 7 walk rows of Table I (torso roll encoder, right and left hip pitch
     encoders, right and left hip roll encoders, left and right leg force z), sampled every
@@ -543,6 +552,7 @@ class WalkEnv(WalkBase):
     | ``teacher`` | None | a fixed ``WalkTeacher``; None draws one per episode |
     | ``command_noise_deg`` | 0.0 | std (deg) of Gaussian noise on every joint target of each |
     | | | chosen keyframe (the paper's failure generator, Section IV-A-2) |
+    | ``timed_state`` | False | ``state_index`` = decisions taken x 24 + cell (120 states) |
     | ``reset_noise_scale`` | 0.01 | rad, uniform joint noise at reset |
     | ``render_mode``, ``width``, ``height`` | None, 480, 480 | rendering |
 
@@ -556,6 +566,7 @@ class WalkEnv(WalkBase):
         supported: bool = False,
         teacher: WalkTeacher | None = None,
         command_noise_deg: float = 0.0,
+        timed_state: bool = False,
         reset_noise_scale: float = 0.01,
         render_mode: str | None = None,
         width: int = 480,
@@ -565,6 +576,10 @@ class WalkEnv(WalkBase):
             raise ValueError(
                 f"command_noise_deg must be a finite number >= 0, got {command_noise_deg}"
             )
+        if not isinstance(timed_state, bool | np.bool_):
+            raise TypeError(f"timed_state must be a bool, got {timed_state!r}")
+        self.timed_state = bool(timed_state)
+        self._stage = 0
         super().__init__(
             control_dt=0.4,
             supported=supported,
@@ -576,10 +591,20 @@ class WalkEnv(WalkBase):
         )
         self.command_noise_deg = float(command_noise_deg)
         self.action_space = spaces.Discrete(3)
-        self.n_states = int(np.prod(GRID_SHAPE))
+        n_cells = int(np.prod(GRID_SHAPE))
+        self.n_states = n_cells * (len(self.decision_times) + 1 if self.timed_state else 1)
         self.goal_state = cell_index(GOAL_CELL)
         self._keyframes = tuple(paper_keyframe(k) for k in WALK_KEYFRAMES)
-        self._stage = 0
+
+    def state_index(self) -> int:
+        """The discrete state: the head's grid cell (0 .. 23), plus 24 x stage if timed."""
+        return self._state_of(self._raw_cell())
+
+    def _state_of(self, cell: tuple[int, int, int]) -> int:
+        index = cell_index(_clip_cell(cell))
+        if self.timed_state:
+            index += int(np.prod(GRID_SHAPE)) * self._stage
+        return index
 
     def teaching_action(self) -> int:
         """Action while the teacher walks the robot: 0 (the reactive controller drives it)."""
@@ -614,7 +639,7 @@ class WalkEnv(WalkBase):
             error,
             reward_goal=reward,
             is_success=success,
-            state_index=cell_index(_clip_cell(cell)),
+            state_index=self._state_of(cell),
             failure=failure,
         )
         return self._get_obs(), reward, done and error is None, error is not None, info

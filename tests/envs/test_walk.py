@@ -292,3 +292,27 @@ def test_per_sample_fall_and_grid_monitor_matches_the_euler_angle_test():
         rows = np.array([pos, [0.0, 0.0, 0.8], [0.0, 0.0, 0.8]])
         assert _first_failure(level, rows) == (first, False, False)
         assert _first_failure_numpy(level, rows) == (first, False, False)
+
+
+def test_paper_state_aliases_the_winning_walks_and_timed_state_separates_them(open_loop_wins):
+    """Documented in WalkEnv: every winner visits s_7 at t = 0.4 s and t = 0.8 s with different
+    keyframes there, so no stationary policy on the 24 paper states walks."""
+    paper, timed = WalkEnv(), WalkEnv(timed_state=True)
+    assert paper.n_states == 24 and timed.n_states == 120
+    for seq in open_loop_wins:
+        visits = []
+        for env in (paper, timed):
+            _, info = env.reset(seed=0)
+            states = [info["state_index"]]
+            for a in seq:
+                _, _, terminated, _, info = env.step(a)
+                states.append(info["state_index"])
+                if terminated:
+                    break
+            visits.append(states)
+            assert info["is_success"] and states[-1] % 24 == env.goal_state == 19
+        assert visits[0][1] == visits[0][2] == cell_index((1, 0, 1)) and seq[1] != seq[2]
+        assert visits[1] == [s + 24 * k for k, s in enumerate(visits[0])]
+        assert len(set(visits[1])) == len(visits[1])
+    with pytest.raises(TypeError, match="timed_state"):
+        WalkEnv(timed_state="yes")

@@ -1,0 +1,233 @@
+"""Sub-goal indices of supported and unsupported motions against a medoid reference (any task).
+
+The analysis of Figs. 8 (sit-up) and 12 (walk) of the phase transfer sequence paper: supported
+demonstrations (the teacher helps), the reference among them chosen automatically
+(``select_reference``, the medoid of the phase transfer sequences, where the paper needed a
+person), and groups of unsupported motions of the robot alone. For each motion segment it
+reports the PTS, g_pts (Eq. 7), g_E (Eq. 5) and g_T (Eq. 6).
+
+The paper gives no value for the scales c^E and c^T. They are set once from the supported
+demonstrations, as 1 / median distance of the non-reference demonstrations to the reference, so
+that the median supported demonstration scores 0.5; the same c is then used for every motion.
+
+The task entry points (``situp_subgoals``, ``walk_subgoals``) say which motions form the groups.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from baselines.results import atomic_write_text, write_meta
+from lfd_gym.demos import DemoSet, collect
+from reward_shaping import dtw_channel_sum, euclidean_index, g_pts, select_reference
+from reward_shaping.pts import PTSConfig, phase_transfer_sequence
+
+#: Marker per group in the scatter plots (Figs. 8 and 12).
+_MARKERS = {"supported": "o", "unsupported": "s", "unsupported-fail": "x"}
+
+
+def euclidean_distance(current: np.ndarray, reference: np.ndarray) -> float:
+    """The sum of Eq. (5): g^E = 1 / (1 + c d)  =>  d = (1 / g - 1) / c with c = 1."""
+    return 1.0 / euclidean_index(current, reference, 1.0) - 1.0
+
+
+def reference_and_scales(
+    env_id: str, pts_rows: Sequence[tuple[int, int, str]], n_supported: int, seed: int
+) -> tuple[DemoSet, int, dict[str, float]]:
+    """Supported demonstrations, the medoid reference's index, and the scales c^E and c^T.
+
+    c = 1 / median distance of the non-reference supported demonstrations to the reference, so
+    the median supported demonstration scores g = 0.5 (the paper gives no value).
+    """
+    config = PTSConfig.from_rows(pts_rows)
+    supported = collect(env_id, n_supported, seed, supported=True)
+    ref_index = select_reference(supported, config=config)
+    reference = supported[ref_index].sensor_trace
+    others = [d.sensor_trace for i, d in enumerate(supported) if i != ref_index]
+    scales = {
+        "c_euclidean": 1.0 / float(np.median([euclidean_distance(t, reference) for t in others])),
+        "c_time_warping": 1.0 / float(np.median([dtw_channel_sum(t, reference) for t in others])),
+    }
+    return supported, ref_index, scales
+
+
+def score_motions(
+    groups: Sequence[tuple[str, DemoSet]],
+    reference: np.ndarray,
+    config: PTSConfig,
+    scales: dict[str, float],
+    skip: tuple[str, int] | None = None,
+) -> pd.DataFrame:
+    """One row per motion segment: group, actions, seed, success, PTS and the three indices.
+
+    ``skip`` = (group, index) leaves out one motion (the reference itself).
+    """
+    o_r = phase_transfer_sequence(reference, config)
+    rows = []
+    for group, ds in groups:
+        for i, demo in enumerate(ds):
+            if skip == (group, i):
+                continue
+            trace = demo.sensor_trace
+            pts = phase_transfer_sequence(trace, config)
+            rows.append({
+                "group": group,
+                "actions": " ".join(map(str, np.ravel(demo.actions).tolist())),
+                "seed": demo.seed,
+                "success": demo.success,
+                "n_samples": len(trace),
+                "pts": "".join(pts),
+                "g_pts": g_pts(o_r, pts),
+                "d_euclidean": euclidean_distance(trace, reference),
+                "d_time_warping": dtw_channel_sum(trace, reference),
+            })  # fmt: skip
+    table = pd.DataFrame(rows)
+    table["g_euclidean"] = 1.0 / (1.0 + scales["c_euclidean"] * table.d_euclidean)
+    table["g_time_warping"] = 1.0 / (1.0 + scales["c_time_warping"] * table.d_time_warping)
+    return table
+
+
+def summarise(table: pd.DataFrame) -> pd.DataFrame:
+    """Mean, std and count of g_pts, g_E and g_T per group."""
+    cols = ["g_pts", "g_euclidean", "g_time_warping"]
+    agg = table.groupby("group")[cols].agg(["mean", "std", "count"])
+    agg.columns = [f"{a}_{b}" for a, b in agg.columns]
+    return agg.reset_index()
+
+
+def separation(table: pd.DataFrame, a: str, b: str) -> dict[str, float]:
+    """Per index, the fraction of (a, b) motion pairs that the index orders a above b.
+
+    0.5: the index does not tell the groups apart; 1.0 (or 0.0): it separates them completely
+    (the area under the ROC curve, the Mann-Whitney U statistic over the pairs).
+    """
+    out = {}
+    for col in ("g_pts", "g_euclidean", "g_time_warping"):
+        x = table.loc[table.group == a, col].to_numpy()
+        y = table.loc[table.group == b, col].to_numpy()
+        if not (x.size and y.size):
+            out[col] = float("nan")
+            continue
+        diff = x[:, None] - y[None, :]
+        out[col] = float(((diff > 0) + 0.5 * (diff == 0)).mean())
+    return out
+
+
+def markdown(
+    title: str, table: pd.DataFrame, summary: pd.DataFrame, calib: dict[str, Any], notes: str
+) -> str:
+    """The result page: calibration, per-group statistics, separations and every motion."""
+    lines = [
+        f"# {title}",
+        "",
+        f"Reference: supported demonstration {calib['reference_index']}, "
+        f"PTS `{calib['reference_pts']}` ({len(calib['reference_pts'])} labels). "
+        f"c^E = {calib['c_euclidean']:.4g}, c^T = {calib['c_time_warping']:.4g} "
+        "(1 / median supported distance). " + notes,
+        "",
+        "## Per group (mean ± std, n)",
+        "",
+        "| group | g_pts | g_E | g_T | n |",
+        "|---|---|---|---|---|",
+    ]
+    for _, r in summary.iterrows():
+        lines.append(
+            f"| {r.group} | {r.g_pts_mean:.3f} ± {r.g_pts_std:.3f} | "
+            f"{r.g_euclidean_mean:.3f} ± {r.g_euclidean_std:.3f} | "
+            f"{r.g_time_warping_mean:.3f} ± {r.g_time_warping_std:.3f} | {int(r.g_pts_count)} |"
+        )
+    lines += [
+        "",
+        "## Separation (fraction of motion pairs ordered first group above second; 0.5 = none)",
+        "",
+        "| groups | g_pts | g_E | g_T |",
+        "|---|---|---|---|",
+    ]
+    for a, b in (("supported", "unsupported"), ("unsupported", "unsupported-fail")):
+        sep = separation(table, a, b)
+        lines.append(
+            f"| {a} vs {b} | {sep['g_pts']:.2f} | {sep['g_euclidean']:.2f} | "
+            f"{sep['g_time_warping']:.2f} |"
+        )
+    lines += [
+        "",
+        "## Every motion",
+        "",
+        "| group | actions | seed | success | samples | PTS | g_pts | g_E | g_T |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in table.iterrows():
+        actions = r.actions if len(r.actions) <= 12 else r.actions[:10] + " …"
+        lines.append(
+            f"| {r.group} | {actions} | {r.seed} | {r.success} | {r.n_samples} | `{r.pts}` | "
+            f"{r.g_pts:.3f} | {r.g_euclidean:.3f} | {r.g_time_warping:.3f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def plot(table: pd.DataFrame, path: str, title: str) -> None:
+    """g_E and g_T against g_pts per motion (the layout of Figs. 8 and 12)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 4), sharex=True)
+    for ax, col, name in zip(
+        axes, ["g_euclidean", "g_time_warping"], ["Euclidean", "time warping"], strict=True
+    ):
+        for group, marker in _MARKERS.items():
+            sub = table[table.group == group]
+            ax.scatter(sub.g_pts, sub[col], marker=marker, label=group)
+        ax.set_xlabel("phase transfer sequence g_pts (Eq. 7)")
+        ax.set_ylabel(f"{name} index (Eq. {5 if col == 'g_euclidean' else 6})")
+        ax.set_xlim(-0.05, 1.05)
+        ax.set_ylim(-0.05, 1.05)
+    axes[0].legend(loc="lower left", fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(
+    *,
+    doc: str,
+    default_out: str,
+    env_id: str,
+    title: str,
+    analyse: Callable[[argparse.Namespace], tuple[pd.DataFrame, dict[str, Any], str]],
+    add_arguments: Callable[[argparse.ArgumentParser], None] | None = None,
+) -> None:
+    """Command line of a task's analysis: run ``analyse`` and write the tables, plot and meta."""
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("--out", default=default_out)
+    parser.add_argument("--supported", type=int, default=10)
+    parser.add_argument("--unsupported", type=int, default=10)
+    parser.add_argument("--seed", type=int, default=0)
+    if add_arguments is not None:
+        add_arguments(parser)
+    args = parser.parse_args()
+    t0 = time.perf_counter()
+    table, calib, notes = analyse(args)
+    summary = summarise(table)
+    text = markdown(title, table, summary, calib, notes)
+    os.makedirs(args.out, exist_ok=True)
+    atomic_write_text(os.path.join(args.out, "motions.csv"), table.to_csv(index=False))
+    atomic_write_text(os.path.join(args.out, "summary.csv"), summary.to_csv(index=False))
+    atomic_write_text(os.path.join(args.out, "subgoals.md"), text)
+    plot(table, os.path.join(args.out, "subgoals.png"), title)
+    write_meta(
+        args.out,
+        seeds=[args.seed, args.seed + 1, args.seed + 2],
+        wall_time_s=time.perf_counter() - t0,
+        extra={"env_id": env_id, **calib},
+    )
+    print(text)
