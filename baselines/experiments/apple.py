@@ -604,7 +604,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         else:
             print(success(args.demos, args.apples, args.cost, args.seed, args.demo_seed,
                           args.iterations, out).to_string())  # fmt: skip
-    write_index(RESULTS)
+    if not (args.out and len(todo) == 1):  # a run into --out leaves results/apple alone
+        write_index(RESULTS)
 
 
 def write_index(directory: str) -> None:
