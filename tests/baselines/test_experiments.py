@@ -46,3 +46,16 @@ def test_summary_counts_runs_and_verdicts_follow_the_ci():
     assert verdict(row, 40.0) == "no" and verdict(row, 55.0) == "not significant"
     assert verdict(row, 70.0) == "yes"
     assert bootstrap_ci(np.array([3.0, 3.0])) == (3.0, 3.0)
+
+
+def test_walk_subgoal_groups_follow_outcomes_and_leave_out_the_reference():
+    from baselines.experiments import walk_subgoals
+
+    table, calib = walk_subgoals.analyse(n_supported=3, n_unsupported=2, n_noisy=2, seed=0)
+    assert (table.group == "supported").sum() == 2  # the reference is not scored against itself
+    unsupported = table[table.group != "supported"]
+    assert len(unsupported) == 4 and unsupported.noisy.sum() == 2
+    assert (unsupported.success == (unsupported.group == "unsupported")).all()
+    assert table[["g_pts", "g_euclidean", "g_time_warping"]].stack().between(0, 1).all()
+    assert calib["successful_open_loop_sequences"] and calib["c_euclidean"] > 0
+    assert len(calib["reference_pts"]) > 5
