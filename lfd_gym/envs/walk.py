@@ -476,6 +476,13 @@ class WalkEnv(WalkBase):
     tests). The tables' torso roll is read with the opposite sign of our MJCF's ``torso_roll``
     (``paper_keyframe``): each step tilts the chest towards the stepping leg.
 
+    The walk is open loop and on a knife edge, as keyframe walking without feedback is: from
+    seed 0, 5 of the 81 keyframe sequences reach the goal ((0, 1, 0, 0), (0, 1, 0, 1),
+    (0, 1, 2, 0), (0, 1, 2, 1), (0, 1, 2, 2)); over reset seeds 0-19 (joint noise U(+-0.01) rad)
+    they do so 10-19 times in 20, and N(0, 1 deg) noise on every joint target already makes
+    most fail (gains and timing were searched for robustness to 2 deg noise without finding
+    any; the head pitches forward by up to ~18 degrees of the 20-degree fail limit).
+
     In the *supported* condition (``supported=True``) a teacher (``WalkTeacher``) holds both
     lower arms, carries part of the robot's weight, leads it forward and sways it over the
     stance leg, and pulls one arm up at a time, alternately. The robot's reactive leg
