@@ -37,6 +37,9 @@ class Protocol:
         The paper's "runs under N episodes" threshold.
     env_kwargs : dict
         Extra keyword arguments of ``gym.make`` (for example ``timed_state=True``).
+    mode : str
+        Sub-goal reward form: ``"paper"`` (Eqs. 2-4 as written) or ``"potential"``
+        (``reward_shaping``'s potential-based form).
     """
 
     env_id: str
@@ -44,6 +47,7 @@ class Protocol:
     max_episodes: int
     fast: int
     env_kwargs: dict[str, Any] = field(default_factory=dict)
+    mode: str = "paper"
 
 
 def one_run(args: tuple[Protocol, str, int, np.ndarray, dict[str, float]]) -> dict[str, Any]:
@@ -63,7 +67,7 @@ def one_run(args: tuple[Protocol, str, int, np.ndarray, dict[str, float]]) -> di
         condition,
         gym.make(protocol.env_id, **protocol.env_kwargs),
         reference=None if condition == "none" else reference,
-        mode="paper",
+        mode=protocol.mode,
         **kwargs,
     )
     learner = QLearning(env.unwrapped.n_states, env.action_space.n, seed=seed)

@@ -14,7 +14,9 @@ and ``timed_state=True`` (decision index x cell, 120 states), our addition: with
 state every walk of our robot that reaches the goal visits s_7 at two decisions that need
 different keyframes (``WalkEnv``), so only exploration can complete it.
 
-Usage: ``python -m baselines.experiments.walk_learning [--runs 20] [--workers 2]``
+``--mode potential`` runs the same with the potential-based form of the sub-goal rewards.
+
+Usage: ``python -m baselines.experiments.walk_learning [--runs 20] [--workers 2] [--mode M]``
 """
 
 from __future__ import annotations
@@ -40,7 +42,7 @@ FAST = 200  # episodes: the paper's "converged within 200 episodes"
 STATES = {"paper": {}, "timed": {"timed_state": True}}
 
 
-def _markdown(tables: dict[str, pd.DataFrame], n_runs: int, calib: dict) -> str:
+def _markdown(tables: dict[str, pd.DataFrame], n_runs: int, calib: dict, mode: str) -> str:
     lines = [
         "# Walk learning speed (Section IV-A2 of the phase transfer sequence paper)",
         "",
@@ -49,7 +51,13 @@ def _markdown(tables: dict[str, pd.DataFrame], n_runs: int, calib: dict) -> str:
         f"{MAX_EPISODES} episodes (failed runs count {MAX_EPISODES}). 95% bootstrap CI of the "
         "mean. Paper: 10 runs each, phase transfer sequence and no sub-goal reward only, its "
         f"state. Reference: supported walk {calib['reference_index']} of 10 (medoid); "
-        f"c^E = {calib['c_euclidean']:.4g}, c^T = {calib['c_time_warping']:.4g}.",
+        f"c^E = {calib['c_euclidean']:.4g}, c^T = {calib['c_time_warping']:.4g}. Sub-goal "
+        f'rewards in `mode="{mode}"`'
+        + (
+            " (Eqs. 2-4 as written)."
+            if mode == "paper"
+            else " (potential-based: gamma g(s') - g(s), ours; the paper's numbers are for Eq. 3)."
+        ),
     ]
     for state, summary in tables.items():
         title = {
@@ -78,6 +86,8 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--demo-seed", type=int, default=0)
     parser.add_argument("--states", nargs="+", choices=tuple(STATES), default=list(STATES))
+    parser.add_argument("--mode", choices=("paper", "potential"), default="paper",
+                        help="sub-goal reward form (reward_shaping mode)")  # fmt: skip
     args = parser.parse_args()
     t0 = time.perf_counter()
     supported, ref_index, scales = subgoals.reference_and_scales(
@@ -86,7 +96,9 @@ def main() -> None:
     reference = supported[ref_index].sensor_trace
     all_runs, tables = [], {}
     for state in args.states:
-        protocol = Protocol(ENV_ID, N_CONSECUTIVE, MAX_EPISODES, FAST, env_kwargs=STATES[state])
+        protocol = Protocol(
+            ENV_ID, N_CONSECUTIVE, MAX_EPISODES, FAST, env_kwargs=STATES[state], mode=args.mode
+        )
         runs = run_all(protocol, CONDITIONS, args.runs, reference, scales, args.workers)
         runs.insert(0, "state", state)
         all_runs.append(runs)
@@ -100,13 +112,13 @@ def main() -> None:
         pd.concat(tables.values()).to_csv(index=False),
     )
     calib = {"reference_index": ref_index, **scales}
-    text = _markdown(tables, args.runs, calib)
+    text = _markdown(tables, args.runs, calib, args.mode)
     atomic_write_text(os.path.join(args.out, "table.md"), text)
     write_meta(
         args.out,
         seeds=list(range(args.runs)),
         wall_time_s=time.perf_counter() - t0,
-        extra={"env_id": ENV_ID, "demo_seed": args.demo_seed, **calib, "mode": "paper",
+        extra={"env_id": ENV_ID, "demo_seed": args.demo_seed, **calib, "mode": args.mode,
                "states": args.states},
     )  # fmt: skip
     print(text)
