@@ -176,3 +176,76 @@ def markdown_table(summary: pd.DataFrame, fast: int, paper_none: float | None) -
             f"{fmt(r[f'paper_under_{fast}_of_10'])} | {ours} / {theirs} |"
         )
     return lines
+
+
+def mean_return_curves(runs: pd.DataFrame, window: int) -> dict[tuple[str, ...], np.ndarray]:
+    """Per condition (and state, when ``runs`` has one), the mean return of episode k over runs.
+
+    A converged run keeps its last return for the episodes it did not need (it stopped because
+    it had learned, as the paper's average-reward profiles assume). The curve is then smoothed
+    with a centred moving average of ``window`` episodes (the paper's low-pass filter).
+    """
+    keys = ["state", "condition"] if "state" in runs.columns else ["condition"]
+    curves = {}
+    for key, sub in runs.groupby(keys, sort=False):
+        rets = [np.array(r.split(), dtype=float) for r in sub.returns]
+        n = max(len(r) for r in rets)
+        table = np.array([np.pad(r, (0, n - len(r)), mode="edge") for r in rets])
+        mean = table.mean(axis=0)
+        if window > 1 and n >= window:
+            kernel = np.ones(window) / window
+            padded = np.pad(mean, (window // 2, window - 1 - window // 2), mode="edge")
+            mean = np.convolve(padded, kernel, mode="valid")
+        curves[key if isinstance(key, tuple) else (key,)] = mean
+    return curves
+
+
+def _curves_main(argv: list[str] | None = None) -> None:
+    """``curves DIR --window W``: DIR/curves/curves.png from DIR/runs.csv (Figs. 6 and 10)."""
+    import argparse
+    import os
+    import time
+
+    from baselines.results import write_meta
+
+    parser = argparse.ArgumentParser(description="average-reward curves from a runs.csv")
+    parser.add_argument("command", choices=("curves",))
+    parser.add_argument("directory", help="a results directory with runs.csv")
+    parser.add_argument("--window", type=int, default=3, help="moving-average episodes")
+    args = parser.parse_args(argv)
+    if args.window < 1:
+        raise SystemExit(f"--window must be a positive number of episodes, got {args.window}")
+    t0 = time.perf_counter()
+    runs = pd.read_csv(os.path.join(args.directory, "runs.csv"))
+    curves = mean_return_curves(runs, args.window)
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    states = sorted({k[0] for k in curves}) if len(next(iter(curves))) == 2 else [None]
+    fig, axes = plt.subplots(1, len(states), figsize=(6 * len(states), 4), squeeze=False)
+    for ax, state in zip(axes[0], states, strict=True):
+        for key, curve in curves.items():
+            if state is None or key[0] == state:
+                ax.plot(np.arange(1, len(curve) + 1), curve, label=key[-1], lw=1)
+        ax.set_xlabel("episode")
+        ax.set_ylabel(f"mean return over runs ({args.window}-episode moving average)")
+        ax.set_title(f"state: {state}" if state else os.path.basename(args.directory))
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    out = os.path.join(args.directory, "curves")
+    os.makedirs(out, exist_ok=True)
+    fig.savefig(os.path.join(out, "curves.png"), dpi=120)
+    plt.close(fig)
+    write_meta(
+        out,
+        seeds=sorted(int(s) for s in runs.seed.unique()),
+        wall_time_s=time.perf_counter() - t0,
+        extra={"source": os.path.join(args.directory, "runs.csv"), "window": args.window},
+    )
+
+
+if __name__ == "__main__":
+    _curves_main()

@@ -59,3 +59,16 @@ def test_walk_subgoal_groups_follow_outcomes_and_leave_out_the_reference():
     assert table[["g_pts", "g_euclidean", "g_time_warping"]].stack().between(0, 1).all()
     assert calib["successful_open_loop_sequences"] and calib["c_euclidean"] > 0
     assert len(calib["reference_pts"]) > 5
+
+
+def test_mean_return_curves_hold_converged_runs_and_smooth():
+    from baselines.experiments.learning_speed import mean_return_curves
+
+    runs = pd.DataFrame({
+        "condition": ["none", "none"],
+        "returns": ["-1 -1 1 1 1", "-1 1 1"],  # the second converged after 3 episodes
+    })  # fmt: skip
+    raw = mean_return_curves(runs, window=1)[("none",)]
+    np.testing.assert_allclose(raw, [-1.0, 0.0, 1.0, 1.0, 1.0])
+    smooth = mean_return_curves(runs, window=3)[("none",)]
+    np.testing.assert_allclose(smooth, [-2 / 3, 0.0, 2 / 3, 1.0, 1.0])
