@@ -181,6 +181,9 @@ def markdown_table(summary: pd.DataFrame, fast: int, paper_none: float | None) -
 def mean_return_curves(runs: pd.DataFrame, window: int) -> dict[tuple[str, ...], np.ndarray]:
     """Per condition (and state, when ``runs`` has one), the mean return of episode k over runs.
 
+    Returns include the sub-goal rewards, so their scale differs between conditions (as in the
+    paper's Figs. 6 and 10); compare the shapes and the convergence, not the levels.
+
     A converged run keeps its last return for the episodes it did not need (it stopped because
     it had learned, as the paper's average-reward profiles assume). The curve is then smoothed
     with a centred moving average of ``window`` episodes (the paper's low-pass filter).
@@ -231,7 +234,7 @@ def _curves_main(argv: list[str] | None = None) -> None:
             if state is None or key[0] == state:
                 ax.plot(np.arange(1, len(curve) + 1), curve, label=key[-1], lw=1)
         ax.set_xlabel("episode")
-        ax.set_ylabel(f"mean return over runs ({args.window}-episode moving average)")
+        ax.set_ylabel(f"mean return incl. sub-goal reward ({args.window}-episode average)")
         ax.set_title(f"state: {state}" if state else os.path.basename(args.directory))
         ax.legend(fontsize=8)
     fig.tight_layout()
