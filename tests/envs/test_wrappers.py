@@ -91,3 +91,26 @@ def test_bad_arguments_are_named():
         env.step(0)
     with pytest.raises(KeyError, match="PadSensorTrace"):
         unpad_traces({"sensor_trace": np.zeros((1, 7))})
+
+
+def test_shaping_inside_padding_sees_the_true_traces_in_a_vector_env():
+    """The documented order: shaping wrappers inside PadSensorTrace, so g uses unpadded traces."""
+    import reward_shaping
+    from lfd_gym.demos import collect
+
+    reference = collect("lfd_gym/Walk-v0", 1, seed=0, supported=True)[0]
+
+    def shaped(env):
+        return PadSensorTrace(reward_shaping.make("pts-lcs", env, reference=reference))
+
+    envs = gym.make_vec("lfd_gym/Walk-v0", 2, vectorization_mode="sync", wrappers=[shaped])
+    single = reward_shaping.make("pts-lcs", gym.make("lfd_gym/Walk-v0"), reference=reference)
+    envs.reset(seed=[0, 0])
+    single.reset(seed=0)
+    for a in _LONG[:3]:
+        _, rewards, _, _, info = envs.step(np.array([a, a]))
+        _, r, _, _, single_info = single.step(a)
+        assert rewards[0] == rewards[1] == pytest.approx(r)
+        assert info["subgoal"][0] == pytest.approx(single_info["subgoal"])
+        assert np.array_equal(unpad_traces(info)[0], single_info["sensor_trace"])
+    envs.close()
