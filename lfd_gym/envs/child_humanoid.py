@@ -225,7 +225,7 @@ class ChildHumanoidEnv(MujocoEnv):
         self._quat_cols = np.arange(self._head_quat_adr.start, self._head_quat_adr.stop)
         # Monitored sensors: recorded at every sample next to the trace, not part of it.
         monitored = ("head_quat", *(n for n in self._MONITORED if n != "head_quat"))
-        self._monitor_cols = {}
+        self._monitor_cols: dict[str, np.ndarray] = {}
         self._monitor_parts: list[tuple[str, slice]] = []  # columns of each in _monitor_all
         for name in monitored:
             sl = self._sensor_slice(name)
