@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from baselines.qlearning import QLearning
+from baselines.qlearning import GAMMA, QLearning
 
 
 @dataclass(frozen=True)
@@ -50,27 +50,39 @@ class Protocol:
     mode: str = "paper"
 
 
-def one_run(args: tuple[Protocol, str, int, np.ndarray, dict[str, float]]) -> dict[str, Any]:
-    """One Q-learning run of ``condition`` (a ``reward_shaping.SHAPINGS`` name) with ``seed``."""
+def make_env(
+    protocol: Protocol, condition: str, reference: np.ndarray, scales: dict[str, float]
+) -> Any:
+    """The unsupported task wrapped in the sub-goal reward ``condition`` (a ``SHAPINGS`` name).
+
+    The wrapper's discount is the learner's (``baselines.qlearning.GAMMA``): the potential form
+    is policy-invariant only then (the paper form does not use it).
+    """
     import gymnasium as gym
 
     import lfd_gym  # noqa: F401
     import reward_shaping
 
-    protocol, condition, seed, reference, scales = args
     kwargs: dict[str, Any] = {}
     if condition == "euclidean":
         kwargs["c"] = scales["c_euclidean"]
     elif condition == "time-warping":
         kwargs["c"] = scales["c_time_warping"]
-    env = reward_shaping.make(
+    return reward_shaping.make(
         condition,
         gym.make(protocol.env_id, **protocol.env_kwargs),
         reference=None if condition == "none" else reference,
         mode=protocol.mode,
+        gamma=GAMMA,
         **kwargs,
     )
-    learner = QLearning(env.unwrapped.n_states, env.action_space.n, seed=seed)
+
+
+def one_run(args: tuple[Protocol, str, int, np.ndarray, dict[str, float]]) -> dict[str, Any]:
+    """One Q-learning run of ``condition`` (a ``reward_shaping.SHAPINGS`` name) with ``seed``."""
+    protocol, condition, seed, reference, scales = args
+    env = make_env(protocol, condition, reference, scales)
+    learner = QLearning(env.unwrapped.n_states, env.action_space.n, seed=seed, gamma=GAMMA)
     result = learner.run(
         env, n_consecutive=protocol.n_consecutive, max_episodes=protocol.max_episodes
     )

@@ -72,3 +72,17 @@ def test_mean_return_curves_hold_converged_runs_and_smooth():
     np.testing.assert_allclose(raw, [-1.0, 0.0, 1.0, 1.0, 1.0])
     smooth = mean_return_curves(runs, window=3)[("none",)]
     np.testing.assert_allclose(smooth, [-2 / 3, 0.0, 2 / 3, 1.0, 1.0])
+
+
+def test_shaped_env_discounts_with_the_learners_gamma():
+    """Potential-based shaping is policy-invariant only with the learner's discount (0.9)."""
+    from baselines.experiments.learning_speed import Protocol, make_env
+    from baselines.qlearning import GAMMA
+
+    reference = np.repeat(np.eye(11), 20, axis=0)  # a step in every channel: a non-empty PTS
+    protocol = Protocol("lfd_gym/SitUp-v0", 3, 40, 14, mode="potential")
+    scales = {"c_euclidean": 1.0, "c_time_warping": 1.0}
+    for condition in ("none", "pts-lcs", "euclidean", "time-warping"):
+        env = make_env(protocol, condition, reference, scales)
+        assert env.gamma == GAMMA == 0.9 and env.mode == "potential"
+        env.close()
