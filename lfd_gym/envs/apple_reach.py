@@ -28,6 +28,7 @@ from gymnasium import spaces
 from gymnasium.envs.mujoco import MujocoEnv
 
 from lfd_gym.envs.child_humanoid import _INSTABILITY_WARNINGS, _WARNING_SLICE, ASSET_DIR
+from lfd_gym.envs.sampling import sample_clock
 
 #: The arm's axes, in actuator order (S-L-U-R-B-T, as on the Motoman UP6).
 ARM_JOINTS: tuple[str, ...] = ("s", "l", "u", "r", "b", "t")
@@ -259,15 +260,9 @@ class AppleReachEnv(MujocoEnv):
             camera_name=camera_name,
         )
         m = self.model
-        timestep = float(m.opt.timestep)
-        self._substeps = round(self.sensor_dt / timestep)
-        self._samples_per_step = round(control_dt / self.sensor_dt)
-        if self._samples_per_step < 1 or not np.isclose(
-            self._samples_per_step * self.sensor_dt, control_dt
-        ):
-            raise ValueError(
-                f"control_dt={control_dt} must be a positive multiple of sensor_dt={self.sensor_dt}"
-            )
+        self._substeps, self._samples_per_step = sample_clock(
+            float(m.opt.timestep), self.sensor_dt, control_dt
+        )
         self.frame_skip = self._substeps * self._samples_per_step
         #: The most rows one step's ``info["sensor_trace"]`` can have.
         self.max_trace_samples = self._samples_per_step

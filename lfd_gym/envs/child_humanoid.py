@@ -36,6 +36,8 @@ from gymnasium import spaces
 from gymnasium.envs.mujoco import MujocoEnv
 from gymnasium.spaces import Space
 
+from lfd_gym.envs.sampling import sample_clock
+
 ASSET_DIR = os.path.join(os.path.dirname(os.path.dirname(__file__)), "assets")
 
 #: All actuated hinges of the child humanoid, in actuator order.
@@ -184,19 +186,9 @@ class ChildHumanoidEnv(MujocoEnv):
             height=height,
             camera_name=camera_name,
         )
-        timestep = float(self.model.opt.timestep)
-        self._substeps = round(self.sensor_dt / timestep)
-        if not np.isclose(self._substeps * timestep, self.sensor_dt):
-            raise ValueError(
-                f"sensor_dt={self.sensor_dt} must be a multiple of the MJCF timestep {timestep}"
-            )
-        self._samples_per_step = round(control_dt / self.sensor_dt)
-        if self._samples_per_step < 1 or not np.isclose(
-            self._samples_per_step * self.sensor_dt, control_dt
-        ):
-            raise ValueError(
-                f"control_dt={control_dt} must be a positive multiple of sensor_dt={self.sensor_dt}"
-            )
+        self._substeps, self._samples_per_step = sample_clock(
+            float(self.model.opt.timestep), self.sensor_dt, control_dt
+        )
         self.frame_skip = self._substeps * self._samples_per_step
         #: The most rows one step's ``info["sensor_trace"]`` can have (the lead-in included).
         self.max_trace_samples = self._samples_per_step + round(self.lead_in / self.sensor_dt)

@@ -153,3 +153,16 @@ def test_physics_blow_up_truncates_cleanly(env_id):
 
 def test_version_is_exposed():
     assert lfd_gym.__version__ == "0.1.0"
+
+
+def test_sample_clock_divides_exactly_or_names_the_argument():
+    from lfd_gym.envs.sampling import sample_clock
+
+    assert sample_clock(0.00125, 0.005, 0.4) == (4, 80)
+    assert sample_clock(0.001, 0.005, 0.02) == (5, 4)
+    with pytest.raises(ValueError, match=r"sensor_dt=0\.005"):
+        sample_clock(0.002, 0.005, 0.02)
+    with pytest.raises(ValueError, match=r"control_dt=0\.012"):
+        sample_clock(0.001, 0.005, 0.012)
+    with pytest.raises(ValueError, match=r"control_dt=0\.001"):
+        sample_clock(0.001, 0.005, 0.001)

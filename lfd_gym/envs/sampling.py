@@ -1,0 +1,28 @@
+"""The sample clock every lfd-gym env shares: physics steps per sensor sample, samples per step.
+
+Each env steps MuJoCo ``substeps`` times per sensor sample (``sensor_dt``) and records
+``samples_per_step`` samples per env step (``control_dt``); both must divide exactly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def sample_clock(timestep: float, sensor_dt: float, control_dt: float) -> tuple[int, int]:
+    """``(substeps, samples_per_step)`` for a model ``timestep`` (s).
+
+    Raises ``ValueError`` naming the argument unless ``sensor_dt`` is a multiple of the MJCF
+    timestep and ``control_dt`` a positive multiple of ``sensor_dt``.
+    """
+    substeps = round(sensor_dt / timestep)
+    if substeps < 1 or not np.isclose(substeps * timestep, sensor_dt):
+        raise ValueError(
+            f"sensor_dt={sensor_dt} must be a multiple of the MJCF timestep {timestep}"
+        )
+    samples = round(control_dt / sensor_dt)
+    if samples < 1 or not np.isclose(samples * sensor_dt, control_dt):
+        raise ValueError(
+            f"control_dt={control_dt} must be a positive multiple of sensor_dt={sensor_dt}"
+        )
+    return substeps, samples
