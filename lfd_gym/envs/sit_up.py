@@ -37,7 +37,8 @@ SITUP_CHANNELS: tuple[SensorChannel, ...] = (
     SensorChannel("head_gyro_y", "head_gyro", 1),
 )
 
-#: RSST window rows w, columns n and label per channel (Table I, sit-up, simulation column).
+#: RSST window rows w, columns n and label per channel (Table I, sit-up, simulation column;
+#: the same as reward_shaping.pts.SITUP_PTS_CONFIG, a test keeps the two equal).
 SITUP_PTS_CONFIG: tuple[tuple[int, int, str], ...] = (
     (8, 8, "0"), (6, 6, "1"), (8, 8, "2"), (8, 6, "3"), (10, 10, "4"), (10, 10, "5"),
     (10, 10, "6"), (10, 10, "7"), (10, 10, "8"), (8, 4, "a"), (16, 4, "b"),

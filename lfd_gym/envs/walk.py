@@ -45,7 +45,8 @@ WALK_CHANNELS: tuple[SensorChannel, ...] = (
     SensorChannel("right_leg_force_z", "r_leg_force", 2),
 )
 
-#: RSST window rows w, columns n and label per channel (Table I, walk, simulation column).
+#: RSST window rows w, columns n and label per channel (Table I, walk, simulation column; the
+#: same as reward_shaping.pts.WALK_PTS_CONFIG, a test keeps the two equal).
 WALK_PTS_CONFIG: tuple[tuple[int, int, str], ...] = (
     (8, 6, "0"), (8, 6, "1"), (8, 6, "2"), (8, 6, "3"), (8, 6, "4"), (8, 8, "5"), (8, 8, "6"),
 )  # fmt: skip

@@ -339,3 +339,14 @@ def test_incremental_bad_arguments() -> None:
         pts.extend(np.zeros(2))
     pts.extend(np.zeros((0, 2)))
     assert pts.n_samples == 0
+
+
+def test_table_one_in_the_envs_equals_table_one_in_reward_shaping():
+    """Table I (simulation column) is typed twice: in each env (``pts_config``, which owns the
+    trace; the env modules do not import reward_shaping) and in ``reward_shaping.pts`` (with
+    the sensor descriptions and the real-robot column). They must not drift apart."""
+    from lfd_gym.envs.sit_up import SITUP_PTS_CONFIG as SITUP_ROWS
+    from lfd_gym.envs.walk import WALK_PTS_CONFIG as WALK_ROWS
+
+    for rows, table in ((SITUP_ROWS, SITUP_PTS_CONFIG), (WALK_ROWS, WALK_PTS_CONFIG)):
+        assert [(c.w, c.n, c.label) for c in table.channels] == list(rows)
