@@ -29,6 +29,7 @@ import mujoco
 import numpy as np
 
 import lfd_gym
+from lfd_gym.progress import progress
 
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # the full state the physics integrates
 _REFERENCE = "HumanoidStandup-v5"  # Gymnasium's own humanoid, the same measurement as a yardstick
@@ -123,7 +124,7 @@ def _raw_episode(model: mujoco.MjModel, data: mujoco.MjData, episode: tuple) -> 
     return time.perf_counter() - t0
 
 
-def bench(env_id: str, n_episodes: int, rounds: int) -> dict[str, float]:
+def bench(env_id: str, n_episodes: int, rounds: int, quiet: bool = False) -> dict[str, float]:
     """Alternate env episodes with raw replays of the same episodes; medians over rounds."""
     env = gym.make(env_id)
     u = env.unwrapped
@@ -132,7 +133,7 @@ def bench(env_id: str, n_episodes: int, rounds: int) -> dict[str, float]:
     env.action_space.seed(0)
     actions = [env.action_space.sample() for _ in range(4096)]
     ratios, env_rates, raw_rates, step_rates, per_episode = [], [], [], [], []
-    for r in range(rounds):
+    for r in progress(range(rounds), desc=env_id, unit="round", quiet=quiet, leave=False):
         seeds = [1000 * r + ep for ep in range(n_episodes)]
         record = _record if env_id.startswith("lfd_gym/") else _record_gymnasium
         episodes = record(env, actions, seeds)
@@ -170,6 +171,7 @@ def main() -> None:
         action="store_true",
         help=f"skip Gymnasium's {_REFERENCE}, measured the same way for comparison",
     )
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args()
     print(
         f"lfd-gym {lfd_gym.__version__}, mujoco {mujoco.__version__}; median of {args.rounds} "
@@ -184,7 +186,7 @@ def main() -> None:
     if not args.no_reference:
         rows.append((_REFERENCE, 1))  # 1000-step episodes
     for env_id, n_episodes in rows:
-        r = bench(env_id, n_episodes, args.rounds)
+        r = bench(env_id, n_episodes, args.rounds, args.quiet)
         print(
             f"{env_id:28s} {r['env_steps_per_s']:12.1f} {r['env_physics_steps_per_s']:12.0f} "
             f"{r['raw_physics_steps_per_s']:12.0f} {r['ratio']:6.3f} "

@@ -32,6 +32,7 @@ import numpy as np  # noqa: E402
 
 from baselines.dmp import minimum_jerk_reach  # noqa: E402
 from baselines.pi2 import optimise_kinematic  # noqa: E402
+from lfd_gym.progress import progress  # noqa: E402
 
 # Synthetic reach-to-grasp demonstration in robot-base coordinates (mm), a stand-in for the
 # paper's FASTRAK wrist recordings: a minimum-jerk line plus a lateral/upward arc.
@@ -51,6 +52,7 @@ def main() -> None:
     )
     parser.add_argument("--repeats", type=int, default=3, help="timed repeats (best is kept)")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args()
 
     if hasattr(os, "sched_setaffinity"):
@@ -69,7 +71,9 @@ def main() -> None:
     for cost in ("msa", "mca"):
         optimise_kinematic(demo, cost=cost, n_iterations=10, **common)  # warm-up
         walls, totals = [], []
-        for _ in range(args.repeats):
+        for _ in progress(
+            range(args.repeats), desc=f"{cost} timing", unit="run", quiet=args.quiet, leave=False
+        ):
             t0 = time.perf_counter()
             res = optimise_kinematic(demo, cost=cost, n_iterations=args.iterations, **common)
             totals.append(time.perf_counter() - t0)
@@ -103,9 +107,12 @@ def main() -> None:
     keys = ("distance_to_goal", "distance_to_demo", "acceleration", "total")
     print(f"{'':4} " + " ".join(f"{k:>22}" for k in keys) + f" {'|p(N)-g| mm':>18}")
     for cost in ("msa", "mca"):
+        seeds = progress(
+            args.seeds, desc=f"Table 1 {cost}", unit="seed", quiet=args.quiet, leave=False
+        )
         runs = [
             optimise_kinematic(demo, goal, cost, args.iterations, seed=s, duration=_DURATION)
-            for s in args.seeds
+            for s in seeds
         ]
         cells = []
         for key in keys:

@@ -22,6 +22,7 @@ load inflates both sides alike.
 
 from __future__ import annotations
 
+import argparse
 import gc
 import resource
 import sys
@@ -37,6 +38,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository r
 sys.path.insert(1, str(Path(__file__).resolve().parent))  # benchmarks/, for shaping_rsst
 
 import reward_shaping
+from lfd_gym._optional import optional_import
+from lfd_gym.progress import progress
 from reward_shaping.distances import HAVE_NUMBA, dtw_distance
 
 _ENV_ID = "lfd_gym/SitUp-v0"
@@ -47,7 +50,7 @@ _MEMORY_EPISODES = (10, 1000)
 
 
 def bench_dtw() -> None:
-    from dtaidistance import dtw as dtai
+    dtai = optional_import("dtaidistance.dtw", extra="bench", feature="the DTW speed comparison")
 
     print("1. DTW: reward_shaping.dtw_distance vs dtaidistance.dtw.distance_fast")
     print(
@@ -128,7 +131,7 @@ class _Timed:
         return out
 
 
-def bench_step_ratio(sit_up) -> None:
+def bench_step_ratio(sit_up, quiet: bool = False) -> None:
     print(f"3. Wrapper step time / unwrapped step time on {_ENV_ID}")
     if sit_up is None:
         print("   skipped: lfd_gym not available")
@@ -161,7 +164,8 @@ def bench_step_ratio(sit_up) -> None:
         env._pts.sequence = parts["IncrementalPTS.sequence"]
     totals = dict.fromkeys(["unwrapped", *wrapped], 0.0)
     steps = 0
-    for seed, actions in plan:  # interleaved, so drift hits every side alike
+    timed = progress(plan, desc="wrapper step ratio", unit="episode", quiet=quiet, leave=False)
+    for seed, actions in timed:  # interleaved, so drift hits every side alike
         seconds, n = _episode_step_time(plain, seed, actions)
         totals["unwrapped"] += seconds
         steps += n
@@ -257,10 +261,13 @@ def bench_memory(sit_up) -> None:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = parser.parse_args()
     bench_dtw()
     bench_rsst_figures()
     sit_up = _sit_up()
-    bench_step_ratio(sit_up)
+    bench_step_ratio(sit_up, args.quiet)
     bench_memory(sit_up)
 
 

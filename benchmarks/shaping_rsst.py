@@ -25,6 +25,7 @@ the figures the tests assert and the figures this script reports come from one d
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 from collections.abc import Callable
@@ -37,6 +38,7 @@ try:
 except ImportError:  # run as a script from a checkout that is not pip-installed
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from lfd_gym.progress import progress
 from reward_shaping.rsst import change_points, rsst_scores, rsst_scores_reference
 
 __all__ = [
@@ -291,7 +293,7 @@ def _incremental_step_time(repeat: int) -> tuple[float, int]:
     return _min_time(episode, repeat) / 2, length  # two 120-sample steps per episode
 
 
-def bench_rsst(*, repeat: int = 5, n_signals: int = 50) -> dict[str, str]:
+def bench_rsst(*, repeat: int = 5, n_signals: int = 50, quiet: bool = False) -> dict[str, str]:
     """All figures of this benchmark, as ``{name: printed value}``.
 
     Parameters
@@ -300,6 +302,8 @@ def bench_rsst(*, repeat: int = 5, n_signals: int = 50) -> dict[str, str]:
         Interleaved timing rounds (the minimum is kept).
     n_signals : int, default 50
         Synthetic signals per kind for the accuracy figures.
+    quiet : bool
+        No progress bar.
     """
     figures: dict[str, str] = {}
     rng = np.random.default_rng(0)
@@ -317,7 +321,7 @@ def bench_rsst(*, repeat: int = 5, n_signals: int = 50) -> dict[str, str]:
         )
     except ImportError as err:  # reward_shaping package not importable as a whole
         figures["IncrementalPTS extend+sequence"] = f"skipped ({err})"
-    for noise in _NOISE_LEVELS:
+    for noise in progress(_NOISE_LEVELS, desc="change-point accuracy", quiet=quiet, leave=False):
         accuracy = rsst_accuracy(n_signals, noise=noise)
         line = ", ".join(f"{kind} P {p:.3f} R {r:.3f}" for kind, (p, r) in accuracy.items())
         figures[f"change points, noise std {noise:g} ({n_signals} signals/kind, +-w)"] = line
@@ -325,11 +329,14 @@ def bench_rsst(*, repeat: int = 5, n_signals: int = 50) -> dict[str, str]:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = parser.parse_args()
     print(
         f"RSST benchmark (w = n = {_W}; synthetic signals: {_N_SAMPLES} samples, "
         f"{_N_CHANGES} change points each, P = precision, R = recall)"
     )
-    for key, value in bench_rsst().items():
+    for key, value in bench_rsst(quiet=args.quiet).items():
         print(f"  {key}: {value}")
 
 

@@ -10,11 +10,15 @@ Example:
     >>> obs, info = env.reset(seed=0)
     >>> info["sensor_trace"].shape
     (1, 11)
+
+``gym.make_vec(id, n)`` pads the sensor traces of its sub-environments (``lfd_gym.vector``).
 """
 
 from __future__ import annotations
 
 from gymnasium.envs.registration import register, registry
+
+from lfd_gym.vector import PaddedVectorEntryPoint
 
 __version__ = "0.1.0"
 
@@ -37,6 +41,11 @@ _ENTRY_POINTS: dict[str, tuple[str, int]] = {
 
 for _env_id, (_entry_point, _max_steps) in _ENTRY_POINTS.items():
     if _env_id not in registry:
-        register(id=_env_id, entry_point=_entry_point, max_episode_steps=_max_steps)
+        register(
+            id=_env_id,
+            entry_point=_entry_point,
+            vector_entry_point=PaddedVectorEntryPoint(_env_id),
+            max_episode_steps=_max_steps,
+        )
 
 __all__ = ["ENV_IDS", "__version__"]

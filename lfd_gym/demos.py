@@ -28,6 +28,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from lfd_gym._optional import optional_import
+
 SCHEMA_VERSION = 1
 
 Policy = Callable[[np.ndarray, dict], Any]
@@ -365,11 +367,7 @@ def _demo_from_record(record: dict[str, Any], **arrays: np.ndarray) -> Demo:
 
 
 def _import_minari() -> Any:
-    try:
-        import minari
-    except ImportError as exc:  # pragma: no cover - exercised only without the extra
-        raise ImportError("Minari support needs the extra: pip install 'lfd-gym[minari]'") from exc
-    return minari
+    return optional_import("minari", extra="minari", feature="Minari support")
 
 
 def _as_policy(policy: Policy | Sequence[Any] | None, env: gym.Env) -> Policy:

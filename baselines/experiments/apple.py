@@ -40,6 +40,7 @@ The committed results (one core; wall times in each meta.json)::
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 import os
@@ -67,6 +68,7 @@ from baselines.costs import cost_scales
 from baselines.results import atomic_write_text, write_meta
 from lfd_gym.envs.apple_reach import DEFAULT_APPLE_POSITION, DEFAULT_STEM_DIRECTION
 from lfd_gym.human_demos import HumanDemo, human_demonstrations
+from lfd_gym.progress import progress, progress_bar
 
 RESULTS = os.path.join("results", "apple")
 TERMS = ("distance_to_goal", "distance_to_demo", "acceleration", "total")
@@ -156,28 +158,29 @@ def _command() -> str:
     return _COMMAND["line"]
 
 
-def table1(seeds: Sequence[int], demo_seed: int, n_iterations: int, out: str) -> pd.DataFrame:
+def table1(
+    seeds: Sequence[int], demo_seed: int, n_iterations: int, out: str, quiet: bool = False
+) -> pd.DataFrame:
     """Run Table 1 and write ``table1.md``, ``table1.csv``, ``runs.csv`` to ``out``."""
     t0 = time.perf_counter()
     demos = human_demonstrations(demo_seed)
     y0 = ArmExecutor().home_mm()
     rows = []
-    for demo in demos:
+    runs = list(itertools.product(demos, COSTS, seeds))
+    for demo, cost, seed in progress(runs, desc="Table 1", unit="run", quiet=quiet):
         goal = _default_target(demo).goal_mm
-        for cost in COSTS:
-            for seed in seeds:
-                res = simulation_stage(
-                    demo.trajectory, y0, goal, cost=cost, n_iterations=n_iterations, seed=seed
-                )
-                pc = res.percent_change
-                gd0, gd1 = res.goal_distance
-                dd0, dd1 = res.demo_distance
-                rows.append({
-                    "demo": demo.name, "cost": cost, "seed": seed, **pc,
-                    "goal_distance_mm_initial": gd0, "goal_distance_mm_learned": gd1,
-                    "demo_rms_mm_initial": dd0, "demo_rms_mm_learned": dd1,
-                    "wall_time_s": res.wall_time_s,
-                })  # fmt: skip
+        res = simulation_stage(
+            demo.trajectory, y0, goal, cost=cost, n_iterations=n_iterations, seed=seed
+        )
+        pc = res.percent_change
+        gd0, gd1 = res.goal_distance
+        dd0, dd1 = res.demo_distance
+        rows.append({
+            "demo": demo.name, "cost": cost, "seed": seed, **pc,
+            "goal_distance_mm_initial": gd0, "goal_distance_mm_learned": gd1,
+            "demo_rms_mm_initial": dd0, "demo_rms_mm_learned": dd1,
+            "wall_time_s": res.wall_time_s,
+        })  # fmt: skip
     runs = pd.DataFrame(rows)
     summary = []
     for cost in COSTS:
@@ -267,8 +270,9 @@ def _stage_runs(
 
 
 def table2(
-    demo_name: str, seeds: Sequence[int], demo_seed: int, n_iterations: int, out: str
-) -> pd.DataFrame:
+    demo_name: str, seeds: Sequence[int], demo_seed: int, n_iterations: int, out: str,
+    quiet: bool = False,
+) -> pd.DataFrame:  # fmt: skip
     """Run Table 2 and write ``table2.md``, ``table2.csv``, ``runs.csv`` to ``out``."""
     t0 = time.perf_counter()
     demo = _pick(human_demonstrations(demo_seed), demo_name)
@@ -277,31 +281,30 @@ def table2(
     goal = _default_target(demo).goal_mm
     dt = DURATION / (N_POINTS - 1)
     rows = []
-    for cost in COSTS:
-        for seed in seeds:
-            r = _stage_runs(executor, demo, y0, cost, seed, n_iterations)
-            ex = r["executions"]
-            measured = np.stack([ex[k].measured for k in ("lfd", "sim", "hw")])
-            pool = np.concatenate([measured, r["hardware"].rollouts.reshape(-1, N_POINTS, 3)])
-            scales = cost_scales(pool, demo.trajectory, goal, kind=cost, dt=dt)
-            terms = measured_terms(measured, demo.trajectory, goal, cost=cost, dt=dt,
-                                   scales=scales)  # fmt: skip
-            row = {"cost": cost, "seed": seed}
-            for stage_i, stage in enumerate(("lfd", "sim", "hw")):
-                for term in TERMS:
-                    row[f"{stage}_{term}"] = float(terms[term][stage_i])
-                row[f"{stage}_goal_mm"] = float(np.linalg.norm(measured[stage_i, -1] - goal))
-                row[f"{stage}_success"] = ex[stage].success
-                row[f"{stage}_tracking_mm"] = ex[stage].tracking_error
+    jobs = list(itertools.product(COSTS, seeds))
+    for cost, seed in progress(jobs, desc="Table 2", unit="run", quiet=quiet):
+        r = _stage_runs(executor, demo, y0, cost, seed, n_iterations)
+        ex = r["executions"]
+        measured = np.stack([ex[k].measured for k in ("lfd", "sim", "hw")])
+        pool = np.concatenate([measured, r["hardware"].rollouts.reshape(-1, N_POINTS, 3)])
+        scales = cost_scales(pool, demo.trajectory, goal, kind=cost, dt=dt)
+        terms = measured_terms(measured, demo.trajectory, goal, cost=cost, dt=dt,
+                               scales=scales)  # fmt: skip
+        row = {"cost": cost, "seed": seed}
+        for stage_i, stage in enumerate(("lfd", "sim", "hw")):
             for term in TERMS:
-                row[f"sim_vs_lfd_{term}"] = percent_change(row[f"lfd_{term}"], row[f"sim_{term}"])
-                row[f"hw_vs_lfd_{term}"] = percent_change(row[f"lfd_{term}"], row[f"hw_{term}"])
-                row[f"hw_vs_sim_{term}"] = percent_change(row[f"sim_{term}"], row[f"hw_{term}"])
-                row[f"kinematic_{term}"] = r["kinematic"].percent_change[term]
-            row["hw_rollout_cost_it1"] = float(r["hardware"].rollout_costs[0].mean())
-            row["hw_rollout_cost_it2"] = float(r["hardware"].rollout_costs[-1].mean())
-            rows.append(row)
-            print(f"table2 {cost} seed {seed}: done ({time.perf_counter() - t0:.0f} s)")
+                row[f"{stage}_{term}"] = float(terms[term][stage_i])
+            row[f"{stage}_goal_mm"] = float(np.linalg.norm(measured[stage_i, -1] - goal))
+            row[f"{stage}_success"] = ex[stage].success
+            row[f"{stage}_tracking_mm"] = ex[stage].tracking_error
+        for term in TERMS:
+            row[f"sim_vs_lfd_{term}"] = percent_change(row[f"lfd_{term}"], row[f"sim_{term}"])
+            row[f"hw_vs_lfd_{term}"] = percent_change(row[f"lfd_{term}"], row[f"hw_{term}"])
+            row[f"hw_vs_sim_{term}"] = percent_change(row[f"sim_{term}"], row[f"hw_{term}"])
+            row[f"kinematic_{term}"] = r["kinematic"].percent_change[term]
+        row["hw_rollout_cost_it1"] = float(r["hardware"].rollout_costs[0].mean())
+        row["hw_rollout_cost_it2"] = float(r["hardware"].rollout_costs[-1].mean())
+        rows.append(row)
     runs = pd.DataFrame(rows)
     summary = []
     for cost in COSTS:
@@ -475,7 +478,7 @@ def figures(demo_name: str, seed: int, demo_seed: int, n_iterations: int, out: s
 
 def success(
     demo_names: Sequence[str], n_apples: int, cost: str, seed: int, demo_seed: int,
-    n_iterations: int, out: str,
+    n_iterations: int, out: str, quiet: bool = False,
 ) -> pd.DataFrame:  # fmt: skip
     """Grasp success over ``n_apples`` randomised apples for each stage's DMP."""
     t0 = time.perf_counter()
@@ -483,9 +486,12 @@ def success(
     executor = ArmExecutor()
     y0 = executor.home_mm()
     rows = []
+    bar = progress_bar(total=len(demo_names) * (1 + n_apples), desc="success", unit="step",
+                       quiet=quiet)  # fmt: skip
     for name in demo_names:
         demo = _pick(demos, name)
         stages = _stage_runs(executor, demo, y0, cost, seed, n_iterations)
+        bar.update()
         targets = executor.sample_targets(n_apples, APPLE_SEED, demo.approach)
         for i, target in enumerate(targets):
             for stage, w in stages["weights"].items():
@@ -502,7 +508,8 @@ def success(
                     "grasp_angle_deg": math.degrees(run.grasp_angle),
                     "end_to_goal_mm": dist_goal, "tracking_mm": run.tracking_error,
                 })  # fmt: skip
-        print(f"success {name}: done ({time.perf_counter() - t0:.0f} s)")
+            bar.update()
+    bar.close()
     runs = pd.DataFrame(rows)
     summary = []
     for (name, stage), sub in runs.groupby(["demo", "stage"], sort=False):
@@ -583,6 +590,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--cost", choices=COSTS, default="msa", help="cost (success)")
     parser.add_argument("--iterations", type=int, default=5000, help="simulated PI² iterations")
     parser.add_argument("--out", default=None, help="output directory (one experiment)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     words = list(sys.argv[1:] if argv is None else argv)
     _COMMAND["line"] = " ".join(["python -m baselines.experiments.apple", *words])
@@ -596,14 +604,15 @@ def main(argv: Sequence[str] | None = None) -> None:
     for name in todo:
         out = args.out if (args.out and len(todo) == 1) else os.path.join(RESULTS, name)
         if name == "table1":
-            print(table1(args.seeds, args.demo_seed, args.iterations, out).to_string())
+            print(table1(args.seeds, args.demo_seed, args.iterations, out, args.quiet).to_string())
         elif name == "table2":
-            print(table2(args.demo, args.seeds, args.demo_seed, args.iterations, out).to_string())
+            table = table2(args.demo, args.seeds, args.demo_seed, args.iterations, out, args.quiet)
+            print(table.to_string())
         elif name == "figures":
             figures(args.demo, args.seed, args.demo_seed, args.iterations, out)
         else:
             print(success(args.demos, args.apples, args.cost, args.seed, args.demo_seed,
-                          args.iterations, out).to_string())  # fmt: skip
+                          args.iterations, out, args.quiet).to_string())  # fmt: skip
     if not (args.out and len(todo) == 1):  # a run into --out leaves results/apple alone
         write_index(RESULTS)
 

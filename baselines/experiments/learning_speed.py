@@ -21,6 +21,7 @@ import pandas as pd
 from scipy import stats
 
 from baselines.qlearning import GAMMA, QLearning
+from lfd_gym.progress import progress
 
 
 @dataclass(frozen=True)
@@ -104,11 +105,19 @@ def run_all(
     reference: np.ndarray,
     scales: dict[str, float],
     workers: int,
+    quiet: bool = False,
 ) -> pd.DataFrame:
-    """``n_runs`` runs (seeds 0 .. n_runs - 1) of every condition, in ``workers`` processes."""
+    """``n_runs`` runs (seeds 0 .. n_runs - 1) of every condition, in ``workers`` processes.
+
+    A progress bar with ETA counts the runs (``lfd_gym.progress``: none with ``quiet``, in CI or
+    without a terminal).
+    """
     jobs = [(protocol, c, s, reference, scales) for c in conditions for s in range(n_runs)]
+    desc = " ".join([protocol.env_id.split("/")[-1], *map(str, protocol.env_kwargs)])
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        return pd.DataFrame(list(pool.map(one_run, jobs, chunksize=2)))
+        results = pool.map(one_run, jobs, chunksize=2)
+        rows = progress(results, total=len(jobs), desc=desc, unit="run", quiet=quiet)
+        return pd.DataFrame(list(rows))
 
 
 def bootstrap_ci(x: np.ndarray) -> tuple[float, float]:

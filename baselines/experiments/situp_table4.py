@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from collections.abc import Sequence
 
 import pandas as pd
 
@@ -54,17 +55,18 @@ def _markdown(summary: pd.DataFrame, n_runs: int) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main() -> None:
+def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="results/situp_table4")
     parser.add_argument("--runs", type=int, default=50)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--demo-seed", type=int, default=0)
-    args = parser.parse_args()
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
     t0 = time.perf_counter()
     supported, ref_index, scales = reference_and_scales(10, args.demo_seed)
     reference = supported[ref_index].sensor_trace
-    runs = run_all(PROTOCOL, CONDITIONS, args.runs, reference, scales, args.workers)
+    runs = run_all(PROTOCOL, CONDITIONS, args.runs, reference, scales, args.workers, args.quiet)
     summary = summarise(runs, CONDITIONS, FAST, PAPER_TABLE4)
     os.makedirs(args.out, exist_ok=True)
     atomic_write_text(os.path.join(args.out, "runs.csv"), runs.to_csv(index=False))

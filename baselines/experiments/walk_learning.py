@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from collections.abc import Sequence
 
 import pandas as pd
 
@@ -79,16 +80,17 @@ def _markdown(tables: dict[str, pd.DataFrame], n_runs: int, calib: dict, mode: s
     return "\n".join(lines) + "\n"
 
 
-def main() -> None:
+def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="results/walk_learning")
     parser.add_argument("--runs", type=int, default=20)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--demo-seed", type=int, default=0)
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--states", nargs="+", choices=tuple(STATES), default=list(STATES))
     parser.add_argument("--mode", choices=("paper", "potential"), default="paper",
                         help="sub-goal reward form (reward_shaping mode)")  # fmt: skip
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     t0 = time.perf_counter()
     supported, ref_index, scales = subgoals.reference_and_scales(
         ENV_ID, WALK_PTS_CONFIG, 10, args.demo_seed
@@ -99,7 +101,7 @@ def main() -> None:
         protocol = Protocol(
             ENV_ID, N_CONSECUTIVE, MAX_EPISODES, FAST, env_kwargs=STATES[state], mode=args.mode
         )
-        runs = run_all(protocol, CONDITIONS, args.runs, reference, scales, args.workers)
+        runs = run_all(protocol, CONDITIONS, args.runs, reference, scales, args.workers, args.quiet)
         runs.insert(0, "state", state)
         all_runs.append(runs)
         paper = PAPER_WALK if state == "paper" else None

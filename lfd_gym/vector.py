@@ -1,0 +1,103 @@
+"""Vector environments that keep the sensor-trace contract: ``gym.make_vec(id, n)``.
+
+Every lfd-gym id is registered with a ``vector_entry_point`` (:class:`PaddedVectorEntryPoint`),
+so Gymnasium's default vectorization mode builds a ``SyncVectorEnv`` whose sub-environments are
+wrapped in :class:`lfd_gym.wrappers.PadSensorTrace`: ragged sensor traces (a reset's single
+sample beside a full step) are NaN-padded to ``max_trace_samples`` rows and their true lengths
+reported in ``info["sensor_trace_len"]``, so ``unpad_traces(info)`` gives back exactly the
+single-environment traces, across autoresets.
+
+Gymnasium refuses the ``wrappers=`` argument in that mode ("Cannot use `vector_entry_point`
+vectorization mode with the wrappers argument"), and its explicit ``"sync"``/``"async"`` modes
+build plain sub-environments, whose traces Gymnasium cannot stack. For either, name the mode
+and put ``PadSensorTrace`` last in ``wrappers``::
+
+    gym.make_vec(id, n, vectorization_mode="async", wrappers=[MyWrapper, PadSensorTrace])
+
+Hand-written because the padding is this project's sensor-trace contract; the vector env itself
+is Gymnasium's.
+
+Example
+-------
+>>> import gymnasium as gym
+>>> import lfd_gym
+>>> from lfd_gym.wrappers import unpad_traces
+>>> envs = gym.make_vec("lfd_gym/Walk-v0", 2)
+>>> _, info = envs.reset(seed=0)
+>>> [t.shape for t in unpad_traces(info)]
+[(1, 7), (1, 7)]
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+
+from lfd_gym.wrappers import PadSensorTrace
+
+__all__ = ["PaddedVectorEntryPoint", "make_padded_vec"]
+
+
+def make_padded_vec(
+    env_id: str,
+    num_envs: int,
+    *,
+    vectorization_mode: str = "sync",
+    max_episode_steps: int | None = None,
+    **env_kwargs: Any,
+) -> gym.vector.VectorEnv:
+    """A vector env of ``num_envs`` copies of ``env_id``, each inside ``PadSensorTrace``.
+
+    Parameters
+    ----------
+    env_id : str
+        A registered lfd-gym id.
+    num_envs : int
+        Number of sub-environments (>= 1).
+    vectorization_mode : {"sync", "async"}
+        Gymnasium's ``SyncVectorEnv`` (one process) or ``AsyncVectorEnv`` (one per sub-env).
+    max_episode_steps : int, optional
+        ``TimeLimit`` of each sub-env (default: the registered one).
+    **env_kwargs
+        Passed to ``gym.make`` (validated by the env: a typo raises ``TypeError``).
+    """
+    if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
+        raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
+    vectors = {"sync": gym.vector.SyncVectorEnv, "async": gym.vector.AsyncVectorEnv}
+    if vectorization_mode not in vectors:
+        raise ValueError(
+            f"vectorization_mode must be 'sync' or 'async', got {vectorization_mode!r}"
+        )
+    if max_episode_steps is not None:
+        env_kwargs["max_episode_steps"] = max_episode_steps
+
+    def make_one() -> gym.Env:
+        return PadSensorTrace(gym.make(env_id, **env_kwargs))
+
+    return vectors[vectorization_mode]([make_one for _ in range(num_envs)])
+
+
+class PaddedVectorEntryPoint:
+    """The ``vector_entry_point`` of one id: ``gym.make_vec(id, n, **kwargs)`` calls it.
+
+    Parameters
+    ----------
+    env_id : str
+        The id it builds.
+    """
+
+    def __init__(self, env_id: str) -> None:
+        self.env_id = env_id
+
+    def __call__(self, num_envs: int = 1, **kwargs: Any) -> gym.vector.VectorEnv:
+        return make_padded_vec(self.env_id, num_envs, **kwargs)
+
+    def __repr__(self) -> str:
+        return f"lfd_gym.vector.PaddedVectorEntryPoint({self.env_id!r})"
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, PaddedVectorEntryPoint) and other.env_id == self.env_id
+
+    def __hash__(self) -> int:
+        return hash((PaddedVectorEntryPoint, self.env_id))
