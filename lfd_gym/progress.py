@@ -11,9 +11,10 @@ decides when.
 from __future__ import annotations
 
 import os
+import shutil
 import sys
 from collections.abc import Iterable, Iterator
-from typing import TypeVar
+from typing import Any, TypeVar
 
 from tqdm.auto import tqdm
 
@@ -29,6 +30,19 @@ def progress_enabled(quiet: bool = False) -> bool:
     if os.environ.get("CI", "").strip().lower() not in ("", "0", "false"):
         return False
     return sys.stderr.isatty()
+
+
+def _width() -> dict[str, Any]:
+    """tqdm's width arguments: follow the terminal, or 80 columns where it reports none (a
+    pseudo-terminal without a size, as ``script`` or ``docker exec`` make, would hide the bar)."""
+    try:
+        size = os.get_terminal_size(sys.stderr.fileno())
+    except (OSError, ValueError):
+        size = os.terminal_size((0, 0))
+    if size.columns > 0 and size.lines > 0:
+        return {"dynamic_ncols": True}
+    fallback = shutil.get_terminal_size((80, 24))
+    return {"ncols": fallback.columns or 80, "nrows": fallback.lines or 24}
 
 
 def progress(
@@ -67,8 +81,8 @@ def progress(
             desc=desc,
             unit=unit,
             disable=not progress_enabled(quiet),
-            dynamic_ncols=True,
             leave=leave,
+            **_width(),
         )
     )
 
@@ -80,6 +94,4 @@ def progress_bar(
 
     Use it as a context manager: ``with progress_bar(total=n, desc="apples") as bar: ...``.
     """
-    return tqdm(
-        total=total, desc=desc, unit=unit, disable=not progress_enabled(quiet), dynamic_ncols=True
-    )
+    return tqdm(total=total, desc=desc, unit=unit, disable=not progress_enabled(quiet), **_width())
