@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from gymnasium.envs.registration import register, registry
 
-from lfd_gym.vector import PaddedVectorEntryPoint
+from lfd_gym.vector import entry_point_name
 
 __version__ = "0.1.0"
 
@@ -44,7 +44,7 @@ for _env_id, (_entry_point, _max_steps) in _ENTRY_POINTS.items():
         register(
             id=_env_id,
             entry_point=_entry_point,
-            vector_entry_point=PaddedVectorEntryPoint(_env_id),
+            vector_entry_point=entry_point_name(_env_id),
             max_episode_steps=_max_steps,
         )
 

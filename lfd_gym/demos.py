@@ -29,6 +29,7 @@ import gymnasium as gym
 import numpy as np
 
 from lfd_gym._optional import optional_import
+from lfd_gym.progress import progress
 
 SCHEMA_VERSION = 1
 
@@ -397,6 +398,8 @@ def collect(
     n_episodes: int,
     seed: int,
     policy: Policy | Sequence[Any] | None = None,
+    *,
+    show_progress: bool = False,
     **env_kwargs: Any,
 ) -> DemoSet:
     """Run ``n_episodes`` of ``env_id`` and record them as demonstrations.
@@ -413,6 +416,8 @@ def collect(
     policy : callable, sequence or None
         ``policy(obs, info) -> action``; a sequence of actions played open loop; or None for
         the task's ``teaching_action()`` (what the robot does while the teacher moves it).
+    show_progress : bool
+        A progress bar over the episodes (on a terminal only, never in CI; ``lfd_gym.progress``).
     **env_kwargs
         Passed to ``gym.make`` (``supported=True`` for the teacher's demonstrations).
 
@@ -428,7 +433,8 @@ def collect(
     try:
         act = _as_policy(policy, env)
         seeds = np.random.SeedSequence(int(seed)).generate_state(n_episodes)
-        demos = [_record_episode(env, act, int(s)) for s in seeds]
+        episodes = progress(seeds, desc=env_id, unit="episode", quiet=not show_progress)
+        demos = [_record_episode(env, act, int(s)) for s in episodes]
         unwrapped = env.unwrapped
         return DemoSet(
             env_id=env_id,
@@ -490,9 +496,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the episode seeds")
     parser.add_argument("--supported", action="store_true", help="the teacher's condition")
     parser.add_argument("--out", default=None, help="save the DemoSet to this .npz file")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     kwargs = {"supported": True} if args.supported else {}
-    demos = collect(args.env_id, args.episodes, args.seed, **kwargs)
+    demos = collect(args.env_id, args.episodes, args.seed, show_progress=not args.quiet, **kwargs)
     print(demos.summary())
     if args.out:
         demos.save(args.out)

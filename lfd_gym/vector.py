@@ -36,7 +36,7 @@ import gymnasium as gym
 
 from lfd_gym.wrappers import PadSensorTrace
 
-__all__ = ["PaddedVectorEntryPoint", "make_padded_vec"]
+__all__ = ["PaddedVectorEntryPoint", "entry_point_name", "make_padded_vec"]
 
 
 def make_padded_vec(
@@ -81,6 +81,9 @@ def make_padded_vec(
 class PaddedVectorEntryPoint:
     """The ``vector_entry_point`` of one id: ``gym.make_vec(id, n, **kwargs)`` calls it.
 
+    Registered by name (``"lfd_gym.vector:SitUp_v0"``, see :func:`entry_point_name`), since
+    Gymnasium serialises specs (Minari datasets store them) only with string entry points.
+
     Parameters
     ----------
     env_id : str
@@ -101,3 +104,25 @@ class PaddedVectorEntryPoint:
 
     def __hash__(self) -> int:
         return hash((PaddedVectorEntryPoint, self.env_id))
+
+
+def entry_point_name(env_id: str) -> str:
+    """The registered ``vector_entry_point`` string of an lfd-gym id.
+
+    >>> entry_point_name("lfd_gym/SitUp-v0")
+    'lfd_gym.vector:SitUp_v0'
+    """
+    namespace, _, name = env_id.partition("/")
+    if namespace != "lfd_gym" or not name:
+        raise ValueError(f"env_id must be an 'lfd_gym/<Name>-v<N>' id, got {env_id!r}")
+    return f"{__name__}:{name.replace('-', '_')}"
+
+
+def __getattr__(name: str) -> PaddedVectorEntryPoint:
+    """``lfd_gym.vector.SitUp_v0`` and the like: the entry point of each registered id."""
+    import lfd_gym
+
+    for env_id in lfd_gym.ENV_IDS:
+        if entry_point_name(env_id) == f"{__name__}:{name}":
+            return PaddedVectorEntryPoint(env_id)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -70,3 +70,13 @@ def test_missing_optional_dependency_names_the_extra(monkeypatch):
 
     with pytest.raises(ImportError, match=r"lfd-gym\[minari\]"):
         _import_minari()
+
+
+def test_module_doctests():
+    import doctest
+
+    import lfd_gym._optional
+    import lfd_gym.progress
+
+    for module in (lfd_gym._optional, lfd_gym.progress):
+        assert doctest.testmod(module).failed == 0

@@ -110,6 +110,21 @@ def test_bad_vector_arguments_name_the_argument():
         make_padded_vec("lfd_gym/SitUp-v0", 2, vectorization_mode="threads")
 
 
-def test_every_id_has_the_padded_vector_entry_point():
+def test_every_id_has_the_padded_vector_entry_point_by_name():
+    from gymnasium.envs.registration import load_env_creator
+
     for env_id in ENV_IDS:
-        assert gym.spec(env_id).vector_entry_point == PaddedVectorEntryPoint(env_id)
+        spec = gym.spec(env_id)
+        assert isinstance(spec.vector_entry_point, str)  # specs serialise (Minari needs it)
+        assert load_env_creator(spec.vector_entry_point) == PaddedVectorEntryPoint(env_id)
+        assert spec.to_json()
+    with pytest.raises(AttributeError):
+        load_env_creator("lfd_gym.vector:Nothing_v0")
+
+
+def test_module_doctest():
+    import doctest
+
+    import lfd_gym.vector
+
+    assert doctest.testmod(lfd_gym.vector).failed == 0
