@@ -12,6 +12,14 @@ sit-up protocol uses 3, the real-robot sit-up 2) or when ``max_episodes`` is rea
 failed: 40 for the simulated sit-up, 1000 for the walk). The paper's learning speed is the number
 of episodes a run took.
 
+The paper does not say whether exploration stayed on while the successes were counted. The
+default (``convergence="exploring"``) counts the learning episodes themselves, exploration on;
+``convergence="greedy"`` follows each learning episode with one greedy evaluation episode
+(epsilon 0, no update, its own reset seeds) and counts those: the run converges once
+``n_consecutive`` evaluation episodes in a row succeed, and its length is still the number of
+learning episodes. The learning episodes are the same in both (the evaluation draws from its own
+generator), only the stopping rule differs.
+
 Ties between equal Q-values are broken uniformly at random (a fresh Q-table is all zeros, so a
 fixed tie-break would make the first greedy choice always action 0). Written by hand: a table
 and three lines of update, which no RL library provides with this protocol.
@@ -28,6 +36,8 @@ import numpy as np
 ALPHA = 0.25  # learning rate of Eq. (1)
 GAMMA = 0.9  # discount lambda of Eq. (1)
 EPSILON = 0.5  # exploration rate of the epsilon-greedy policy
+#: When a run has converged: successes of the learning episodes, or of greedy evaluations.
+CONVERGENCE = ("exploring", "greedy")
 
 
 @dataclass
@@ -46,6 +56,9 @@ class RunResult:
         ``info["is_success"]`` at the end of each episode.
     q : array, shape (n_states, n_actions)
         The learned table.
+    eval_successes : array of bool, shape (episodes,) or (0,)
+        Success of the greedy evaluation episode after each learning episode
+        (``convergence="greedy"``; empty otherwise).
     """
 
     episodes: int
@@ -53,6 +66,7 @@ class RunResult:
     returns: np.ndarray
     successes: np.ndarray
     q: np.ndarray = field(repr=False)
+    eval_successes: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
 
 
 def q_update(
@@ -119,6 +133,7 @@ class QLearning:
         self.alpha, self.gamma, self.epsilon = float(alpha), float(gamma), float(epsilon)
         self.seed = int(seed)
         self.rng = np.random.default_rng(self.seed)
+        self._eval_rng = np.random.default_rng([self.seed, 1])
         self.q = np.zeros((self.n_states, self.n_actions))
 
     def _state(self, info: dict[str, Any]) -> int:
@@ -129,33 +144,60 @@ class QLearning:
             )
         return int(s)
 
-    def episode(self, env: gym.Env, seed: int | None = None) -> tuple[float, bool]:
-        """Run and learn from one episode; return (return, success)."""
+    def episode(
+        self, env: gym.Env, seed: int | None = None, *, learn: bool = True
+    ) -> tuple[float, bool]:
+        """Run one episode; return (return, success).
+
+        ``learn=True``: epsilon-greedy with Eq. (1) updates. ``learn=False``: a greedy
+        evaluation episode (epsilon 0, ties broken by the evaluation generator, no update).
+        """
         _, info = env.reset(seed=seed)
         s = self._state(info)
         total, done = 0.0, False
         while not done:
-            a = epsilon_greedy(self.q[s], self.epsilon, self.rng)
+            if learn:
+                a = epsilon_greedy(self.q[s], self.epsilon, self.rng)
+            else:
+                a = epsilon_greedy(self.q[s], 0.0, self._eval_rng)
             _, r, terminated, truncated, info = env.step(a)
             done = terminated or truncated
             s_next = s if truncated and "state_index" not in info else self._state(info)
-            q_update(self.q, s, a, float(r), s_next, terminated, self.alpha, self.gamma)
+            if learn:
+                q_update(self.q, s, a, float(r), s_next, terminated, self.alpha, self.gamma)
             total += float(r)
             s = s_next
         return total, bool(info.get("is_success", False))
 
-    def run(self, env: gym.Env, *, n_consecutive: int, max_episodes: int) -> RunResult:
-        """Episodes until ``n_consecutive`` successes in a row, or ``max_episodes``."""
+    def run(
+        self,
+        env: gym.Env,
+        *,
+        n_consecutive: int,
+        max_episodes: int,
+        convergence: str = "exploring",
+    ) -> RunResult:
+        """Episodes until ``n_consecutive`` successes in a row, or ``max_episodes``.
+
+        ``convergence``: ``"exploring"`` (the learning episodes' successes count) or
+        ``"greedy"`` (one greedy evaluation episode after each learning episode; those count).
+        """
         if n_consecutive < 1 or max_episodes < 1:
             raise ValueError(
                 f"n_consecutive and max_episodes must be >= 1, got {n_consecutive}, {max_episodes}"
             )
+        if convergence not in CONVERGENCE:
+            raise ValueError(f"convergence must be one of {CONVERGENCE}, got {convergence!r}")
         seeds = np.random.SeedSequence(self.seed).generate_state(max_episodes)
-        returns, successes, streak = [], [], 0
+        eval_seeds = np.random.SeedSequence([self.seed, 1]).generate_state(max_episodes)
+        returns, successes, evals, streak = [], [], [], 0
         for k in range(max_episodes):
             ret, ok = self.episode(env, seed=int(seeds[k]))
             returns.append(ret)
             successes.append(ok)
+            if convergence == "greedy":
+                ok = self.episode(env, seed=int(eval_seeds[k]), learn=False)[1]
+                evals.append(ok)
             streak = streak + 1 if ok else 0
             if streak >= n_consecutive:
                 break
@@ -165,4 +207,5 @@ class QLearning:
             returns=np.asarray(returns),
             successes=np.asarray(successes, dtype=bool),
             q=self.q.copy(),
+            eval_successes=np.asarray(evals, dtype=bool),
         )

@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from baselines.experiments.floor import streak_episodes
 from baselines.qlearning import GAMMA, QLearning
 from lfd_gym.progress import progress
 
@@ -41,6 +42,9 @@ class Protocol:
     mode : str
         Sub-goal reward form: ``"paper"`` (Eqs. 2-4 as written) or ``"potential"``
         (``reward_shaping``'s potential-based form).
+    convergence : str
+        ``"exploring"`` (the paper's reading: successes of the epsilon-greedy learning episodes
+        count) or ``"greedy"`` (greedy evaluation episodes count; ``QLearning.run``).
     """
 
     env_id: str
@@ -49,6 +53,7 @@ class Protocol:
     fast: int
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     mode: str = "paper"
+    convergence: str = "exploring"
 
 
 def make_env(
@@ -85,7 +90,10 @@ def one_run(args: tuple[Protocol, str, int, np.ndarray, dict[str, float]]) -> di
     env = make_env(protocol, condition, reference, scales)
     learner = QLearning(env.unwrapped.n_states, env.action_space.n, seed=seed, gamma=GAMMA)
     result = learner.run(
-        env, n_consecutive=protocol.n_consecutive, max_episodes=protocol.max_episodes
+        env,
+        n_consecutive=protocol.n_consecutive,
+        max_episodes=protocol.max_episodes,
+        convergence=protocol.convergence,
     )
     env.close()
     return {
@@ -131,23 +139,42 @@ def bootstrap_ci(x: np.ndarray) -> tuple[float, float]:
     return float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
+def improvement_over(base: np.ndarray, x: np.ndarray) -> tuple[float, float]:
+    """(P(X < X_none), two-sided Mann-Whitney U p-value): is ``x`` faster than ``base``?
+
+    The probability of improvement counts ties as one half (the U statistic over
+    ``len(x) * len(base)``); fewer episodes is better.
+    """
+    if len(x) == 0 or len(base) == 0:
+        return float("nan"), float("nan")
+    less = (x[:, None] < base[None, :]).mean()
+    ties = (x[:, None] == base[None, :]).mean()
+    if np.all(x == x[0]) and np.all(base == x[0]):
+        return 0.5, 1.0
+    p_value = stats.mannwhitneyu(x, base, alternative="two-sided").pvalue
+    return float(less + 0.5 * ties), float(p_value)
+
+
 def summarise(
     runs: pd.DataFrame,
     conditions: tuple[str, ...],
     fast: int,
     paper: dict[str, tuple[float, int, int]] | None = None,
 ) -> pd.DataFrame:
-    """Per condition: runs, mean episodes [95 % CI], converged runs, runs under ``fast``.
+    """Per condition: runs, mean episodes [95 % CI], converged runs, runs under ``fast``, and
+    against ``none``: the probability of improvement and the Mann-Whitney U p-value.
 
     ``paper`` maps a condition to the paper's (average episodes, successful runs of 10, runs
     under ``fast`` of 10); conditions the paper did not run get NaN there.
     """
     rows = []
+    base = runs[runs.condition == "none"].episodes.to_numpy(dtype=float)
     for condition in conditions:
         sub = runs[runs.condition == condition]
         ep = sub.episodes.to_numpy(dtype=float)
         lo, hi = bootstrap_ci(ep)
         ref = (paper or {}).get(condition, (np.nan, np.nan, np.nan))
+        p_improve, p_value = improvement_over(base, ep)
         rows.append({
             "reward": condition,
             "runs": len(sub),
@@ -156,11 +183,80 @@ def summarise(
             "ci95_high": hi,
             "successful_runs": int(sub.converged.sum()),
             f"runs_under_{fast}": int((sub.episodes < fast).sum()),
+            "p_improvement_over_none": p_improve,
+            "mannwhitney_p": p_value,
             "paper_average": ref[0],
             "paper_successful_of_10": ref[1],
             f"paper_under_{fast}_of_10": ref[2],
         })  # fmt: skip
     return pd.DataFrame(rows)
+
+
+def floor_row(protocol: Protocol, n_seeds: int = 20) -> dict[str, Any]:
+    """The oracle floor of ``protocol`` (``baselines.experiments.floor``), by formula.
+
+    Returns the oracle's keyframe sequence, its success probability with a 95% interval, and
+    the expected episodes of a run (with the interval from the probability's bounds).
+    """
+    from baselines.experiments.floor import best_oracle
+
+    oracle = best_oracle(protocol.env_id, n_seeds, env_kwargs=protocol.env_kwargs)
+    p_lo, p_hi = oracle.p_interval(protocol.convergence)
+    n, m = protocol.n_consecutive, protocol.max_episodes
+    return {
+        "sequence": "".join(map(str, oracle.sequence)),
+        "p": oracle.p_exploring if protocol.convergence == "exploring" else oracle.p_greedy,
+        "p_low": p_lo,
+        "p_high": p_hi,
+        "n_seeds": n_seeds,
+        "floor": oracle.floor(n, m, protocol.convergence),
+        "floor_low": streak_episodes(p_hi, n, m),
+        "floor_high": streak_episodes(p_lo, n, m),
+        "uncapped": streak_episodes(
+            oracle.p_exploring if protocol.convergence == "exploring" else oracle.p_greedy, n
+        ),
+        "winning_sequences": " ".join("".join(map(str, s)) for s in oracle.winners),
+    }
+
+
+def simulate_floor(protocol: Protocol, sequence: str, p: float, n_runs: int, workers: int,
+                   quiet: bool = False) -> np.ndarray:  # fmt: skip
+    """Episodes of ``n_runs`` runs of the oracle playing ``sequence`` (seeds 0 .. n_runs - 1)."""
+    jobs = [(protocol, sequence, p, s) for s in range(n_runs)]
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        results = pool.map(_oracle_run, jobs, chunksize=4)
+        return np.array(list(progress(results, total=n_runs, desc="oracle", quiet=quiet)))
+
+
+def floor_with_simulation(
+    protocol: Protocol, n_seeds: int, oracle_runs: int, workers: int, quiet: bool = False
+) -> dict[str, Any]:
+    """``floor_row`` plus, if ``oracle_runs`` > 0, the floor simulated through the env."""
+    floor = floor_row(protocol, n_seeds)
+    if oracle_runs > 0:
+        ep = simulate_floor(protocol, floor["sequence"], floor["p"], oracle_runs, workers, quiet)
+        lo, hi = bootstrap_ci(ep.astype(float))
+        floor["simulated"] = {"mean": float(ep.mean()), "ci95_low": lo, "ci95_high": hi,
+                              "runs": int(oracle_runs)}  # fmt: skip
+    return floor
+
+
+def _oracle_run(args: tuple[Protocol, str, float, int]) -> int:
+    import gymnasium as gym
+
+    import lfd_gym  # noqa: F401
+    from baselines.experiments.floor import Oracle, simulate_oracle
+
+    protocol, sequence, p, seed = args
+    oracle = Oracle(tuple(int(c) for c in sequence), p, p, 0, ())
+    env = gym.make(protocol.env_id, **protocol.env_kwargs)
+    try:
+        return simulate_oracle(
+            env, oracle, seed=seed, n_consecutive=protocol.n_consecutive,
+            max_episodes=protocol.max_episodes, convergence=protocol.convergence,
+        )  # fmt: skip
+    finally:
+        env.close()
 
 
 def verdict(row: pd.Series, base_mean: float) -> str:
@@ -171,8 +267,15 @@ def verdict(row: pd.Series, base_mean: float) -> str:
     return "no" if row.ci95_low > base_mean else "not significant"
 
 
-def markdown_table(summary: pd.DataFrame, fast: int, paper_none: float | None) -> list[str]:
-    """Markdown rows: ours beside the paper's, with the faster-than-none verdicts."""
+def markdown_table(
+    summary: pd.DataFrame,
+    fast: int,
+    paper_none: float | None,
+    floor: dict[str, Any] | None = None,
+) -> list[str]:
+    """Markdown rows: ours beside the paper's, with the faster-than-none verdicts, the
+    probability of improvement over none and the Mann-Whitney U p-value; last, the oracle floor
+    (``floor_row``: no learner can be faster) where given."""
     base = summary.set_index("reward").loc["none", "average_episodes"]
 
     def fmt(v: float) -> str:
@@ -180,9 +283,10 @@ def markdown_table(summary: pd.DataFrame, fast: int, paper_none: float | None) -
 
     lines = [
         f"| reward | average episodes [95% CI] | successful runs | runs under {fast} episodes | "
+        "P(faster than none) | Mann-Whitney p | "
         f"paper: average | paper: successful / 10 | paper: under {fast} / 10 | "
         "faster than none? ours / paper |",
-        "|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for _, r in summary.iterrows():
         ours = "—" if r.reward == "none" else verdict(r, base)
@@ -190,13 +294,51 @@ def markdown_table(summary: pd.DataFrame, fast: int, paper_none: float | None) -
             theirs = "—"
         else:
             theirs = "yes" if r.paper_average < paper_none else "no"
+        vs_none = "—" if r.reward == "none" else f"{r.p_improvement_over_none:.2f}"
+        p_value = "—" if r.reward == "none" else f"{r.mannwhitney_p:.3g}"
         lines.append(
             f"| {r.reward} | {r.average_episodes:.1f} [{r.ci95_low:.1f}, {r.ci95_high:.1f}] | "
             f"{r.successful_runs} / {r.runs} | {r[f'runs_under_{fast}']} / {r.runs} | "
+            f"{vs_none} | {p_value} | "
             f"{fmt(r.paper_average)} | {fmt(r.paper_successful_of_10)} | "
             f"{fmt(r[f'paper_under_{fast}_of_10'])} | {ours} / {theirs} |"
         )
+    if floor is not None:
+        sim = floor.get("simulated")
+        sim_text = (
+            f"; oracle simulated: {sim['mean']:.1f} [{sim['ci95_low']:.1f}, "
+            f"{sim['ci95_high']:.1f}] over {sim['runs']} runs"
+            if sim
+            else ""
+        )
+        lines.append(
+            f"| **oracle floor** (keyframes {floor['sequence']}, p = {floor['p']:.3f}) | "
+            f"{floor['floor']:.1f} [{floor['floor_low']:.1f}, {floor['floor_high']:.1f}]"
+            f"{sim_text} | — | — | — | — | — | — | — | — |"
+        )
     return lines
+
+
+def floor_note(floor: dict[str, Any], protocol: Protocol) -> str:
+    """One paragraph explaining the floor row."""
+    counted = (
+        "the epsilon-greedy learning episodes (exploration on while counting, the paper's reading)"
+        if protocol.convergence == "exploring"
+        else "greedy evaluation episodes after each learning episode"
+    )
+    return (
+        f"Oracle floor: a learner whose greedy policy plays the best keyframe sequence "
+        f"({floor['sequence']}) from its first episode, with the same exploration "
+        f"(epsilon 0.5); the successes counted are {counted}. p = {floor['p']:.3f} "
+        f"[{floor['p_low']:.3f}, {floor['p_high']:.3f}] is its per-episode success probability, "
+        f"exact over all keyframe sequences for {floor['n_seeds']} reset seeds (95% bootstrap "
+        f"interval over the seeds); the floor is E[min(T, {protocol.max_episodes})] for T = "
+        f"episodes to {protocol.n_consecutive} successes in a row (uncapped: "
+        f"(1 - p^n) / ((1 - p) p^n) = {floor['uncapped']:.1f}), and the bracket is its value at "
+        "the bounds of p. Sequences that win from at least one of those resets: "
+        f"{floor['winning_sequences'] or 'none'}. No sub-goal reward can make a run faster than "
+        "this on average (`baselines.experiments.floor`)."
+    )
 
 
 def mean_return_curves(runs: pd.DataFrame, window: int) -> dict[tuple[str, ...], np.ndarray]:

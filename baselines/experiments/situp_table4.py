@@ -9,7 +9,14 @@ the same reference, scales, environment and learner seeds (run i: ``QLearning(se
 is tuned per condition. The paper's Table IV (10 runs each) is printed beside ours. The machinery
 is shared with the walk (``baselines.experiments.learning_speed``).
 
-Usage: ``python -m baselines.experiments.situp_table4 [--runs 50] [--workers 2]``
+The table also gives, against no sub-goal reward, the probability of improvement and the
+Mann-Whitney U p-value per reward (at the paper's 10 runs and at all runs), and the oracle floor
+(``baselines.experiments.floor``): the episodes a learner that knows the answer from its first
+episode takes under the same protocol. ``--convergence greedy`` counts greedy evaluation
+episodes instead of the exploring ones (the paper does not say which it did).
+
+Usage: ``python -m baselines.experiments.situp_table4 [--runs 100] [--workers 2]
+[--convergence exploring|greedy] [--out DIR]``
 """
 
 from __future__ import annotations
@@ -18,11 +25,20 @@ import argparse
 import os
 import time
 from collections.abc import Sequence
+from dataclasses import replace
 
 import pandas as pd
 
-from baselines.experiments.learning_speed import Protocol, markdown_table, run_all, summarise
+from baselines.experiments.learning_speed import (
+    Protocol,
+    floor_note,
+    floor_with_simulation,
+    markdown_table,
+    run_all,
+    summarise,
+)
 from baselines.experiments.situp_subgoals import ENV_ID, reference_and_scales
+from baselines.qlearning import CONVERGENCE
 from baselines.results import atomic_write_text, write_meta
 
 #: Table IV of the paper: average episodes, successful runs (of 10), runs under 14 episodes.
@@ -39,18 +55,33 @@ FAST = 14  # episodes: the paper's "under 14 episodes" column
 PROTOCOL = Protocol(ENV_ID, n_consecutive=N_CONSECUTIVE, max_episodes=MAX_EPISODES, fast=FAST)
 
 
-def _markdown(summary: pd.DataFrame, n_runs: int) -> str:
+def _markdown(summaries: dict[int, pd.DataFrame], floor: dict, protocol: Protocol) -> str:
+    reading = {
+        "exploring": "a run converges after 3 consecutive successful (epsilon-greedy) episodes",
+        "greedy": "a run converges once 3 consecutive greedy evaluation episodes (one after each "
+        "learning episode, not counted) succeed",
+    }[protocol.convergence]
     lines = [
         "# Sit-up learning speed (Table IV of the phase transfer sequence paper)",
         "",
-        f"Q-learning on `{ENV_ID}`, {n_runs} runs per reward (seeds 0..{n_runs - 1}), a run "
-        f"converges after {N_CONSECUTIVE} consecutive successes and fails at {MAX_EPISODES} "
-        "episodes (failed runs count 40). 95% bootstrap CI of the mean. Paper: 10 runs each.",
-        "",
-        *markdown_table(summary, FAST, PAPER_TABLE4["none"][0]),
+        f"Q-learning on `{ENV_ID}`; {reading} and fails at {MAX_EPISODES} episodes (failed "
+        "runs count 40). 95% bootstrap CI of the mean; P(faster than none) = probability that a "
+        "run of the reward takes fewer episodes than a run of none (ties half), Mann-Whitney U "
+        "two-sided p against none. Paper: 10 runs each.",
+    ]
+    for n_runs, summary in summaries.items():
+        lines += [
+            "",
+            f"## {n_runs} runs per reward (seeds 0..{n_runs - 1})",
+            "",
+            *markdown_table(summary, FAST, PAPER_TABLE4["none"][0], floor),
+        ]
+    lines += [
         "",
         '"faster than none?" (ours): yes if the condition\'s CI lies wholly below the no-shaping '
         "mean, no if wholly above, else not significant.",
+        "",
+        floor_note(floor, protocol),
     ]
     return "\n".join(lines) + "\n"
 
@@ -61,17 +92,41 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--runs", type=int, default=50)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--demo-seed", type=int, default=0)
+    parser.add_argument(
+        "--convergence",
+        choices=CONVERGENCE,
+        default="exploring",
+        help="what the 3 successes in a row are: learning or greedy episodes",
+    )
+    parser.add_argument(
+        "--oracle-runs",
+        type=int,
+        default=500,
+        help="runs of the oracle floor simulated through the env (0: formula)",
+    )
+    parser.add_argument(
+        "--floor-seeds",
+        type=int,
+        default=50,
+        help="reset seeds of the floor's exact success probability",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
-    args = parser.parse_args(argv)
+    args = parser.parse_args(argv)  # fmt: skip
     t0 = time.perf_counter()
+    protocol = replace(PROTOCOL, convergence=args.convergence)
     supported, ref_index, scales = reference_and_scales(10, args.demo_seed)
     reference = supported[ref_index].sensor_trace
-    runs = run_all(PROTOCOL, CONDITIONS, args.runs, reference, scales, args.workers, args.quiet)
-    summary = summarise(runs, CONDITIONS, FAST, PAPER_TABLE4)
+    runs = run_all(protocol, CONDITIONS, args.runs, reference, scales, args.workers, args.quiet)
+    floor = floor_with_simulation(
+        protocol, args.floor_seeds, args.oracle_runs, args.workers, args.quiet
+    )
+    sizes = sorted({min(10, args.runs), args.runs})
+    summaries = {n: summarise(runs[runs.seed < n], CONDITIONS, FAST, PAPER_TABLE4) for n in sizes}
+    summary = summaries[args.runs]
     os.makedirs(args.out, exist_ok=True)
     atomic_write_text(os.path.join(args.out, "runs.csv"), runs.to_csv(index=False))
     atomic_write_text(os.path.join(args.out, "table4.csv"), summary.to_csv(index=False))
-    text = _markdown(summary, args.runs)
+    text = _markdown(summaries, floor, protocol)
     atomic_write_text(os.path.join(args.out, "table4.md"), text)
     write_meta(
         args.out,
@@ -83,6 +138,8 @@ def main(argv: Sequence[str] | None = None) -> None:
             "reference_index": ref_index,
             **scales,
             "mode": "paper",
+            "convergence": args.convergence,
+            "floor": floor,
         },
     )
     print(text)

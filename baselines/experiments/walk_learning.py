@@ -14,7 +14,9 @@ and ``timed_state=True`` (decision index x cell, 120 states), our addition: with
 state every walk of our robot that reaches the goal visits s_7 at two decisions that need
 different keyframes (``WalkEnv``), so only exploration can complete it.
 
-``--mode potential`` runs the same with the potential-based form of the sub-goal rewards.
+``--mode potential`` runs the same with the potential-based form of the sub-goal rewards;
+``--convergence greedy`` counts greedy evaluation episodes instead of the exploring ones. Each
+table ends with the oracle floor (``baselines.experiments.floor``).
 
 Usage: ``python -m baselines.experiments.walk_learning [--runs 20] [--workers 2] [--mode M]``
 """
@@ -29,7 +31,15 @@ from collections.abc import Sequence
 import pandas as pd
 
 from baselines.experiments import subgoals
-from baselines.experiments.learning_speed import Protocol, markdown_table, run_all, summarise
+from baselines.experiments.learning_speed import (
+    Protocol,
+    floor_note,
+    floor_with_simulation,
+    markdown_table,
+    run_all,
+    summarise,
+)
+from baselines.qlearning import CONVERGENCE
 from baselines.results import atomic_write_text, write_meta
 from lfd_gym.envs.walk import WALK_PTS_CONFIG
 
@@ -43,12 +53,21 @@ FAST = 200  # episodes: the paper's "converged within 200 episodes"
 STATES = {"paper": {}, "timed": {"timed_state": True}}
 
 
-def _markdown(tables: dict[str, pd.DataFrame], n_runs: int, calib: dict, mode: str) -> str:
+def _markdown(
+    tables: dict[str, pd.DataFrame], n_runs: int, calib: dict, mode: str, floors: dict,
+    protocols: dict[str, Protocol],
+) -> str:  # fmt: skip
     lines = [
         "# Walk learning speed (Section IV-A2 of the phase transfer sequence paper)",
         "",
         f"Q-learning on `{ENV_ID}`, {n_runs} runs per reward and state (seeds 0..{n_runs - 1}); "
-        f"a run converges after {N_CONSECUTIVE} consecutive successes and fails at "
+        f"a run converges after {N_CONSECUTIVE} consecutive successful "
+        + (
+            "(epsilon-greedy) episodes"
+            if next(iter(protocols.values())).convergence == "exploring"
+            else "greedy evaluation episodes (one after each learning episode, not counted)"
+        )
+        + f" and fails at "
         f"{MAX_EPISODES} episodes (failed runs count {MAX_EPISODES}). 95% bootstrap CI of the "
         "mean. Paper: 10 runs each, phase transfer sequence and no sub-goal reward only, its "
         f"state. Reference: supported walk {calib['reference_index']} of 10 (medoid); "
@@ -69,13 +88,20 @@ def _markdown(tables: dict[str, pd.DataFrame], n_runs: int, calib: dict, mode: s
             "",
             f"## {title}",
             "",
-            *markdown_table(summary, FAST, PAPER_WALK["none"][0] if state == "paper" else None),
+            *markdown_table(
+                summary, FAST, PAPER_WALK["none"][0] if state == "paper" else None, floors[state]
+            ),
+            "",
+            floor_note(floors[state], protocols[state]),
         ]
     lines += [
         "",
         '"faster than none?" (ours): yes if the condition\'s CI lies wholly below the no-shaping '
         "mean, no if wholly above, else not significant. The paper's numbers are shown with its "
-        "own state only.",
+        "own state only. The floor is that of an open-loop oracle and the same for both states; "
+        "with the paper's state no stationary policy can play the winning keyframes (s_7 is "
+        "visited twice and needs two different keyframes), so its learners sit above it by more "
+        "than the learning itself.",
     ]
     return "\n".join(lines) + "\n"
 
@@ -88,20 +114,45 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--demo-seed", type=int, default=0)
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--states", nargs="+", choices=tuple(STATES), default=list(STATES))
-    parser.add_argument("--mode", choices=("paper", "potential"), default="paper",
-                        help="sub-goal reward form (reward_shaping mode)")  # fmt: skip
+    parser.add_argument(
+        "--mode",
+        choices=("paper", "potential"),
+        default="paper",
+        help="sub-goal reward form (reward_shaping mode)",
+    )
+    parser.add_argument(
+        "--convergence",
+        choices=CONVERGENCE,
+        default="exploring",
+        help="what the 3 successes in a row are: learning or greedy episodes",
+    )
+    parser.add_argument(
+        "--oracle-runs",
+        type=int,
+        default=100,
+        help="runs of the oracle floor simulated through the env (0: formula)",
+    )
+    parser.add_argument("--floor-seeds", type=int, default=20,
+                        help="reset seeds of the floor's exact success probability")  # fmt: skip
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     supported, ref_index, scales = subgoals.reference_and_scales(
         ENV_ID, WALK_PTS_CONFIG, 10, args.demo_seed
     )
     reference = supported[ref_index].sensor_trace
-    all_runs, tables = [], {}
+    all_runs, tables, floors, protocols = [], {}, {}, {}
     for state in args.states:
         protocol = Protocol(
-            ENV_ID, N_CONSECUTIVE, MAX_EPISODES, FAST, env_kwargs=STATES[state], mode=args.mode
-        )
+            ENV_ID, N_CONSECUTIVE, MAX_EPISODES, FAST, env_kwargs=STATES[state], mode=args.mode,
+            convergence=args.convergence,
+        )  # fmt: skip
+        protocols[state] = protocol
         runs = run_all(protocol, CONDITIONS, args.runs, reference, scales, args.workers, args.quiet)
+        if not floors:  # open-loop oracle: the same for both states
+            floor = floor_with_simulation(
+                protocol, args.floor_seeds, args.oracle_runs, args.workers, args.quiet
+            )
+        floors[state] = floor
         runs.insert(0, "state", state)
         all_runs.append(runs)
         paper = PAPER_WALK if state == "paper" else None
@@ -114,14 +165,15 @@ def main(argv: Sequence[str] | None = None) -> None:
         pd.concat(tables.values()).to_csv(index=False),
     )
     calib = {"reference_index": ref_index, **scales}
-    text = _markdown(tables, args.runs, calib, args.mode)
+    text = _markdown(tables, args.runs, calib, args.mode, floors, protocols)
     atomic_write_text(os.path.join(args.out, "table.md"), text)
     write_meta(
         args.out,
         seeds=list(range(args.runs)),
         wall_time_s=time.perf_counter() - t0,
         extra={"env_id": ENV_ID, "demo_seed": args.demo_seed, **calib, "mode": args.mode,
-               "states": args.states},
+               "states": args.states, "convergence": args.convergence,
+               "floor": next(iter(floors.values()))},
     )  # fmt: skip
     print(text)
 
