@@ -2,7 +2,8 @@
 
 Implements Section III of the phase transfer sequence paper: the sub-goal rewards of Eqs. (2)-(4)
 with the Euclidean (Eq. (5)), time-warping (Eq. (6)) and phase-transfer-sequence LCS (Eq. (7))
-sub-goal values, as Gymnasium wrappers over the sensor-trace contract
+sub-goal values, and the multi-phase paper's STARHMM phase-likelihood value
+(:mod:`reward_shaping.starhmm`), as Gymnasium wrappers over the sensor-trace contract
 (``env.unwrapped.sensor_names``, ``info["sensor_trace"]``).
 
 Use :func:`make` to wrap an env by name::
@@ -34,6 +35,7 @@ from reward_shaping.wrappers import (
     MODES,
     EuclideanShaping,
     NoShaping,
+    PhaseLikelihoodShaping,
     PTSLCSShaping,
     SubgoalShaping,
     TimeWarpingShaping,
@@ -46,6 +48,7 @@ SHAPINGS: dict[str, type[SubgoalShaping]] = {
     "pts-lcs": PTSLCSShaping,
     "euclidean": EuclideanShaping,
     "time-warping": TimeWarpingShaping,
+    "phase-likelihood": PhaseLikelihoodShaping,
 }
 
 _PTS_NAMES = (
@@ -64,6 +67,7 @@ __all__ = [
     "LabelCoder",
     "NoShaping",
     "PTSLCSShaping",
+    "PhaseLikelihoodShaping",
     "SubgoalShaping",
     "TimeWarpingShaping",
     "as_trace",
@@ -85,12 +89,14 @@ def make(name: str, env: gym.Env, reference: Any = None, **kwargs: Any) -> Subgo
     Parameters
     ----------
     name : str
-        One of :data:`SHAPINGS`: ``"none"``, ``"pts-lcs"``, ``"euclidean"``, ``"time-warping"``.
+        One of :data:`SHAPINGS`: ``"none"``, ``"pts-lcs"``, ``"euclidean"``, ``"time-warping"``,
+        ``"phase-likelihood"``.
     env : gymnasium.Env
         Env following the sensor-trace contract.
     reference : demonstration or array, shape (K, C), or None
         The reference trial (an object with ``.sensor_trace``, e.g. ``lfd_gym.demos.Demo``, or a
-        trace array); required by every shaping but ``"none"``.
+        trace array); required by every shaping but ``"none"``. ``"phase-likelihood"`` also
+        takes a ``DemoSet`` (or list of demonstrations) or a fitted ``STARHMM``.
     **kwargs
         The wrapper's keyword arguments (``mode``, ``gamma``, ``scale``, and ``c`` or ``config``);
         an argument the wrapper does not take raises ``TypeError``.

@@ -30,7 +30,9 @@ they are cited here by section and by what they say:
   ``eps_t`` weighted by ``p(rho_t = i, eps_t | z)``) and the initiation (samples ``rho_{t+1}``
   weighted by ``p(rho_{t+1}, eps_t = 1 | z)``, plus ``rho_0`` weighted by ``p(rho_0 | z)``). The
   paper names IRLS; scipy's L-BFGS with analytic gradients is used, warm-started from the current
-  weights so that no M-step can lower the objective.
+  weights so that no M-step can lower the objective, and capped at 40 iterations per M-step (a
+  generalised M-step: EM still never decreases the objective, and later M-steps start near
+  their optimum).
 * **initialisation** (II-C): spectral clustering of the samples' (contact) features; the number of
   phases is "the clustering with the highest intra-cluster and lowest inter-cluster
   similarities" (read here as the mean over clusters of "mean similarity within the cluster minus
@@ -82,6 +84,7 @@ _LOG_2PI = math.log(2.0 * math.pi)
 _NU = 1.0  # pseudo-count of the covariance prior
 _INTERCEPT_RIDGE = 1e-6  # pseudo-observations on the dynamics intercept (keeps it solvable)
 _FORMAT = "lfd_gym.STARHMM/1"
+_LBFGS_ITER = 40  # L-BFGS iterations per M-step at most (a generalised M-step: EM stays monotone)
 
 
 def logsumexp(z: np.ndarray, axis: int = -1, keepdims: bool = False) -> np.ndarray:
@@ -582,7 +585,7 @@ class STARHMM:
         k, d1 = self.n_phases_, phi.shape[1]
         f = self._phase_objective(phi, pos, neg, init_r)
         w0 = np.concatenate([self.termination_.ravel(), self.initiation_.ravel()])
-        res = minimize(f, w0, jac=True, method="L-BFGS-B")
+        res = minimize(f, w0, jac=True, method="L-BFGS-B", options={"maxiter": _LBFGS_ITER})
         if res.fun <= f(w0)[0]:
             self.termination_ = res.x[: k * d1].reshape(k, d1)
             self.initiation_ = res.x[k * d1 :].reshape(k, d1)
@@ -695,7 +698,10 @@ class STARHMM:
             If EM reaches ``max_iter`` before converging, or stops because ``J`` decreased
             beyond rounding (the last good parameters are kept).
         """
-        with threadpool_limits(1):  # BLAS threads only contend at these matrix sizes
+        # loads sklearn's OpenMP runtime before the limit below, so that the limit covers it
+        import sklearn.cluster
+
+        with threadpool_limits(1):  # BLAS and OpenMP threads only contend at these sizes
             return self._fit(states, actions, features)
 
     def _fit(self, states: Any, actions: Any, features: Any) -> STARHMM:

@@ -11,7 +11,10 @@ sub-goal reward computed from the robot's internal sensor trace since the start 
 
 :class:`SubgoalShaping` implements this once for every ``g``; the subclasses only say how ``g`` is
 computed: :class:`PTSLCSShaping` (Eq. (7)), :class:`EuclideanShaping` (Eq. (5)),
-:class:`TimeWarpingShaping` (Eq. (6)) and :class:`NoShaping` (``g = 0``).
+:class:`TimeWarpingShaping` (Eq. (6)), :class:`NoShaping` (``g = 0``) and
+:class:`PhaseLikelihoodShaping` (a fifth ``g``, from the multi-phase paper's STARHMM: the
+phase-transition likelihood of Section III-B, or the expected progress along the demonstrated
+phases).
 
 Two modes
 ---------
@@ -75,6 +78,7 @@ __all__ = [
     "EuclideanShaping",
     "NoShaping",
     "PTSLCSShaping",
+    "PhaseLikelihoodShaping",
     "SubgoalShaping",
     "TimeWarpingShaping",
 ]
@@ -502,3 +506,286 @@ class TimeWarpingShaping(SubgoalShaping):
 
     def _update(self, samples: np.ndarray) -> float:
         return 1.0 / (1.0 + self.c * self._rows.extend(samples))
+
+
+_MODEL_CACHE: dict[tuple[Any, ...], tuple[Any, tuple[int, ...]]] = {}
+_MODEL_CACHE_SIZE = 8  # fitted models kept, so the sub-envs of a vector env fit once
+
+
+def _fitting_traces(reference: Any) -> list[np.ndarray]:
+    """The sensor traces a phase model is fitted on (see :class:`PhaseLikelihoodShaping`)."""
+
+    def one(item: Any, name: str) -> np.ndarray:
+        full = getattr(item, "full_trace", None)  # a Demo: the whole episode, as the filter sees
+        return as_trace(item if full is None else full, name)
+
+    if hasattr(reference, "sensor_trace") or isinstance(reference, np.ndarray):
+        return [one(reference, "reference")]
+    try:
+        items = list(reference)
+    except TypeError:
+        raise ValueError(
+            "reference must be a fitted STARHMM, a DemoSet or list of demonstrations, or a "
+            f"sensor trace of shape (n_samples, n_channels); got {type(reference).__name__}"
+        ) from None
+    if not items:
+        raise ValueError("reference is empty; pass at least one demonstration")
+    if not hasattr(items[0], "sensor_trace") and np.ndim(items[0]) == 1:
+        return [as_trace(reference, "reference")]  # a nested list holding one trace
+    successful = [it for it in items if getattr(it, "success", True)]
+    chosen = successful or items  # the supported, successful demonstrations if flagged so
+    return [one(it, f"reference[{n}]") for n, it in enumerate(chosen)]
+
+
+def demonstrated_phase_order(model: Any, traces: list[np.ndarray]) -> tuple[int, ...]:
+    """Phases sorted by when they occur in the demonstrations (Viterbi paths).
+
+    Each phase's position is the mean, over the demonstrations' samples labelled with it, of the
+    normalised time ``t / (T - 2)``; phases never visited go last, by index.
+
+    Parameters
+    ----------
+    model : reward_shaping.starhmm.STARHMM
+        Fitted on sensor traces (no actions).
+    traces : list of arrays, shape (T, C)
+        The demonstrations' traces (at the model's rate).
+
+    Returns
+    -------
+    tuple of int
+        Phase indices, earliest first.
+    """
+    k = model.n_phases_
+    total, count = np.zeros(k), np.zeros(k)
+    for trace in traces:
+        path = model.predict(trace)
+        t = np.linspace(0.0, 1.0, len(path))
+        np.add.at(total, path, t)
+        np.add.at(count, path, 1.0)
+    when = np.where(count > 0, total / np.maximum(count, 1.0), 2.0 + np.arange(k))
+    return tuple(int(i) for i in np.argsort(when, kind="stable"))
+
+
+class PhaseLikelihoodShaping(SubgoalShaping):
+    """Phase-model sub-goal from a STARHMM (multi-phase paper, Sections II and III-B).
+
+    A :class:`reward_shaping.starhmm.STARHMM` is fitted to the reference's sensor traces (or
+    given, fitted) and followed online, sample by sample, by its forward filter
+    (:class:`reward_shaping.starhmm.OnlineFilter`), which gives after each sample ``s_{t+1}``
+    the next-phase distribution ``q_t(j) = p(rho_{t+1} = j | s_{0:t+1}) = sum_i p(rho_t = i |
+    s_{0:t+1}) p(rho_{t+1} = j | s_{t+1}, rho_t = i)``. The sub-goal value ``g`` is, at every
+    decision, with ``q`` the distribution after the step's last (model-rate) sample:
+
+    * **goal phase** (``goal_phase`` given; the box lift's transitions): the paper's reward for
+      reaching ``rho_g``, "the probability of transitioning to the goal phase
+      ``p(rho_{t+1} = rho_g | s_{t+1}, rho_t)``, discounted over time by the probability of
+      transitioning to a phase other than ``rho_0`` or ``rho_g``" (Section III-B)::
+
+          g = q_t(rho_g) * prod_{tau <= t} (1 - sum_{j not in {rho_0, rho_g}} q_tau(j))
+
+      over the model-rate samples ``tau`` of the episode so far (``rho_0 = start_phase``, default
+      the most likely phase at ``reset``);
+    * **progress** (no ``goal_phase``; tasks without contact phases: sit-up, walk, apple): the
+      expected position along the demonstrated phase order of the phase the robot is in,
+      ``g = sum_j p(rho_t = j | s_{0:t+1}) v_j`` (the filtered phase of the latest transition)
+      with ``v_j = rank_j / (kappa - 1)`` and ``rank_j`` the place of phase ``j`` in
+      ``phase_order`` (default :func:`demonstrated_phase_order` of the fitting traces: the
+      phases sorted by their mean normalised time in the demonstrations' Viterbi paths). The
+      filtered rather than the next-phase distribution ``q_t``: ``q_t`` rises as soon as the
+      state meets a phase's exit conditions, so a trial that stalls there (the unsupported
+      failure) would keep the credit of the next phase without ever moving like it.
+
+    Both lie in ``[0, 1]``. The model's state is the sensor sample (no actions; the features are
+    the samples themselves, or the model's ``feature_fn``). ``stride`` takes every
+    ``stride``-th sample of the episode (counted from the reset sample) for fitting and
+    filtering, to run the model at a lower rate than the sensors.
+
+    Parameters
+    ----------
+    env, mode, gamma, scale
+        As in :class:`SubgoalShaping`.
+    reference : STARHMM, DemoSet, list of demonstrations or traces, demonstration, or array
+        A fitted STARHMM on ``len(sensor_names)`` channels without actions, or what to fit one
+        on: a demonstration's ``full_trace`` (the whole episode from ``reset``, as the filter sees
+        it) or ``.sensor_trace``, or an array of shape (K, C); of a collection, the successful
+        demonstrations (all if none is flagged successful).
+    n_phases : int or None, default None
+        Phases of the fitted model; ``None``: chosen by the paper's clustering criterion.
+    goal_phase : int or None, default None
+        ``rho_g`` (0-based); ``None`` selects the progress value.
+    start_phase : int or None, default None
+        ``rho_0`` of the goal-phase value; default the most likely phase at each ``reset``.
+    phase_order : sequence of int or None, default None
+        Order of the phases for the progress value; required with a STARHMM reference and no
+        ``goal_phase`` (there are no demonstrations to read it from).
+    stride : int, default 1
+        Model rate = sensor rate / ``stride``.
+    seed : int, default 0
+        Seed of the STARHMM fit.
+    phase_range : (int, int), default (2, 8)
+        Phase counts tried when ``n_phases is None``.
+
+    Attributes
+    ----------
+    model : STARHMM
+        The phase model (fitted ones are cached per reference and arguments, so the sub-envs of
+        a vector env share one fit).
+    phase_order : tuple of int
+    progress_values : array, shape (kappa,)
+        ``v_j``.
+
+    Example:
+        >>> import gymnasium as gym
+        >>> import lfd_gym
+        >>> from lfd_gym.demos import collect
+        >>> import reward_shaping
+        >>> demos = collect("lfd_gym/SitUp-v0", 2, 0, supported=True)
+        >>> env = reward_shaping.make("phase-likelihood", gym.make("lfd_gym/SitUp-v0"),
+        ...                           reference=demos, n_phases=3)
+        >>> _, info = env.reset(seed=0)
+        >>> _, _, _, _, info = env.step(1)
+        >>> 0.0 <= info["subgoal"] <= 1.0
+        True
+    """
+
+    requires_reference = False  # checked here: the reference need not be one trace
+
+    def __init__(
+        self,
+        env: gym.Env,
+        reference: Any,
+        *,
+        n_phases: int | None = None,
+        goal_phase: int | None = None,
+        start_phase: int | None = None,
+        phase_order: Any = None,
+        stride: int = 1,
+        seed: int = 0,
+        phase_range: tuple[int, int] = (2, 8),
+        mode: str = "paper",
+        gamma: float = 0.99,
+        scale: float = 1.0,
+    ) -> None:
+        gym.utils.RecordConstructorArgs.__init__(
+            self,
+            reference=reference,
+            n_phases=n_phases,
+            goal_phase=goal_phase,
+            start_phase=start_phase,
+            phase_order=phase_order,
+            stride=stride,
+            seed=seed,
+            phase_range=phase_range,
+            mode=mode,
+            gamma=gamma,
+            scale=scale,
+        )
+        super().__init__(env, None, mode=mode, gamma=gamma, scale=scale)
+        starhmm = importlib.import_module("reward_shaping.starhmm")
+        if isinstance(stride, bool) or not isinstance(stride, int | np.integer) or stride < 1:
+            raise ValueError(f"stride must be a positive int, got {stride!r}")
+        self.stride = int(stride)
+        if reference is None:
+            raise ValueError(
+                "PhaseLikelihoodShaping needs reference=: a fitted STARHMM, demonstrations, or a "
+                f"sensor trace of shape (n_samples, {self.n_channels})"
+            )
+        if isinstance(reference, starhmm.STARHMM):
+            self.model = reference
+            self._check_model()
+            order = None
+        else:
+            traces = [t[:: self.stride] for t in _fitting_traces(reference)]
+            for n, t in enumerate(traces):
+                if t.shape[1] != self.n_channels:
+                    raise ValueError(
+                        f"reference has {t.shape[1]} channels (trace {n}, shape {t.shape}) but "
+                        f"env.unwrapped.sensor_names has {self.n_channels}"
+                    )
+                if len(t) < 2:
+                    raise ValueError(
+                        f"reference trace {n} has {len(t)} samples at stride {self.stride}; "
+                        "a phase model needs at least 2 per trace"
+                    )
+            self.reference = traces[0]
+            self.model, order = self._fit(starhmm, traces, n_phases, seed, phase_range)
+        k = self.model.n_phases_
+        self.goal_phase = self._phase_arg(goal_phase, "goal_phase")
+        self.start_phase = self._phase_arg(start_phase, "start_phase")
+        if phase_order is not None:
+            order = tuple(int(i) for i in phase_order)
+            if sorted(order) != list(range(k)):
+                raise ValueError(
+                    f"phase_order must be a permutation of range({k}), got {phase_order!r}"
+                )
+        elif order is None and self.goal_phase is None:
+            raise ValueError(
+                "with a STARHMM reference and no goal_phase, pass phase_order= (the phases in "
+                "their demonstrated order, e.g. from demonstrated_phase_order)"
+            )
+        self.phase_order = order if order is not None else tuple(range(k))
+        self.progress_values = np.empty(k)
+        self.progress_values[list(self.phase_order)] = np.arange(k) / max(k - 1, 1)
+        self._filter = self.model.online()
+        self._reset_subgoal()
+
+    def _phase_arg(self, value: Any, name: str) -> int | None:
+        if value is None:
+            return None
+        k = self.model.n_phases_
+        if isinstance(value, bool) or int(value) != value or not 0 <= value < k:
+            raise ValueError(f"{name} must be an int in [0, {k}) (0-based phase), got {value!r}")
+        return int(value)
+
+    def _check_model(self) -> None:
+        m = self.model
+        if not hasattr(m, "W_"):
+            raise ValueError("reference is a STARHMM that is not fitted; fit or load it first")
+        if m.d_s_ != self.n_channels or m.d_a_ != 0:
+            raise ValueError(
+                f"reference STARHMM has states of {m.d_s_} dims and actions of {m.d_a_}; the "
+                f"shaping needs {self.n_channels} (the sensor channels) and 0"
+            )
+
+    def _fit(self, starhmm, traces, n_phases, seed, phase_range):
+        import hashlib
+
+        digest = hashlib.sha1()
+        for t in traces:
+            digest.update(np.asarray(t.shape).tobytes())
+            digest.update(np.ascontiguousarray(t).tobytes())
+        key = (digest.hexdigest(), n_phases, int(seed), tuple(phase_range))
+        if key not in _MODEL_CACHE:
+            model = starhmm.STARHMM(n_phases, seed=int(seed), phase_range=tuple(phase_range))
+            model.fit(traces)
+            if len(_MODEL_CACHE) >= _MODEL_CACHE_SIZE:
+                _MODEL_CACHE.pop(next(iter(_MODEL_CACHE)))
+            _MODEL_CACHE[key] = (model, demonstrated_phase_order(model, traces))
+        return _MODEL_CACHE[key]
+
+    def _reset_subgoal(self) -> None:
+        self._filter.reset()
+        self._seen = 0
+        self._survival = 1.0
+        self._rho0 = self.start_phase
+        self._g = 0.0
+
+    def _update(self, samples: np.ndarray) -> float:
+        first = (-self._seen) % self.stride
+        self._seen += len(samples)
+        rows = samples[first :: self.stride]
+        if len(rows) == 0:
+            return self._g
+        pred, filt = self._filter.update(rows)
+        if self.goal_phase is None:
+            g = float(filt[-1] @ self.progress_values)
+        else:
+            if self._rho0 is None:  # the most likely phase at reset
+                self._rho0 = int(np.argmax(pred[0]))
+            keep = pred[:, self.goal_phase].copy()
+            if self._rho0 != self.goal_phase:
+                keep += pred[:, self._rho0]
+            self._survival *= float(np.prod(np.clip(keep, 0.0, 1.0)))
+            g = float(pred[-1, self.goal_phase]) * self._survival
+        self._g = min(max(g, 0.0), 1.0)  # rounding only: g is a convex combination in [0, 1]
+        return self._g

@@ -93,7 +93,11 @@ def test_bad_arguments_are_named():
         unpad_traces({"sensor_trace": np.zeros((1, 7))})
 
 
-def test_shaping_inside_padding_sees_the_true_traces_in_a_vector_env():
+@pytest.mark.parametrize(
+    "name,mode",
+    [("pts-lcs", "paper"), ("phase-likelihood", "paper"), ("phase-likelihood", "potential")],
+)
+def test_shaping_inside_padding_sees_the_true_traces_in_a_vector_env(name, mode):
     """The documented order: shaping wrappers inside PadSensorTrace, so g uses unpadded traces."""
     import reward_shaping
     from lfd_gym.demos import collect
@@ -101,10 +105,10 @@ def test_shaping_inside_padding_sees_the_true_traces_in_a_vector_env():
     reference = collect("lfd_gym/Walk-v0", 1, seed=0, supported=True)[0]
 
     def shaped(env):
-        return PadSensorTrace(reward_shaping.make("pts-lcs", env, reference=reference))
+        return PadSensorTrace(reward_shaping.make(name, env, reference=reference, mode=mode))
 
     envs = gym.make_vec("lfd_gym/Walk-v0", 2, vectorization_mode="sync", wrappers=[shaped])
-    single = reward_shaping.make("pts-lcs", gym.make("lfd_gym/Walk-v0"), reference=reference)
+    single = reward_shaping.make(name, gym.make("lfd_gym/Walk-v0"), reference=reference, mode=mode)
     envs.reset(seed=[0, 0])
     single.reset(seed=0)
     for a in _LONG[:3]:

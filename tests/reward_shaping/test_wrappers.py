@@ -453,7 +453,8 @@ def test_unknown_kwargs_and_names():
         reward_shaping.make("euclidean", StubSensorEnv(), reference=np.zeros((3, 2)), cc=1.0)
     with pytest.raises(TypeError):
         reward_shaping.make("none", StubSensorEnv(), c=1.0)
-    with pytest.raises(ValueError, match="euclidean, none, pts-lcs, time-warping"):
+    names = "euclidean, none, phase-likelihood, pts-lcs, time-warping"
+    with pytest.raises(ValueError, match=names):
         reward_shaping.make("lcs", StubSensorEnv())
 
 
