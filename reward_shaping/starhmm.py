@@ -58,6 +58,7 @@ the targets) + min_covar`` and ``nu = 1``; logistic weights ``N(0, 1 / reg_logis
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 import warnings
@@ -698,8 +699,8 @@ class STARHMM:
             If EM reaches ``max_iter`` before converging, or stops because ``J`` decreased
             beyond rounding (the last good parameters are kept).
         """
-        # loads sklearn's OpenMP runtime before the limit below, so that the limit covers it
-        import sklearn.cluster
+        # load sklearn's OpenMP runtime before the limit below, so that the limit covers it
+        importlib.import_module("sklearn.cluster")
 
         with threadpool_limits(1):  # BLAS and OpenMP threads only contend at these sizes
             return self._fit(states, actions, features)
