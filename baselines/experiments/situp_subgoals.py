@@ -5,6 +5,8 @@ machinery of ``baselines.experiments.subgoals``: 10 supported demonstrations (th
 the robot), the medoid reference among them, and unsupported motions of the robot alone on
 ``SitUp-v0``: the successful open-loop keyframe sequence on ``--unsupported`` seeds and every
 failing keyframe sequence once. c^E and c^T: 1 / median supported distance (the paper gives none).
+A fifth index, g_phase (the phase-likelihood shaping's value: expected progress along the phases
+of a STARHMM fitted to the supported demonstrations, ``subgoals.phase_subgoals``), is scored too.
 
 Usage: ``python -m baselines.experiments.situp_subgoals [--out results/situp_subgoals]``
 """
@@ -45,7 +47,10 @@ def analyse(n_supported: int, n_unsupported: int, seed: int) -> tuple[pd.DataFra
             groups.append(("unsupported-fail", ds))
     for seq in winners:
         groups.append(("unsupported", collect(ENV_ID, n_unsupported, seed + 2, policy=list(seq))))
-    table = subgoals.score_motions(groups, reference, config, scales, skip=("supported", ref_index))
+    g_phase = subgoals.phase_subgoals(groups, supported, seed)
+    table = subgoals.score_motions(
+        groups, reference, config, scales, skip=("supported", ref_index), g_phase=g_phase
+    )
     calib = {
         "reference_index": ref_index,
         "reference_pts": "".join(phase_transfer_sequence(reference, config)),

@@ -4,7 +4,10 @@ The analysis of Figs. 8 (sit-up) and 12 (walk) of the phase transfer sequence pa
 demonstrations (the teacher helps), the reference among them chosen automatically
 (``select_reference``, the medoid of the phase transfer sequences, where the paper needed a
 person), and groups of unsupported motions of the robot alone. For each motion segment it
-reports the PTS, g_pts (Eq. 7), g_E (Eq. 5) and g_T (Eq. 6).
+reports the PTS, g_pts (Eq. 7), g_E (Eq. 5) and g_T (Eq. 6), and, where the task asks for it,
+g_phase: the phase-likelihood shaping's value at the end of the episode (the expected progress
+along the demonstrated phases of a STARHMM fitted to the supported demonstrations, see
+``reward_shaping.PhaseLikelihoodShaping`` and :func:`phase_subgoals`).
 
 The paper gives no value for the scales c^E and c^T. They are set once from the supported
 demonstrations, as 1 / median distance of the non-reference demonstrations to the reference, so
@@ -28,6 +31,9 @@ from baselines.results import atomic_write_text, write_meta
 from lfd_gym.demos import DemoSet, collect
 from reward_shaping import dtw_channel_sum, euclidean_index, g_pts, select_reference
 from reward_shaping.pts import PTSConfig, phase_transfer_sequence
+
+#: The sub-goal indices a table may hold, in display order, with their column titles.
+INDICES = {"g_pts": "g_pts", "g_euclidean": "g_E", "g_time_warping": "g_T", "g_phase": "g_phase"}
 
 #: Marker per group in the scatter plots (Figs. 8 and 12).
 _MARKERS = {"supported": "o", "unsupported": "s", "unsupported-fail": "x"}
@@ -58,16 +64,66 @@ def reference_and_scales(
     return supported, ref_index, scales
 
 
+def phase_subgoals(
+    groups: Sequence[tuple[str, DemoSet]],
+    supported: DemoSet,
+    seed: int,
+    n_phases: int | None = None,
+) -> dict[tuple[str, int], float]:
+    """g_phase of every motion: the phase-likelihood shaping's sub-goal value after the episode.
+
+    A STARHMM is fitted to the supported demonstrations' whole episodes (``full_trace``, what the
+    wrapper's filter sees), its phases ordered by the demonstrations' Viterbi paths, and each
+    motion's episode is run through the online filter: ``g = sum_j p(rho | s_{0:T}) v_j``, the
+    value ``reward_shaping.PhaseLikelihoodShaping`` reports at the last step (stride 1, no goal
+    phase). A supported demonstration is scored by a model fitted without it (leave one out), so
+    that it is not scored in-sample; every other motion by the model of all supported ones.
+
+    Returns
+    -------
+    dict
+        ``(group, index) -> g_phase``.
+    """
+    from reward_shaping.starhmm import STARHMM
+    from reward_shaping.wrappers import demonstrated_phase_order
+
+    def fit(demos: list[Any]) -> tuple[Any, np.ndarray]:
+        traces = [d.full_trace for d in demos]
+        model = STARHMM(n_phases, seed=seed).fit(traces)
+        order = demonstrated_phase_order(model, traces)
+        values = np.empty(model.n_phases_)
+        values[list(order)] = np.arange(model.n_phases_) / max(model.n_phases_ - 1, 1)
+        return model, values
+
+    def score(model: Any, values: np.ndarray, demo: Any) -> float:
+        filtered = model.online().update(demo.full_trace)[1][-1]
+        return float(np.clip(filtered @ values, 0.0, 1.0))
+
+    chosen = [d for d in supported if d.success] or list(supported)
+    everyone = fit(chosen)
+    out = {}
+    for group, ds in groups:
+        for i, demo in enumerate(ds):
+            held_out = ds is supported and any(d is demo for d in chosen) and len(chosen) > 1
+            if held_out:
+                out[(group, i)] = score(*fit([d for d in chosen if d is not demo]), demo)
+            else:
+                out[(group, i)] = score(*everyone, demo)
+    return out
+
+
 def score_motions(
     groups: Sequence[tuple[str, DemoSet]],
     reference: np.ndarray,
     config: PTSConfig,
     scales: dict[str, float],
     skip: tuple[str, int] | None = None,
+    g_phase: dict[tuple[str, int], float] | None = None,
 ) -> pd.DataFrame:
-    """One row per motion segment: group, actions, seed, success, PTS and the three indices.
+    """One row per motion segment: group, actions, seed, success, PTS and the indices.
 
-    ``skip`` = (group, index) leaves out one motion (the reference itself).
+    ``skip`` = (group, index) leaves out one motion (the reference itself); ``g_phase`` (from
+    :func:`phase_subgoals`) adds that column.
     """
     o_r = phase_transfer_sequence(reference, config)
     rows = []
@@ -87,6 +143,7 @@ def score_motions(
                 "g_pts": g_pts(o_r, pts),
                 "d_euclidean": euclidean_distance(trace, reference),
                 "d_time_warping": dtw_channel_sum(trace, reference),
+                **({} if g_phase is None else {"g_phase": g_phase[(group, i)]}),
             })  # fmt: skip
     table = pd.DataFrame(rows)
     table["g_euclidean"] = 1.0 / (1.0 + scales["c_euclidean"] * table.d_euclidean)
@@ -95,8 +152,8 @@ def score_motions(
 
 
 def summarise(table: pd.DataFrame) -> pd.DataFrame:
-    """Mean, std and count of g_pts, g_E and g_T per group."""
-    cols = ["g_pts", "g_euclidean", "g_time_warping"]
+    """Mean, std and count of g_pts, g_E and g_T (and g_phase, if scored) per group."""
+    cols = [c for c in INDICES if c in table]
     agg = table.groupby("group")[cols].agg(["mean", "std", "count"])
     agg.columns = [f"{a}_{b}" for a, b in agg.columns]
     return agg.reset_index()
@@ -109,7 +166,7 @@ def separation(table: pd.DataFrame, a: str, b: str) -> dict[str, float]:
     (the area under the ROC curve, the Mann-Whitney U statistic over the pairs).
     """
     out = {}
-    for col in ("g_pts", "g_euclidean", "g_time_warping"):
+    for col in [c for c in INDICES if c in table]:
         x = table.loc[table.group == a, col].to_numpy()
         y = table.loc[table.group == b, col].to_numpy()
         if not (x.size and y.size):
@@ -124,6 +181,9 @@ def markdown(
     title: str, table: pd.DataFrame, summary: pd.DataFrame, calib: dict[str, Any], notes: str
 ) -> str:
     """The result page: calibration, per-group statistics, separations and every motion."""
+    cols = [c for c in INDICES if c in table]
+    heads = " | ".join(INDICES[c] for c in cols)
+    rule = "|---" * (len(cols) + 1) + "|"
     lines = [
         f"# {title}",
         "",
@@ -134,40 +194,35 @@ def markdown(
         "",
         "## Per group (mean ± std, n)",
         "",
-        "| group | g_pts | g_E | g_T | n |",
-        "|---|---|---|---|---|",
+        f"| group | {heads} | n |",
+        rule + "---|",
     ]
     for _, r in summary.iterrows():
-        lines.append(
-            f"| {r.group} | {r.g_pts_mean:.3f} ± {r.g_pts_std:.3f} | "
-            f"{r.g_euclidean_mean:.3f} ± {r.g_euclidean_std:.3f} | "
-            f"{r.g_time_warping_mean:.3f} ± {r.g_time_warping_std:.3f} | {int(r.g_pts_count)} |"
-        )
+        stats = " | ".join(f"{r[c + '_mean']:.3f} ± {r[c + '_std']:.3f}" for c in cols)
+        lines.append(f"| {r.group} | {stats} | {int(r.g_pts_count)} |")
     lines += [
         "",
         "## Separation (fraction of motion pairs ordered first group above second; 0.5 = none)",
         "",
-        "| groups | g_pts | g_E | g_T |",
-        "|---|---|---|---|",
+        f"| groups | {heads} |",
+        rule,
     ]
     for a, b in (("supported", "unsupported"), ("unsupported", "unsupported-fail")):
         sep = separation(table, a, b)
-        lines.append(
-            f"| {a} vs {b} | {sep['g_pts']:.2f} | {sep['g_euclidean']:.2f} | "
-            f"{sep['g_time_warping']:.2f} |"
-        )
+        lines.append(f"| {a} vs {b} | " + " | ".join(f"{sep[c]:.2f}" for c in cols) + " |")
     lines += [
         "",
         "## Every motion",
         "",
-        "| group | actions | seed | success | samples | PTS | g_pts | g_E | g_T |",
-        "|---|---|---|---|---|---|---|---|---|",
+        f"| group | actions | seed | success | samples | PTS | {heads} |",
+        "|---" * (6 + len(cols)) + "|",
     ]
     for _, r in table.iterrows():
         actions = r.actions if len(r.actions) <= 12 else r.actions[:10] + " …"
         lines.append(
             f"| {r.group} | {actions} | {r.seed} | {r.success} | {r.n_samples} | `{r.pts}` | "
-            f"{r.g_pts:.3f} | {r.g_euclidean:.3f} | {r.g_time_warping:.3f} |"
+            + " | ".join(f"{r[c]:.3f}" for c in cols)
+            + " |"
         )
     return "\n".join(lines) + "\n"
 
