@@ -11,10 +11,17 @@ Prints:
    time ratio ours / theirs, target <= 1.2;
 2. the figures of ``bench_rsst()`` from ``benchmarks/shaping_rsst.py``, if importable;
 3. each shaping wrapper's ``step`` time over the unwrapped ``step`` time on ``lfd_gym/SitUp-v0``
-   (target for ``pts-lcs``: <= 1.25), or "skipped" if ``lfd_gym`` is not importable;
+   (target for ``pts-lcs`` and ``phase-likelihood``: <= 1.25), or "skipped" if ``lfd_gym`` is
+   not importable; ``phase-likelihood`` gets the whole set of supported demonstrations as its
+   reference (its model is fitted on all of them), the others the selected one;
 4. peak RSS (``resource.getrusage().ru_maxrss``) and traced Python-heap memory (``tracemalloc``)
    after 10 and after 1000 wrapped episodes, and their difference in % (target < 5%), on
-   ``lfd_gym/SitUp-v0`` if available, else on a stub env with the same trace shape.
+   ``lfd_gym/SitUp-v0`` if available, else on a stub env with the same trace shape;
+5. the STARHMM (``reward_shaping.starhmm``): EM wall time on two demonstration-sized
+   trajectories (two supported ``SitUp-v0`` episodes, or two synthetic ones without ``lfd_gym``)
+   with a given and with a chosen number of phases (target <= 5 s), and one online filter step
+   (``OnlineFilter.update`` of one sample, and per sample within a step's block; target
+   <= 50 us).
 
 Timings are the minimum over repeats (``timeit``) or sums over interleaved rounds, so background
 load inflates both sides alike.
@@ -96,12 +103,12 @@ def _sit_up():
         from lfd_gym.demos import collect
     except ImportError:
         return None
-    demos = list(collect(_ENV_ID, _N_DEMOS, _SEED, supported=True))
+    demos = collect(_ENV_ID, _N_DEMOS, _SEED, supported=True)
     try:
         reference = demos[reward_shaping.select_reference(demos)]
     except ImportError:  # reward_shaping.pts not written yet: any demo serves for timing
         reference = demos[0]
-    return (lambda: gym.make(_ENV_ID)), reference
+    return (lambda: gym.make(_ENV_ID)), reference, demos
 
 
 def _episode_step_time(env: gym.Env, seed: int, actions: list[int]) -> tuple[float, int]:
@@ -136,12 +143,13 @@ def bench_step_ratio(sit_up, quiet: bool = False) -> None:
     if sit_up is None:
         print("   skipped: lfd_gym not available")
         return
-    make_env, reference = sit_up
+    make_env, reference, demos = sit_up
     plain = make_env()
     wrapped = {}
     for name in reward_shaping.SHAPINGS:
+        ref = demos if name == "phase-likelihood" else reference
         try:
-            wrapped[name] = reward_shaping.make(name, make_env(), reference=reference)
+            wrapped[name] = reward_shaping.make(name, make_env(), reference=ref)
         except ImportError as err:  # reward_shaping.pts not written yet
             print(f"   {name}: skipped ({err})")
     rng = np.random.default_rng(_SEED)
@@ -177,9 +185,9 @@ def bench_step_ratio(sit_up, quiet: bool = False) -> None:
         f"({_N_TIMED_EPISODES} episodes, interleaved)"
     )
     for name in wrapped:
-        target = " (target <= 1.25)" if name == "pts-lcs" else ""
+        target = " (target <= 1.25)" if name in ("pts-lcs", "phase-likelihood") else ""
         print(
-            f"   {name:13s} {totals[name] / steps * 1e3:7.2f} ms/step, "
+            f"   {name:16s} {totals[name] / steps * 1e3:7.2f} ms/step, "
             f"ratio {totals[name] / base:.3f}{target}"
         )
     if parts:
@@ -216,7 +224,7 @@ class _StubSitUp(gym.Env):
 
 def bench_memory(sit_up) -> None:
     if sit_up is not None:
-        make_env, reference = sit_up
+        make_env, reference, _ = sit_up
         where = _ENV_ID
     else:
         make_env = _StubSitUp
@@ -260,6 +268,43 @@ def bench_memory(sit_up) -> None:
     print(f"   trace buffer capacity: {env._buffer.capacity} samples of {env.n_channels} channels")
 
 
+def bench_starhmm(sit_up) -> None:
+    from reward_shaping.starhmm import STARHMM
+
+    if sit_up is not None:
+        demos = sit_up[2]
+        trajectories = [d.full_trace for d in list(demos)[:2]]
+        where = f"two supported {_ENV_ID} episodes"
+    else:
+        rng = np.random.default_rng(_SEED)
+        trajectories = [np.cumsum(rng.normal(size=(261, 11)), axis=0) for _ in range(2)]
+        where = "two synthetic random walks (lfd_gym not available)"
+    shapes = ", ".join(str(t.shape) for t in trajectories)
+    print(f"5. STARHMM on {where} ({shapes})")
+    STARHMM(3, seed=_SEED, max_iter=2).fit(trajectories)  # imports, JIT
+    for n_phases in (3, None):
+        start = time.perf_counter()
+        model = STARHMM(n_phases, seed=_SEED).fit(trajectories)
+        seconds = time.perf_counter() - start
+        print(
+            f"   EM, n_phases={n_phases}: {seconds:.2f} s wall (kappa {model.n_phases_}, "
+            f"{model.n_iter_} iterations, converged {model.converged_}) (target <= 5 s)"
+        )
+    filt = model.online()
+    trace = trajectories[0]
+    filt.update(trace[:2])
+    sample = trace[2:3]
+    number = 2000
+    one = min(timeit.repeat(lambda: filt.update(sample), number=number, repeat=5)) / number
+    block = trace[3:123]
+    per = min(timeit.repeat(lambda: filt.update(block), number=50, repeat=5)) / 50 / len(block)
+    print(
+        f"   online filter step (kappa {model.n_phases_}, {trace.shape[1]} channels): "
+        f"{one * 1e6:.1f} us per update() of one sample, {per * 1e6:.2f} us per sample in a "
+        f"block of {len(block)} (target <= 50 us)"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -269,6 +314,7 @@ def main() -> None:
     sit_up = _sit_up()
     bench_step_ratio(sit_up, args.quiet)
     bench_memory(sit_up)
+    bench_starhmm(sit_up)
 
 
 if __name__ == "__main__":

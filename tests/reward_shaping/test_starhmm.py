@@ -9,6 +9,7 @@ import pytest
 from scipy.optimize import linear_sum_assignment
 from scipy.special import expit, softmax
 
+import reward_shaping.starhmm
 from reward_shaping.starhmm import STARHMM, GroupPCA, similarity_score
 
 # --- a known 3-phase model: move along x, then along y, then settle towards (2, 2) ------------
@@ -122,7 +123,8 @@ def test_likelihood_history_never_decreases(fitted):
 
 
 def test_forward_likelihood_equals_hmmlearn_for_a_gaussian_hmm_on_increments():
-    hmm = pytest.importorskip("hmmlearn.hmm")
+    from hmmlearn import hmm  # the test extra's reference implementation
+
     rng = np.random.default_rng(3)
     k, d, T = 3, 2, 120
     c = rng.normal(0.0, 0.5, size=(k, d))
@@ -273,3 +275,10 @@ def test_bic_option_runs(criterion):
         warnings.simplefilter("ignore")
         model = STARHMM(seed=0, phase_range=(2, 4), criterion=criterion).fit(states, actions)
     assert model.n_phases_ in (3, 4) and set(model.criterion_scores_) == {2, 3, 4}
+
+
+def test_docstring_examples():
+    import doctest
+
+    failures, tried = doctest.testmod(reward_shaping.starhmm, optionflags=doctest.ELLIPSIS)
+    assert tried >= 5 and failures == 0
