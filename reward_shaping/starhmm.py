@@ -259,6 +259,9 @@ class STARHMM:
     init_samples : int, default 1000
         Spectral clustering runs on at most this many samples (an even stride through the data;
         the others take the label of the sample before them).
+    cluster_dims : sequence of int or None, default None
+        Feature columns the spectral clustering uses (the paper: the contact features); ``None``
+        uses every feature.
 
     Attributes
     ----------
@@ -307,6 +310,7 @@ class STARHMM:
         max_iter: int = 100,
         tol: float = 1e-5,
         init_samples: int = 1000,
+        cluster_dims: Sequence[int] | None = None,
     ) -> None:
         if n_phases is not None and (
             isinstance(n_phases, bool) or int(n_phases) != n_phases or n_phases < 1
@@ -338,6 +342,9 @@ class STARHMM:
         if int(init_samples) != init_samples or init_samples < 2:
             raise ValueError(f"init_samples must be an int >= 2, got {init_samples!r}")
         self.init_samples = int(init_samples)
+        self.cluster_dims = None if cluster_dims is None else tuple(int(i) for i in cluster_dims)
+        if self.cluster_dims is not None and not self.cluster_dims:
+            raise ValueError("cluster_dims must name at least one feature column, or be None")
         self.rng = np.random.default_rng(self.seed)
         self.history_: list[float] = []
         self.criterion_scores_: dict[int, float] = {}
@@ -620,6 +627,13 @@ class STARHMM:
 
         rows = self._transition_rows(data)
         X = data.phi[rows, :-1]
+        if self.cluster_dims is not None:
+            d_phi = X.shape[1]
+            if not all(-d_phi <= i < d_phi for i in self.cluster_dims):
+                raise ValueError(
+                    f"cluster_dims {self.cluster_dims} must index the {d_phi} feature columns"
+                )
+            X = X[:, list(self.cluster_dims)]
         n = len(X)
         stride = max(1, math.ceil(n / self.init_samples))
         sub = np.arange(0, n, stride)
@@ -1037,6 +1051,7 @@ class STARHMM:
             "max_iter": self.max_iter,
             "tol": self.tol,
             "init_samples": self.init_samples,
+            "cluster_dims": None if self.cluster_dims is None else list(self.cluster_dims),
             "dims": [self.d_s_, self.d_a_, self.d_phi_],
             "converged_": bool(getattr(self, "converged_", False)),
             "n_iter_": int(getattr(self, "n_iter_", 0)),

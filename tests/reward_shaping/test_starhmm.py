@@ -166,6 +166,18 @@ def test_number_of_phases_by_the_similarity_criterion():
     assert max(model.criterion_scores_, key=model.criterion_scores_.get) == 3
 
 
+def test_clustering_on_chosen_feature_columns():
+    states, actions, phases = sampled(n_traj=3, seed=2)
+    rng = np.random.default_rng(0)
+    # a third feature of pure noise would blur the clustering; cluster_dims leaves it out
+    features = [np.hstack([s, rng.normal(0.0, 1.0, (len(s), 1))]) for s in states]
+    model = STARHMM(3, seed=0, cluster_dims=[0, 1]).fit(states, actions, features)
+    acc, _ = matched_accuracy(
+        np.concatenate(phases), np.concatenate(model.predict(states, actions, features))
+    )
+    assert acc >= 0.95
+
+
 def test_similarity_score_prefers_the_true_clusters():
     rng = np.random.default_rng(0)
     x = np.concatenate([rng.normal(m, 0.1, 30) for m in (0.0, 1.0, 2.0)])
@@ -248,6 +260,8 @@ def test_bad_input_names_the_argument(data):
         STARHMM(0, seed=0)
     with pytest.raises(ValueError, match="reg_dynamics"):
         STARHMM(2, seed=0, reg_dynamics=0.0)
+    with pytest.raises(ValueError, match="cluster_dims"):
+        STARHMM(2, seed=0, cluster_dims=[5]).fit(states[0])
     with pytest.raises(RuntimeError, match="not fitted"):
         STARHMM(2, seed=0).predict(states[0])
 
