@@ -36,6 +36,7 @@ import sys
 import time
 import timeit
 import tracemalloc
+import warnings
 from pathlib import Path
 
 import gymnasium as gym
@@ -281,7 +282,9 @@ def bench_starhmm(sit_up) -> None:
         where = "two synthetic random walks (lfd_gym not available)"
     shapes = ", ".join(str(t.shape) for t in trajectories)
     print(f"5. STARHMM on {where} ({shapes})")
-    STARHMM(3, seed=_SEED, max_iter=2).fit(trajectories)  # imports, JIT
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the warm-up stops EM early on purpose
+        STARHMM(3, seed=_SEED, max_iter=2).fit(trajectories)  # imports, JIT
     for n_phases in (3, None):
         start = time.perf_counter()
         model = STARHMM(n_phases, seed=_SEED).fit(trajectories)

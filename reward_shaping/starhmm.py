@@ -821,7 +821,7 @@ class STARHMM:
                     f"decreased by {-gain:.3g} (numerical trouble); the parameters of "
                     f"iteration {it - 1} are kept",
                     ConvergenceWarning,
-                    stacklevel=3,
+                    stacklevel=4,
                 )
                 return
             self.history_.append(j)
@@ -834,7 +834,7 @@ class STARHMM:
                 f"STARHMM EM did not converge in max_iter={self.max_iter} iterations (last gain "
                 f"{gain:.3g}, tol * n_transitions = {self.tol * n:.3g}); raise max_iter",
                 ConvergenceWarning,
-                stacklevel=3,
+                stacklevel=4,
             )
 
     # ---- inference ------------------------------------------------------------------------
