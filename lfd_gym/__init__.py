@@ -25,6 +25,7 @@ ENV_IDS: tuple[str, ...] = (
     "lfd_gym/Walk-v0",
     "lfd_gym/WalkJoint-v0",
     "lfd_gym/AppleReach-v0",
+    "lfd_gym/BoxLift-v0",
 )
 
 _ENTRY_POINTS: dict[str, tuple[str, int]] = {
@@ -33,6 +34,7 @@ _ENTRY_POINTS: dict[str, tuple[str, int]] = {
     "lfd_gym/Walk-v0": ("lfd_gym.envs.walk:WalkEnv", 4),
     "lfd_gym/WalkJoint-v0": ("lfd_gym.envs.walk_joint:WalkJointEnv", 80),
     "lfd_gym/AppleReach-v0": ("lfd_gym.envs.apple_reach:AppleReachEnv", 200),
+    "lfd_gym/BoxLift-v0": ("lfd_gym.envs.box_lift:BoxLiftEnv", 400),
 }
 
 for _env_id, (_entry_point, _max_steps) in _ENTRY_POINTS.items():
