@@ -3,8 +3,10 @@
   (box_lift_arm.xml, attached by lfd_gym.envs.box_lift with the prefixes "right_" and
   "left_" at the frames "right_mount" and "left_mount") in front of a table. World frame:
   x forward (away from the robot, across the table), y to the robot's left, z up; the table
-  top is at z = 0.75 m and spans x 0.08 .. 1.00 m, y -0.65 .. 0.65 m. The arm bases stand at
-  (0, -+0.30, 0.70) m, pointing up. The object (built by the environment from its documented
+  top is at z = 0.75 m and spans x 0.08 .. 1.00 m, y -0.65 .. 0.65 m. The arms hang from an
+  overhead frame: their bases at (0.35, -+0.19, 1.66) m point down (A1 vertical), so that every
+  grasp pose of the 50 x 50 cm object region lies within the LWR's reach (the wrist 0.40 to
+  0.78 m from the shoulder A2, A4 within its +-120 deg). The object (built by the environment from its documented
   constants with MjSpec) stands on the table.
 
   Cartesian impedance of each hand (the paper: "the robot's arms were controlled using
@@ -58,12 +60,15 @@
       <geom name="leg" type="box" pos="0 0 -0.36" size="0.3 0.4 0.34" rgba="0.5 0.38 0.26 1"
             contype="0" conaffinity="0"/>
     </body>
-    <geom name="torso" type="box" pos="-0.22 0 0.55" size="0.09 0.22 0.55"
+    <!-- overhead frame carrying both arms: a beam and two posts behind the table -->
+    <geom name="beam" type="box" pos="0.35 0 1.70" size="0.06 0.45 0.04" rgba="0.3 0.3 0.33 1"
+          contype="0" conaffinity="0"/>
+    <geom name="rail" type="box" pos="0.10 0 1.70" size="0.25 0.04 0.03" rgba="0.3 0.3 0.33 1"
+          contype="0" conaffinity="0"/>
+    <geom name="post" type="box" pos="-0.18 0 0.87" size="0.05 0.05 0.87"
           rgba="0.3 0.3 0.33 1" contype="0" conaffinity="0"/>
-    <geom name="shoulders" type="box" pos="-0.12 0 0.41" size="0.11 0.38 0.04"
-          rgba="0.3 0.3 0.33 1" contype="0" conaffinity="0"/>
-    <frame name="right_mount" pos="-0.05 -0.30 0.45"/>
-    <frame name="left_mount" pos="-0.05 0.30 0.45"/>
+    <frame name="right_mount" pos="0.35 -0.19 1.66" euler="0 180 0"/>
+    <frame name="left_mount" pos="0.35 0.19 1.66" euler="0 180 0"/>
     <!-- home poses of the palms; x along the fingers (forward), z the palm normal (inwards) -->
     <site name="right_ref" pos="0.45 -0.56 0.88" euler="-90 0 0" size="0.01" group="4"/>
     <site name="left_ref" pos="0.45 0.56 0.88" euler="90 0 0" size="0.01" group="4"/>

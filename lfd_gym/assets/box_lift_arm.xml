@@ -15,8 +15,9 @@
 
   Hand (DLR/HIT-hand-II-like, 1.5 kg): a palm (box 0.090 x 0.084 x 0.028 m) and five fingers,
   each with three flexion joints mcp, pip, dip (ranges 0..80, 0..90, 0..70 deg) on capsules of
-  radius 8.5 mm and segment lengths 45, 28, 22 mm (the thumb: 40, 28, 22 mm, at the palm's
-  side, splayed 40 deg). Every joint is servoed by a position actuator (kp 3 N m/rad, kv 0.05
+  radius 8.5 mm and segment lengths 45, 28, 22 mm (the thumb: 40, 28, 22 mm, along the palm's
+  side edge from mid-palm, parallel to the fingers: a splayed thumb of the hanging hand would
+  reach below the palm onto the table). Every joint is servoed by a position actuator (kp 3 N m/rad, kv 0.05
   N m s/rad, torque <= 1.5 N m); the environment maps one closure command per hand onto the 15
   targets. Site "palm" is the centre of the palm's contact face: its x axis points along the
   fingers, its z axis is the palm normal (towards a grasped object), y = z x x. The fingers
@@ -131,8 +132,8 @@
                           </body>
                         </body>
                       </body>
-                      <!-- thumb at the palm's side (palm y = +0.042), splayed 40 deg -->
-                      <body name="thumb" pos="0 0.050 0.060" euler="-40 0 0" gravcomp="1">
+                      <!-- thumb along the palm's side edge (palm y = +0.042), from mid-palm -->
+                      <body name="thumb" pos="0 0.049 0.060" gravcomp="1">
                         <joint name="thumb_mcp" range="0 80"/>
                         <geom name="thumb_prox" class="finger" fromto="0 0 0 0 0 0.040"/>
                         <body name="thumb_mid" pos="0 0 0.040" gravcomp="1">

@@ -61,10 +61,11 @@ TARGET_LOW = np.array([0.10, -0.75, TABLE_HEIGHT + 0.005])
 TARGET_HIGH = np.array([1.00, 0.75, 1.30])
 TARGET_MAX_YAW = math.radians(60.0)  # rad
 CONTACT_DISTANCE = 0.01  # m, the paper's contact test ("within 1cm of the other object")
-_FAR = 0.5  # m, distances are computed up to this
+_SITE = mujoco.mjtObj.mjOBJ_SITE
+_FAR = 0.2  # m, distances are computed up to this (features capped there)
 _FALLEN = 0.10  # m, an object centre this far below the table top has left the table
 #: Arm postures (deg) the home inverse kinematics starts from (elbow out); mirrored for the left.
-_IK_GUESS = {"right": [-20, 40, 0, -90, 0, -30, 90], "left": [20, 40, 0, -90, 0, -30, -90]}
+_IK_GUESS = {"right": [0, -30, 0, 90, 0, -60, 0], "left": [0, -30, 0, 90, 0, -60, 0]}
 
 
 @dataclass(frozen=True)
@@ -139,8 +140,32 @@ _OTHER, _OBJECT, _TABLE = 0, 1, 2
 _HAND = 3  # + 6 * side + part (part 0..4 fingers, 5 palm)
 
 
+def phase_of_contacts(contacts: np.ndarray) -> np.ndarray:
+    """The paper's phase (Fig. 3) from contact features, ``array, shape (..., 13)`` as in the
+    observation (indices 97-109): 1 none, 2 right hand, 5 left hand, 3 both hands with the
+    object on the table, 4 both hands with the object off the table."""
+    c = np.asarray(contacts) > 0
+    right, left, table = c[..., 0:6].any(axis=-1), c[..., 6:12].any(axis=-1), c[..., 12]
+    both = right & left
+    return np.where(both, np.where(table, 3, 4), np.where(right, 2, np.where(left, 5, 1)))
+
+
+def phases_of(observations: np.ndarray) -> np.ndarray:
+    """Phase labels of recorded observations, ``array, shape (n, 121) -> (n,)`` (e.g. a
+    ``Demo.observations``: the labels of a demonstration at 10 Hz, the reset's first)."""
+    obs = np.asarray(observations)
+    if obs.ndim != 2 or obs.shape[1] != 121:
+        raise ValueError(f"observations must have shape (n, 121), got {obs.shape}")
+    return phase_of_contacts(obs[:, 97:110])
+
+
 def _sensor_names(m: mujoco.MjModel) -> tuple[str, ...]:
-    return tuple(m.sensor(i).name for i in range(m.nsensor - 1))
+    """One name per sensordata channel (3-axis sensors get _x, _y, _z), the clock left out."""
+    names: list[str] = []
+    for i in range(m.nsensor - 1):
+        name, dim = m.sensor(i).name, int(m.sensor_dim[i])
+        names += [name] if dim == 1 else [f"{name}_{ax}" for ax in "xyz"[:dim]]
+    return tuple(names)
 
 
 class BoxLiftEnv(MujocoEnv):
@@ -149,8 +174,9 @@ class BoxLiftEnv(MujocoEnv):
     ## Description
     Our own MJCF (``assets/box_lift.xml``, ``assets/box_lift_arm.xml``): two arms of the KUKA
     LWR 4+'s kinematics (7 axes, link offsets 0.31/0.40/0.39/0.078 m, LWR joint ranges and
-    torque limits 176/176/100/100/100/38/38 N m) mounted 0.60 m apart at (-0.05, -+0.30,
-    0.45) m, facing a table (top at z = 0.75 m), each with a five-fingered DLR/HIT-II-like hand
+    torque limits 176/176/100/100/100/38/38 N m) hanging from an overhead frame (bases at
+    (0.35, -+0.19, 1.66) m, A1 vertical, so that the whole object region is within reach),
+    over a table (top at z = 0.75 m), each with a five-fingered DLR/HIT-II-like hand
     (thumb and four fingers, three flexion joints each; 1.5 kg). World frame: x away from the
     robot, y to its left, z up. An object (``object=``, default a 26 x 36 x 20 cm, 1.0 kg
     cardboard box, too wide for one hand) stands on the table.
@@ -342,6 +368,9 @@ class BoxLiftEnv(MujocoEnv):
         self.hold_time = float(hold_time)
         self.position_step = float(position_step)
         self.yaw_step = float(yaw_step)
+        self._step_scale = np.array([position_step] * 3 + [yaw_step])
+        self._des_low = np.r_[TARGET_LOW, -TARGET_MAX_YAW]
+        self._des_high = np.r_[TARGET_HIGH, TARGET_MAX_YAW]
         self.terminate_on_success = bool(terminate_on_success)
         self.reach_weight = float(reach_weight)
         self.hold_reward = float(hold_reward)
@@ -412,6 +441,7 @@ class BoxLiftEnv(MujocoEnv):
         self._imp_act = np.array(
             [[m.actuator(f"{s}_{a}").id for a in ("x", "y", "z", "rx", "ry", "rz")] for s in SIDES]
         )
+        self._imp_lin, self._imp_rot = self._imp_act[:, :3], self._imp_act[:, 3:]
         self._palm_site = np.array([m.site(f"{s}_palm").id for s in SIDES])
         self._ref_site = np.array([m.site(f"{s}_ref").id for s in SIDES])
         self._ref_rot = np.array([m.site_quat[r] for r in self._ref_site])
@@ -452,8 +482,17 @@ class BoxLiftEnv(MujocoEnv):
             hand_geoms.append(m.geom(f"{s}_palm").id)
             code[hand_geoms[-1]] = _HAND + 6 * k + 5
         self._geom_code = code
-        self._hand_geoms = [int(g) for g in hand_geoms]
+        self._hand_geom_arr = np.array(hand_geoms)
+        self._hand_rbound = m.geom_rbound[self._hand_geom_arr].copy()
+        #: fingertips and palms: their distances are observation features
+        self._feature_geom = np.zeros(32, dtype=bool)
+        self._feature_geom[[*range(2, 15, 3), 15, *range(18, 31, 3), 31]] = True
         self._table_geom = int(m.geom("table").id)
+        self._enc_tau_adr = np.r_[self._enc_adr, self._tau_adr]
+        self._palm_site_ids = [int(i) for i in self._palm_site]
+        self._vel6 = np.zeros(6)
+        self._ref_block = np.zeros((6, 6))
+        self._ref_block[:3, :3], self._ref_block[3:, 3:] = self._ref_mat[0].T, self._ref_mat[1].T
         self._sensordata = self.data.sensordata
         self._warning_counts = self.data.warning.number[_WARNING_SLICE]
         self._obs = np.zeros(121)
@@ -470,6 +509,8 @@ class BoxLiftEnv(MujocoEnv):
         out = {}
         for k, side in enumerate(SIDES):
             qadr, dadr = self._arm_qpos[side], self._arm_dof[side]
+            jnt = [m.joint(f"{side}_{j}").id for j in ARM_JOINTS]
+            lo, hi = m.jnt_range[jnt, 0] + 0.05, m.jnt_range[jnt, 1] - 0.05
             guess = np.radians(_IK_GUESS[side])
             d.qpos[qadr] = guess
             site, ref = self._palm_site[k], self._ref_site[k]
@@ -486,7 +527,8 @@ class BoxLiftEnv(MujocoEnv):
                 J = np.r_[jp, jr][:, dadr]
                 dq = J.T @ np.linalg.solve(J @ J.T + 1e-4 * np.eye(6), err)
                 null = np.eye(7) - np.linalg.pinv(J) @ J
-                d.qpos[qadr] += dq + null @ (0.1 * (guess - d.qpos[qadr]))
+                q = d.qpos[qadr] + dq + null @ (0.1 * (guess - d.qpos[qadr]))
+                d.qpos[qadr] = np.clip(q, lo, hi)
             if float(np.linalg.norm(err)) > 1e-6:
                 raise RuntimeError(f"box_lift: no home posture for the {side} arm ({err})")
             out[side] = d.qpos[qadr].copy()
@@ -542,32 +584,46 @@ class BoxLiftEnv(MujocoEnv):
     def object_distances(self) -> tuple[np.ndarray, float]:
         """``(hands, table)``: signed distances (m, < 0 in penetration) from each hand geom to
         the object, ``array, shape (2, 16)`` (right, left; thumb, index, middle, ring, little
-        x proximal, middle, distal segment, then the palm), capped at 0.5 m; and from the
-        object to the table top (``mujoco.mj_geomDistance``, the nearest object geom)."""
+        x proximal, middle, distal segment, then the palm), capped at 0.2 m; and from the
+        object to the table top.
+
+        Exact (``mujoco.mj_geomDistance``, the nearest object geom) for the fingertips and
+        palms within 0.2 m and for every geom whose bounding sphere comes within 1 cm of an
+        object geom's; other finger segments get the bounding-sphere gap, a lower bound that
+        is > 1 cm (so the contact features are exact).
+        """
         m, d = self.model, self.data
+        hg = self._hand_geom_arr
         hands = np.full(32, _FAR)
         table = _FAR
         for og in self._obj_geoms:
-            for i, g in enumerate(self._hand_geoms):
-                dist = mujoco.mj_geomDistance(m, d, g, og, _FAR, None)
-                if dist < hands[i]:
-                    hands[i] = dist
+            gap = (
+                np.linalg.norm(d.geom_xpos[hg] - d.geom_xpos[og], axis=1)
+                - self._hand_rbound
+                - m.geom_rbound[og]
+            )
+            exact = np.flatnonzero((gap < CONTACT_DISTANCE) | (self._feature_geom & (gap < _FAR)))
+            for i in exact.tolist():
+                gap[i] = mujoco.mj_geomDistance(m, d, int(hg[i]), og, _FAR, None)
+            hands = np.minimum(hands, gap)
             table = min(table, mujoco.mj_geomDistance(m, d, self._table_geom, og, _FAR, None))
-        return hands.reshape(2, 16), float(table)
+        return np.minimum(hands, _FAR).reshape(2, 16), float(table)
 
     def finger_contacts(self, dists: tuple[np.ndarray, float] | None = None) -> np.ndarray:
         """Contact features, shape (13,): per hand (right, left) thumb..little and the palm
         within 1 cm of the object (0/1); last, the object within 1 cm of the table top."""
         hands, table = self.object_distances() if dists is None else dists
         near = hands < CONTACT_DISTANCE
-        out = np.zeros(13)
-        out[:12] = np.c_[near[:, :15].reshape(2, 5, 3).any(axis=2), near[:, 15]].ravel()
-        out[12] = float(table < CONTACT_DISTANCE)
+        seg = near[:, :15].reshape(2, 5, 3)
+        out = np.empty(13)
+        out[:12].reshape(2, 6)[:, :5] = seg[:, :, 0] | seg[:, :, 1] | seg[:, :, 2]
+        out[:12].reshape(2, 6)[:, 5] = near[:, 15]
+        out[12] = table < CONTACT_DISTANCE
         return out
 
     def fingertip_distances(self, dists: tuple[np.ndarray, float] | None = None) -> np.ndarray:
         """Distances (m, >= 0) from the 10 fingertips (right thumb..little, left ...) to the
-        object, capped at 0.5 m."""
+        object, capped at 0.2 m."""
         hands, _ = self.object_distances() if dists is None else dists
         return np.maximum(hands[:, 2:15:3].ravel(), 0.0)
 
@@ -609,12 +665,11 @@ class BoxLiftEnv(MujocoEnv):
     # ------------------------------------------------------------------ physics loop
     def _apply_targets(self) -> None:
         """Write the impedance targets and finger targets into ``data.ctrl``."""
-        ctrl = self.data.ctrl
-        for k in (0, 1):
-            rel = self._ref_mat[k].T @ (self._desired[k, :3] - self._ref_pos[k])
-            ctrl[self._imp_act[k, :3]] = rel
-            ctrl[self._imp_act[k, 3:]] = self._desired[k, 3] * self._yaw_axis[k]
-            ctrl[self._finger_act[k]] = self._closure[k] * _FINGER_MAX
+        ctrl, des = self.data.ctrl, self._desired
+        # ref-frame position (R^T (p - p_ref)) and rotation vector (yaw about the ref's z image)
+        ctrl[self._imp_lin] = (self._ref_block @ (des[:, :3] - self._ref_pos).ravel()).reshape(2, 3)
+        ctrl[self._imp_rot] = des[:, 3:4] * self._yaw_axis
+        ctrl[self._finger_act] = self._closure[:, None] * _FINGER_MAX
 
     def _simulate(self, n_samples: int) -> tuple[np.ndarray, str | None]:
         """Advance ``n_samples`` sensor periods; return the trace and any physics error."""
@@ -781,17 +836,16 @@ class BoxLiftEnv(MujocoEnv):
         o[7:10] = d.qvel[self._obj_dof : self._obj_dof + 3]
         o[10:13] = d.qvel[self._obj_dof + 3 : self._obj_dof + 6]
         o[13:19] = d.site_xpos[self._palm_site].ravel()
-        o[19:21] = self.hand_yaws()
-        vel = np.zeros(6)
-        for k in (0, 1):
-            mujoco.mj_objectVelocity(self.model, d, mujoco.mjtObj.mjOBJ_SITE,
-                                     int(self._palm_site[k]), vel, 0)  # fmt: skip
+        x = d.site_xmat[self._palm_site]
+        o[19] = math.atan2(x[0, 3], x[0, 0])
+        o[20] = math.atan2(x[1, 3], x[1, 0])
+        vel = self._vel6
+        for k, site in enumerate(self._palm_site_ids):
+            mujoco.mj_objectVelocity(self.model, d, _SITE, site, vel, 0)
             o[21 + 3 * k : 24 + 3 * k] = vel[3:]
         o[27:35] = self._desired.ravel()
         o[35:37] = self._closure
-        sd = d.sensordata
-        o[37:67] = sd[self._enc_adr]
-        o[67:97] = sd[self._tau_adr]
+        o[37:97] = d.sensordata[self._enc_tau_adr]
         o[97:110] = contacts
         o[110:120] = self.fingertip_distances(dists)
         o[120] = dists[1]
@@ -799,12 +853,8 @@ class BoxLiftEnv(MujocoEnv):
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = self._check_action(action).reshape(2, 5)
-        self._desired[:, :3] = np.clip(
-            self._desired[:, :3] + a[:, :3] * self.position_step, TARGET_LOW, TARGET_HIGH
-        )
-        self._desired[:, 3] = np.clip(
-            self._desired[:, 3] + a[:, 3] * self.yaw_step, -TARGET_MAX_YAW, TARGET_MAX_YAW
-        )
+        des = self._desired
+        np.clip(des + a[:, :4] * self._step_scale, self._des_low, self._des_high, out=des)
         self._closure = 0.5 * (a[:, 4] + 1.0)
         self._apply_targets()
         trace, error = self._simulate(self._samples_per_step)
