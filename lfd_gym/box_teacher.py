@@ -139,7 +139,9 @@ class BoxLiftTeacher:
     def sample(cls, demonstration: str, rng: np.random.Generator) -> BoxLiftTeacher:
         """One demonstration's teacher; ``demonstration`` is one of ``DEMONSTRATIONS``."""
         if demonstration not in DEMONSTRATIONS:
-            raise ValueError(f"demonstration must be one of {DEMONSTRATIONS}, got {demonstration!r}")
+            raise ValueError(
+                f"demonstration must be one of {DEMONSTRATIONS}, got {demonstration!r}"
+            )
 
         def u(r: tuple[float, float]) -> float:
             return float(rng.uniform(*r))
@@ -241,6 +243,11 @@ class BoxLiftTeacher:
                 tau = (scene.time - seg.start_time) / seg.duration
                 out[hand] = seg.start + min_jerk(tau) * (seg.end - seg.start)
         return out
+
+    @property
+    def lift_time(self) -> float:
+        """s after the reset at which the lift starts (inf until the squeeze is planned)."""
+        return self._squeeze_time + self.squeeze_duration
 
     def closure_at(self, time: float) -> float:
         """Finger closure (0 open .. 1 closed) at ``time``: ramps up during the squeeze."""

@@ -86,6 +86,9 @@ class ObjectSpec:
         (hand-object and object-table).
     neck : tuple of float or None
         A bottle's neck (radius, half height) on top of the cylinder.
+    grasp : float or None
+        Height (m above the table) at which the teacher grasps; default mid-height, at most
+        10 cm.
     description : str
     """
 
@@ -94,6 +97,7 @@ class ObjectSpec:
     mass: float
     friction: float
     neck: tuple[float, float] | None = None
+    grasp: float | None = None
     description: str = ""
 
     @property
@@ -108,8 +112,8 @@ class ObjectSpec:
 
     @property
     def grasp_height(self) -> float:
-        """Height of the grasp above the table top (m): mid-height, at most 10 cm."""
-        return min(self.half_height, 0.10)
+        """Height of the grasp above the table top (m): ``grasp``, else mid-height (<= 10 cm)."""
+        return self.grasp if self.grasp is not None else min(self.half_height, 0.10)
 
 
 #: The objects. Every box is wider (y) than a hand's span (the hand is 8.4 cm wide, its
@@ -128,9 +132,10 @@ OBJECTS: dict[str, ObjectSpec] = {
     "metal_box": ObjectSpec("box", (0.13, 0.18, 0.10), 1.5, 0.15,
                             description="metal box 26 x 36 x 20 cm, 1.5 kg, friction 0.15 "
                             "(metal on metal, the paper's green box)"),
-    "bottle": ObjectSpec("cylinder", (0.055, 0.12), 1.0, 0.9, neck=(0.018, 0.04),
+    "bottle": ObjectSpec("cylinder", (0.055, 0.12), 1.0, 0.9, neck=(0.018, 0.04), grasp=0.14,
                          description="bottle, 11 cm diameter, 24 cm + 8 cm neck, 1.0 kg, "
-                         "friction 0.9: pushed at grasp height it topples rather than slides"),
+                         "friction 0.9, grasped 14 cm high: pushed there it topples rather "
+                         "than slides"),
     "drum": ObjectSpec("cylinder", (0.15, 0.09), 0.8, 0.5,
                        description="round tin, 30 cm diameter, 18 cm high, 0.8 kg"),
 }  # fmt: skip
@@ -273,7 +278,7 @@ class BoxLiftEnv(MujocoEnv):
     ## Arguments
     | kwarg | default | meaning |
     |---|---|---|
-    | ``supported`` | False | kinesthetic teaching: a teacher guides the arms (``teaching_action``) |
+    | ``supported`` | False | kinesthetic teaching: a teacher guides the arms |
     | ``demonstration`` | "right-first" | which hand the teacher brings first (or "left-first") |
     | ``task`` | "grasp" | ``"grasp"``, ``"lift"`` or ``"move-left"`` |
     | ``object`` | "box" | a key of ``OBJECTS`` |
@@ -301,7 +306,7 @@ class BoxLiftEnv(MujocoEnv):
         supported: bool = False,
         demonstration: str = "right-first",
         task: str = "grasp",
-        object: str = "box",  # noqa: A002 - the issue's kwarg name
+        object: str = "box",
         hold_time: float = 15.0,
         position_step: float = 0.025,
         yaw_step: float = 0.05,
@@ -323,7 +328,9 @@ class BoxLiftEnv(MujocoEnv):
             if not isinstance(value, bool | np.bool_):
                 raise TypeError(f"{name} must be a bool, got {value!r}")
         if demonstration not in DEMONSTRATIONS:
-            raise ValueError(f"demonstration must be one of {DEMONSTRATIONS}, got {demonstration!r}")
+            raise ValueError(
+                f"demonstration must be one of {DEMONSTRATIONS}, got {demonstration!r}"
+            )
         if task not in TASKS:
             raise ValueError(f"task must be one of {TASKS}, got {task!r}")
         if object not in OBJECTS:
@@ -456,12 +463,8 @@ class BoxLiftEnv(MujocoEnv):
         self._yaw_axis = np.array([R.T @ np.array([0.0, 0.0, 1.0]) for R in self._ref_mat])
         self._home = np.array([[*p, 0.0] for p in self._ref_pos])  # (2, 4): x, y, z, yaw
         sensor_adr = {m.sensor(i).name: int(m.sensor_adr[i]) for i in range(m.nsensor)}
-        self._enc_adr = np.array(
-            [[sensor_adr[f"{s}_enc_{n}"] for n in fj] for s in SIDES]
-        ).ravel()
-        self._tau_adr = np.array(
-            [[sensor_adr[f"{s}_tau_{n}"] for n in fj] for s in SIDES]
-        ).ravel()
+        self._enc_adr = np.array([[sensor_adr[f"{s}_enc_{n}"] for n in fj] for s in SIDES]).ravel()
+        self._tau_adr = np.array([[sensor_adr[f"{s}_tau_{n}"] for n in fj] for s in SIDES]).ravel()
         if m.sensor(m.nsensor - 1).name != "clock" or m.nsensordata != 87:
             raise RuntimeError("box_lift: the sensors must be 86 channels then the clock")
         self._sensor_names = _sensor_names(m)
@@ -766,7 +769,9 @@ class BoxLiftEnv(MujocoEnv):
         if options is not None:
             unknown = set(options) - {"object_pose"}
             if unknown:
-                raise ValueError(f"options {sorted(unknown)} not understood; expected 'object_pose'")
+                raise ValueError(
+                    f"options {sorted(unknown)} not understood; expected 'object_pose'"
+                )
         self._options = options
         return super().reset(seed=seed, options=options)
 
