@@ -72,8 +72,9 @@
     <!-- home poses of the palms; x along the fingers (forward), z the palm normal (inwards) -->
     <site name="right_ref" pos="0.45 -0.56 0.88" euler="-90 0 0" size="0.01" group="4"/>
     <site name="left_ref" pos="0.45 0.56 0.88" euler="90 0 0" size="0.01" group="4"/>
-    <camera name="front" pos="1.75 -0.75 1.55" mode="targetbody" target="table"/>
-    <camera name="top" pos="0.55 0 2.3" xyaxes="0 -1 0 1 0 0"/>
+    <camera name="front" pos="1.75 0 1.85" mode="targetbody" target="table"/>
+    <camera name="oblique" pos="1.75 -0.75 1.55" mode="targetbody" target="table"/>
+    <camera name="top" pos="1.1 0 1.95" xyaxes="0 1 0 -0.83 0 0.56"/>
   </worldbody>
   <actuator>
     <position name="right_x" site="right_palm" refsite="right_ref" gear="1 0 0 0 0 0"
