@@ -118,6 +118,9 @@ class BoxLiftTeacher:
     onset, peak_speed, contact_duration, dwell, squeeze_depth, squeeze_duration, closure,
     lift_height, lift_duration, height_offset, along_offset : float
         The demonstration's variation (units in the module constants).
+    max_speed, max_yaw_rate : float
+        The robot's target-speed limits (m/s, rad/s; the environment sets them to 90 % of its
+        action's limits): segments are slowed down to respect them, so no action is clipped.
     """
 
     first_hand: int
@@ -132,6 +135,8 @@ class BoxLiftTeacher:
     lift_duration: float
     height_offset: float
     along_offset: float
+    max_speed: float = 0.225
+    max_yaw_rate: float = 0.45
     _plan: list[list[_Segment]] = field(default_factory=list, repr=False)
     _squeeze_time: float = field(default=math.inf, repr=False)
 
@@ -203,14 +208,19 @@ class BoxLiftTeacher:
         raise AssertionError(seg.kind)
 
     def _duration(self, seg: _Segment) -> float:
+        """Segment duration (s): the demonstration's, but never faster than ``max_speed`` and
+        ``max_yaw_rate`` at the minimum-jerk peak (1.875 x the mean rate)."""
+        dist = float(np.linalg.norm(seg.end[:3] - seg.start[:3]))
+        turn = abs(float(seg.end[3] - seg.start[3]))
         if seg.kind == "standoff":
-            dist = float(np.linalg.norm(seg.end[:3] - seg.start[:3]))
-            return max(0.5, 1.875 * dist / self.peak_speed)
-        return {
-            "contact": self.contact_duration,
-            "squeeze": self.squeeze_duration,
-            "lift": self.lift_duration,
-        }[seg.kind]
+            own = max(0.5, 1.875 * dist / self.peak_speed)
+        else:
+            own = {
+                "contact": self.contact_duration,
+                "squeeze": self.squeeze_duration,
+                "lift": self.lift_duration,
+            }[seg.kind]
+        return max(own, 1.875 * dist / self.max_speed, 1.875 * turn / self.max_yaw_rate)
 
     def _next(self, seg: _Segment, hand: int, end_time: float) -> None:
         """Append what follows ``seg`` of ``hand`` (ending at ``end_time``) to the plan."""

@@ -4,13 +4,14 @@
   mujoco.MjSpec, with the name prefixes "right_" and "left_" (no MJCF is written in Python).
 
   Arm: seven revolute axes A1..A7 of a KUKA LWR 4+ (axes z, y, z, y, z, y, z at the straight
-  pose, pointing up), link offsets (m): base to A2 0.310, A2 to A4 0.400, A4 to A6 0.390,
-  A6 to the flange 0.078. Ranges (deg): A1, A3, A5, A7 +-170; A2, A4, A6 +-120. Torque limits
+  pose, pointing up in this file's frame; box_lift.xml hangs it from above), link offsets (m):
+  base to A2 0.310, A2 to A4 0.400, A4 to A6 0.390, A6 to the flange 0.078. Ranges (deg): A1, A3, A5, A7 +-170; A2, A4, A6 +-120. Torque limits
   (N m, joint attribute actuatorfrcrange, clamping the total actuator torque at each joint):
   A1, A2 176; A3, A4, A5 100; A6, A7 38. Link masses 2.7/2.7/2.7/2.7/1.7/1.6/0.3 kg (the
   LWR's 16 kg with the base). Gravity is compensated (gravcomp, the LWR's own gravity model).
-  Each axis has a weak spring to the home posture (stiffness 2 N m/rad, springref set by the
-  environment), the null-space posture of the 7-axis arm, and viscous damping 1 N m s/rad.
+  Each axis has a weak spring to the home posture (stiffness 0.3 N m/rad, springref set by the
+  environment), the null-space posture of the 7-axis arm, and viscous damping 1 N m s/rad
+  (reflected rotor inertia: armature 0.05 kg m^2).
   Arm links do not collide (contype 0); only the hand does.
 
   Hand (DLR/HIT-hand-II-like, 1.5 kg): a palm (box 0.090 x 0.084 x 0.028 m) and five fingers,

@@ -10,11 +10,14 @@ and the two task motor primitives.
 
 What is hand-written here and why: the scene assembly (``mujoco.MjSpec`` attaches one arm model
 twice and builds the object from the documented constants of ``OBJECTS``), the contact-phase
-labelling (the paper's 1 cm contact test, done by MuJoCo's collision margin), analytic object
-distances (a few numpy lines instead of ``mj_geomDistance`` calls, to keep the env >= 90 % of raw
-``mj_step`` throughput), and the sensor-recording loop of the lfd-gym sensor-trace contract. The
-Cartesian impedance controller is MuJoCo's: position actuators with a site transmission and a
-reference site (see ``BoxLiftEnv``), so no control law runs in Python between physics steps.
+labelling (the paper's 1 cm contact test on ``mujoco.mj_geomDistance``, behind a bounding-sphere
+pre-test so that only geoms near the object are measured: the env stays near raw ``mj_step``
+throughput, ``benchmarks/env_step.py``), the home-posture inverse kinematics (once per
+environment) and the sensor-recording loop of the lfd-gym sensor-trace contract. The Cartesian
+impedance controller is MuJoCo's: position actuators with a site transmission and a reference
+site (see ``BoxLiftEnv``), so no control law runs in Python between physics steps. MuJoCo's
+collision margin/gap (inactive contacts within 1 cm) would have been the native contact test,
+but in MuJoCo 4.0.1 a margin made the contacts active (the box floated 1 cm above the table).
 """
 
 from __future__ import annotations
@@ -62,7 +65,7 @@ TARGET_HIGH = np.array([1.00, 0.75, 1.30])
 TARGET_MAX_YAW = math.radians(60.0)  # rad
 CONTACT_DISTANCE = 0.01  # m, the paper's contact test ("within 1cm of the other object")
 _SITE = mujoco.mjtObj.mjOBJ_SITE
-_FAR = 0.2  # m, distances are computed up to this (features capped there)
+_FAR = 0.1  # m, distances are computed up to this (features capped there)
 _FALLEN = 0.10  # m, an object centre this far below the table top has left the table
 #: Arm postures (deg) the home inverse kinematics starts from (elbow out); mirrored for the left.
 _IK_GUESS = {"right": [0, -30, 0, 90, 0, -60, 0], "left": [0, -30, 0, 90, 0, -60, 0]}
@@ -191,7 +194,7 @@ class BoxLiftEnv(MujocoEnv):
     axis of the reference frame F = K (x_d - x) - D xdot, mapped to joint torques by the palm
     Jacobian (tau = J^T F) inside MuJoCo, with K = 1500 N/m, D = 80 N s/m (|F| <= 200 N) in
     translation and 60 N m/rad, 3 N m s/rad (|M| <= 20 N m) in rotation; gravity compensated;
-    each arm axis has a weak spring (2 N m/rad) to the home posture (the redundant axis'
+    each arm axis has a weak spring (0.3 N m/rad) to the home posture (the redundant axis'
     null-space posture) and the LWR torque limits clamp the sum. Rotation targets are yaw
     about the vertical; roll and pitch are held at the home orientation (palm vertical,
     fingers forward). Finger joints are position-servoed (3 N m/rad, <= 1.5 N m).
@@ -227,11 +230,14 @@ class BoxLiftEnv(MujocoEnv):
     | 97-101, 102 | right fingers touching the object (thumb..little), right palm (0/1) |
     | 103-107, 108 | the same for the left hand |
     | 109 | object touching the table (0/1) |
-    | 110-114, 115-119 | right and left fingertip-to-object distances (m, 0 in contact) |
-    | 120 | object-to-table distance (m, lowest object point above the table top) |
+    | 110-114, 115-119 | right and left fingertip-to-object distances (m, 0 in contact, capped
+    at 0.1) |
+    | 120 | object-to-table distance (m, signed, capped at 0.1) |
 
-    Contact is the paper's test: within ``CONTACT_DISTANCE`` = 1 cm (MuJoCo's collision
-    margin 1 cm with gap 1 cm on the object: such pairs are reported, not pushed apart).
+    Contact is the paper's test: a geom within ``CONTACT_DISTANCE`` = 1 cm of the other
+    (``mujoco.mj_geomDistance``; the measured check in ``tests/envs/test_box_lift.py`` compares
+    it with a brute-force test of every hand geom). Measured stiffness of the palm in free
+    space: 15 N / 10.0 mm = 1490-1500 N/m per axis (the test asserts 1500 +- 5 %).
 
     ## Sensor trace
     ``sensor_names``: per side (right then left) the 7 arm encoders (rad), 15 finger encoders
@@ -242,14 +248,17 @@ class BoxLiftEnv(MujocoEnv):
     ## Phases
     ``info["phase"]`` (ground truth for evaluation; no learner needs it), the paper's Fig. 3:
     1 no hand touches the object; 2 the right hand touches it, it touches the table; 5 the left
-    hand does; 3 both hands touch it (on opposite faces) and it touches the table; 4 both hands
-    touch it and it is off the table (lifted). A hand touches if any of its geoms is within
-    1 cm. One hand on an object off the table (it falls) counts as 2 or 5.
+    hand does; 3 both hands touch it and it touches the table; 4 both hands touch it and it is
+    off the table (lifted). A hand touches if any of its geoms is within 1 cm; the arms reach
+    the object from opposite sides, so two touching hands are on opposite faces (not tested
+    separately). One hand on an object off the table (it falls) counts as 2 or 5.
+    ``phases_of(observations)`` recovers the labels from the observations' contact features.
 
     ## Rewards
     ``reward`` = the sum of the task's terms, each in ``info["reward_<term>"]``, plus
     ``reward_ctrl = -ctrl_cost_weight |a|^2``. Let h = object height gain over its resting
-    height (m), y the object's y (m, table centre 0, + left), d_hand the palm-to-object distance.
+    height (m), y the object's y (m, table centre 0, + left), d_hand the palm's distance from the
+    object centre less the object's half width (>= 0).
 
     * ``"grasp"``: ``reward_reach = -reach_weight (d_right + d_left)``, ``reward_hold =
       hold_reward`` in phase 4, ``reward_success = success_bonus`` on success.
@@ -260,6 +269,25 @@ class BoxLiftEnv(MujocoEnv):
       ``reward_left = left_weight (y_t - y_{t-1})``, ``reward_height = -height_weight h``.
 
     ``TASK_GAMMA`` holds the paper's discount factors.
+
+    ## Demonstrations
+    ``supported=True`` is kinesthetic teaching: ``teaching_action()`` returns the change of the
+    impedance targets a person guiding both arms makes this step (``lfd_gym.box_teacher``:
+    first hand to the object, then the second, squeeze, lift 10-14 cm, hold), so
+    ``lfd_gym.demos.collect(ENV, n, seed, supported=True, demonstration="right-first")``
+    records the paper's demonstrations at 10 Hz (phases 1-2-3-4; "left-first": 1-5-3-4), each
+    with its own timing, speeds and grasp offsets drawn from its seed. The physics is the same
+    as without the teacher. ``phases_of(demo.observations)`` gives the phase labels. The task
+    motor primitives of Section IV-C (both hands 10 cm left, both 10 cm up) are
+    ``task_primitive("move-left" | "raise")``, action sequences.
+
+    ## Objects
+    ``object=`` one of ``OBJECTS`` (the paper's Fig. 5 test): ``"box"`` (26 x 36 x 20 cm,
+    1.0 kg, friction 0.6), ``"small_box"``, ``"wide_box"``, ``"tall_box"``, ``"heavy_box"``
+    (2.5 kg), ``"metal_box"`` (1.5 kg, friction 0.15: slips out of the squeeze, as the
+    paper's metal-on-metal box), ``"bottle"`` (11 cm diameter, 32 cm high, grasped 14 cm high:
+    pushed there it topples rather than slides) and ``"drum"`` (a round tin, 30 cm across);
+    sizes, masses and frictions in ``ObjectSpec.description``.
 
     ## Starting State
     Both arms at the home posture (palms at (0.45, -+0.56, 0.88) m, facing each other, outside
@@ -289,6 +317,9 @@ class BoxLiftEnv(MujocoEnv):
     | ``height_weight``, ``centre_weight``, ``left_weight`` | 10.0, 1.0, 10.0 | lift, move-left |
     | ``ctrl_cost_weight`` | 0.001 | |
     | ``render_mode``, ``width``, ``height``, ``camera_name`` | None, 480, 480, "front" | |
+
+    Cameras: ``"front"`` (across the table, towards the robot: its right hand on the image's
+    left), ``"oblique"`` and ``"top"``.
 
     ## Version History
     * v0: initial version.
@@ -587,11 +618,11 @@ class BoxLiftEnv(MujocoEnv):
     def object_distances(self) -> tuple[np.ndarray, float]:
         """``(hands, table)``: signed distances (m, < 0 in penetration) from each hand geom to
         the object, ``array, shape (2, 16)`` (right, left; thumb, index, middle, ring, little
-        x proximal, middle, distal segment, then the palm), capped at 0.2 m; and from the
+        x proximal, middle, distal segment, then the palm), capped at 0.1 m; and from the
         object to the table top.
 
         Exact (``mujoco.mj_geomDistance``, the nearest object geom) for the fingertips and
-        palms within 0.2 m and for every geom whose bounding sphere comes within 1 cm of an
+        palms within 0.1 m and for every geom whose bounding sphere comes within 1 cm of an
         object geom's; other finger segments get the bounding-sphere gap, a lower bound that
         is > 1 cm (so the contact features are exact).
         """
@@ -626,7 +657,7 @@ class BoxLiftEnv(MujocoEnv):
 
     def fingertip_distances(self, dists: tuple[np.ndarray, float] | None = None) -> np.ndarray:
         """Distances (m, >= 0) from the 10 fingertips (right thumb..little, left ...) to the
-        object, capped at 0.2 m."""
+        object, capped at 0.1 m."""
         hands, _ = self.object_distances() if dists is None else dists
         return np.maximum(hands[:, 2:15:3].ravel(), 0.0)
 
@@ -818,9 +849,11 @@ class BoxLiftEnv(MujocoEnv):
         self._object_yaw0 = yaw
         self._lifted_time = 0.0
         self._prev_y = y
-        self.teacher = (
-            BoxLiftTeacher.sample(self.demonstration, self.np_random) if self.supported else None
-        )
+        self.teacher = None
+        if self.supported:
+            self.teacher = BoxLiftTeacher.sample(self.demonstration, self.np_random)
+            self.teacher.max_speed = 0.9 * self.position_step / self.control_dt
+            self.teacher.max_yaw_rate = 0.9 * self.yaw_step / self.control_dt
         dists = self.object_distances()
         self._contacts = self.finger_contacts(dists)
         return self._get_obs(self._contacts, dists)
@@ -895,8 +928,9 @@ class BoxLiftEnv(MujocoEnv):
         terms: dict[str, float] = {}
         if self.task == "grasp":
             success = ok and self._lifted_time >= self.hold_time - 1e-9
-            palms = np.maximum(dists[0][:, 15], 0.0)
-            terms["reward_reach"] = -self.reach_weight * float(palms.sum())
+            reach = np.linalg.norm(self.data.site_xpos[self._palm_site] - pos, axis=1)
+            reach = np.maximum(reach - self.object_spec.half_width, 0.0)
+            terms["reward_reach"] = -self.reach_weight * float(reach.sum())
             terms["reward_hold"] = self.hold_reward if phase == 4 else 0.0
             terms["reward_success"] = self.success_bonus if success else 0.0
         elif self.task == "lift":

@@ -144,7 +144,8 @@ def test_random_policy_is_stable_and_never_lifts_the_box():
             obs, _, term, trunc, info = env.step(env.action_space.sample())
             done = term or trunc
             assert "physics_error" not in info and np.isfinite(obs).all()
-            assert info["phase"] != 4 and info["box_height"] < 0.02
+            # a random push may tilt the box (its centre rises a little), never lift it
+            assert info["phase"] != 4 and info["box_height"] < 0.05
         assert trunc and not term
 
 
