@@ -6,7 +6,8 @@ Writes into ``--out`` (default ``results/boxlift/``):
 ``demonstrations.csv``  The kinesthetic teacher's two demonstrations (right hand first, left
                         hand first) for ``--demo-seeds`` seeds each, default hold 15 s: success,
                         phase sequence, duration, MuJoCo warnings, the mean upward force of the
-                        hands and of the table on the held box over its last second (N).
+                        hands (palms, fingers) and of the table on the held box over its
+                        last second (N).
 ``replay.csv``          One demonstrated action sequence replayed open loop with the box where
                         it was demonstrated and at ``--placements`` random placements.
 ``random.csv``          ``--random-episodes`` ten-second episodes of a uniformly random policy:
@@ -69,11 +70,11 @@ def _episode(env: gym.Env, policy, **reset_kwargs) -> dict[str, Any]:
         labels.append(info["phase"])
         heights.append(info["box_height"])
         if info["phase"] == 4:
-            support.append(u.object_support_forces())
+            support.append(u.object_support_forces(by_part=True))
     return {
         "labels": np.array(labels),
         "heights": np.array(heights),
-        "support": np.array(support).reshape(-1, 2),
+        "support": np.array(support).reshape(-1, 3),  # palms, fingers, table
         "warnings": _warnings(env),  # counts since the reset
         "info": info,
         "steps": step,
@@ -88,14 +89,16 @@ def demonstrations(n_seeds: int, progress: bool) -> pd.DataFrame:
         u = env.unwrapped
         for seed in range(n_seeds):
             r = _episode(env, lambda _s, u=u: u.teaching_action(), seed=seed)
-            last = r["support"][-10:] if len(r["support"]) else np.full((1, 2), np.nan)
+            last = r["support"][-10:] if len(r["support"]) else np.full((1, 3), np.nan)
             rows.append({
                 "demonstration": demo, "seed": seed, "success": bool(r["info"]["is_success"]),
                 "phases": _runs(r["labels"]), "expected": SEQUENCES[demo],
                 "steps": r["steps"], "duration_s": r["steps"] * u.dt,
                 "mujoco_warnings": r["warnings"],
-                "hands_support_N": float(last[:, 0].mean()),
-                "table_support_N": float(last[:, 1].mean()),
+                "hands_support_N": float(last[:, :2].sum(axis=1).mean()),
+                "palms_support_N": float(last[:, 0].mean()),
+                "fingers_support_N": float(last[:, 1].mean()),
+                "table_support_N": float(last[:, 2].mean()),
                 "box_weight_N": OBJECTS["box"].mass * 9.81,
             })  # fmt: skip
     return pd.DataFrame(rows)
@@ -227,7 +230,8 @@ def _summary(dem: pd.DataFrame, rep: pd.DataFrame, rnd: pd.DataFrame, obj: pd.Da
             f"- {demo}: {ok}/{len(g)} seeds succeed through exactly {g.expected.iloc[0]}; "
             f"duration {g.duration_s.min():.1f}-{g.duration_s.max():.1f} s (hold 15 s); "
             f"MuJoCo warnings {int(g.mujoco_warnings.sum())}; held box: hands carry "
-            f"{g.hands_support_N.mean():.2f} N (weight {g.box_weight_N.iloc[0]:.2f} N), "
+            f"{g.hands_support_N.mean():.2f} N (palms {g.palms_support_N.mean():.2f}, fingers "
+            f"{g.fingers_support_N.mean():.2f}; weight {g.box_weight_N.iloc[0]:.2f} N), "
             f"table {g.table_support_N.mean():.2f} N"
         )
     same = rep[rep.placement == "demonstrated"].success.iloc[0]

@@ -632,11 +632,11 @@ class BoxLiftEnv(MujocoEnv):
         table = _FAR
         for og in self._obj_geoms:
             gap = (
-                np.linalg.norm(d.geom_xpos[hg] - d.geom_xpos[og], axis=1)
+                np.sqrt(np.square(d.geom_xpos[hg] - d.geom_xpos[og]).sum(axis=1))
                 - self._hand_rbound
                 - m.geom_rbound[og]
             )
-            exact = np.flatnonzero((gap < CONTACT_DISTANCE) | (self._feature_geom & (gap < _FAR)))
+            exact = ((gap < CONTACT_DISTANCE) | (self._feature_geom & (gap < _FAR))).nonzero()[0]
             for i in exact.tolist():
                 gap[i] = mujoco.mj_geomDistance(m, d, int(hg[i]), og, _FAR, None)
             hands = np.minimum(hands, gap)
@@ -671,11 +671,12 @@ class BoxLiftEnv(MujocoEnv):
             return 2
         return 5 if left else 1
 
-    def object_support_forces(self) -> tuple[float, float]:
+    def object_support_forces(self, by_part: bool = False) -> tuple[float, ...]:
         """``(hands, table)``: upward force (N, world z) the hands and the table exert on the
-        object now, summed over the active contacts (``mj_contactForce``)."""
+        object now, summed over the active contacts (``mj_contactForce``); with ``by_part``,
+        ``(palms, fingers, table)``."""
         m, d = self.model, self.data
-        hands = table = 0.0
+        palms = fingers = table = 0.0
         f = np.zeros(6)
         for i in range(d.ncon):
             con = d.contact[i]
@@ -692,9 +693,11 @@ class BoxLiftEnv(MujocoEnv):
             other = c0 if c1 == _OBJECT else c1
             if other == _TABLE:
                 table += fz
+            elif other >= _HAND and (other - _HAND) % 6 == 5:
+                palms += fz
             elif other >= _HAND:
-                hands += fz
-        return hands, table
+                fingers += fz
+        return (palms, fingers, table) if by_part else (palms + fingers, table)
 
     # ------------------------------------------------------------------ physics loop
     def _apply_targets(self) -> None:
@@ -900,13 +903,13 @@ class BoxLiftEnv(MujocoEnv):
         contacts = self.finger_contacts(dists)
         self._contacts = contacts
         phase = self.phase(contacts)
-        terms, success, fallen = self._reward(a.ravel(), phase, dists, error is None)
+        terms, success, fallen, height = self._reward(a.ravel(), phase, dists, error is None)
         info: dict[str, Any] = {
             "sensor_trace": trace,
             **terms,
             "is_success": success,
             "phase": phase,
-            "box_height": self.box_height(),
+            "box_height": height,
             "lifted_time": self._lifted_time,
         }
         terminated = (success and self.terminate_on_success) or fallen
@@ -919,8 +922,9 @@ class BoxLiftEnv(MujocoEnv):
 
     def _reward(
         self, a: np.ndarray, phase: int, dists: tuple, ok: bool
-    ) -> tuple[dict[str, float], bool, bool]:
-        """Reward terms of the task (see the manual), success and object-fallen flags."""
+    ) -> tuple[dict[str, float], bool, bool, float]:
+        """Reward terms of the task (see the manual), success and object-fallen flags, and the
+        object's height gain (m)."""
         pos = self.data.xpos[self._obj_body]
         h = float(pos[2]) - (TABLE_HEIGHT + self.object_spec.half_height)
         fallen = ok and h < -_FALLEN
@@ -928,7 +932,7 @@ class BoxLiftEnv(MujocoEnv):
         terms: dict[str, float] = {}
         if self.task == "grasp":
             success = ok and self._lifted_time >= self.hold_time - 1e-9
-            reach = np.linalg.norm(self.data.site_xpos[self._palm_site] - pos, axis=1)
+            reach = np.sqrt(np.square(self.data.site_xpos[self._palm_site] - pos).sum(axis=1))
             reach = np.maximum(reach - self.object_spec.half_width, 0.0)
             terms["reward_reach"] = -self.reach_weight * float(reach.sum())
             terms["reward_hold"] = self.hold_reward if phase == 4 else 0.0
@@ -944,4 +948,4 @@ class BoxLiftEnv(MujocoEnv):
             terms["reward_height"] = -self.height_weight * max(h, 0.0)
             self._prev_y = y
         terms["reward_ctrl"] = -self.ctrl_cost_weight * float(a @ a)
-        return terms, bool(success), bool(fallen)
+        return terms, bool(success), bool(fallen), h
