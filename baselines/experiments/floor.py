@@ -95,6 +95,40 @@ def streak_episodes(p: float, n_consecutive: int, max_episodes: int | None = Non
     return float(mean)
 
 
+def streak_pmf(p: float, n_consecutive: int, max_episodes: int) -> np.ndarray:
+    """Distribution of ``min(T, max_episodes)``: ``pmf[k]`` = P(a run takes ``k`` episodes).
+
+    Same dynamic programme as :func:`streak_episodes`; ``pmf[0] == 0`` and the mass of the
+    failed runs sits at ``max_episodes``.
+    """
+    streak_episodes(p, n_consecutive, max_episodes)  # validates the arguments
+    pmf = np.zeros(max_episodes + 1)
+    alive = np.zeros(n_consecutive)
+    alive[0] = 1.0
+    for k in range(1, max_episodes + 1):
+        pmf[k] = p * alive[-1]  # the streak completes at episode k
+        nxt = np.empty_like(alive)
+        nxt[0] = (1.0 - p) * alive.sum()
+        nxt[1:] = p * alive[:-1]
+        alive = nxt
+    pmf[max_episodes] += alive.sum()
+    return pmf
+
+
+def prob_mean_at_most(pmf: np.ndarray, n_runs: int, value: float) -> float:
+    """P(the average of ``n_runs`` independent runs with episode distribution ``pmf`` <= value).
+
+    Exact: the ``n_runs``-fold convolution of ``pmf``.
+
+    >>> prob_mean_at_most(np.array([0.0, 0.5, 0.5]), 2, 1.0)
+    0.25
+    """
+    total = np.array([1.0])
+    for _ in range(n_runs):
+        total = np.convolve(total, pmf)
+    return float(total[: int(np.floor(value * n_runs + 1e-9)) + 1].sum())
+
+
 @dataclass(frozen=True)
 class Oracle:
     """The best open-loop oracle of a keyframe task and its floor.
@@ -244,3 +278,117 @@ def simulate_oracle(
         if streak >= n_consecutive:
             return k + 1
     return max_episodes
+
+
+# --------------------------------------------------------------------------- command line
+
+#: The paper's averages over 10 runs (Table IV; Section IV-A2 for the walk), to set beside the
+#: oracle: how likely 10 oracle runs average no more than each.
+PAPER_AVERAGES = {
+    "lfd_gym/SitUp-v0": {"none": 18.0, "pts-lcs": 14.3, "euclidean": 19.9, "time-warping": 16.9},
+    "lfd_gym/Walk-v0": {"none": 477.0, "pts-lcs": 390.0},
+}
+#: (env id, n_consecutive, max_episodes) of the paper's learning protocols.
+PROTOCOLS = (("lfd_gym/SitUp-v0", 3, 40), ("lfd_gym/Walk-v0", 3, 1000))
+
+
+def floor_table(n_seeds: dict[str, int], quiet: bool = False) -> list[dict[str, Any]]:
+    """One row per task and convergence reading: oracle, p, floor, and the paper's averages'
+    probability under the oracle (10 runs)."""
+    from lfd_gym.progress import progress
+
+    rows = []
+    for env_id, n, m in progress(PROTOCOLS, desc="oracles", unit="task", quiet=quiet):
+        oracle = best_oracle(env_id, n_seeds[env_id])
+        for convergence in ("exploring", "greedy"):
+            p = oracle.p_exploring if convergence == "exploring" else oracle.p_greedy
+            lo, hi = oracle.p_interval(convergence)
+            pmf = streak_pmf(p, n, m)
+            row = {
+                "env_id": env_id,
+                "convergence": convergence,
+                "n_consecutive": n,
+                "max_episodes": m,
+                "sequence": "".join(map(str, oracle.sequence)),
+                "p": p,
+                "p_low": lo,
+                "p_high": hi,
+                "n_seeds": oracle.n_seeds,
+                "floor": streak_episodes(p, n, m),
+                "floor_low": streak_episodes(hi, n, m),
+                "floor_high": streak_episodes(lo, n, m),
+                "floor_sd": float(
+                    np.sqrt((pmf * (np.arange(m + 1) - streak_episodes(p, n, m)) ** 2).sum())
+                ),
+                "winning_sequences": " ".join("".join(map(str, w)) for w in oracle.winners),
+            }
+            for reward, value in PAPER_AVERAGES[env_id].items():
+                row[f"P(10 oracle runs average <= paper {reward} {value:g})"] = prob_mean_at_most(
+                    pmf, 10, value
+                )
+            rows.append(row)
+    return rows
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``python -m baselines.experiments.floor``: the floors of the sit-up and walk protocols."""
+    import argparse
+    import os
+    import time
+
+    import pandas as pd
+
+    import lfd_gym  # noqa: F401
+    from baselines.results import atomic_write_text, write_meta
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="results/learning_floor")
+    parser.add_argument("--situp-seeds", type=int, default=50)
+    parser.add_argument("--walk-seeds", type=int, default=20)
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
+    t0 = time.perf_counter()
+    seeds = {"lfd_gym/SitUp-v0": args.situp_seeds, "lfd_gym/Walk-v0": args.walk_seeds}
+    rows = floor_table(seeds, args.quiet)
+    table = pd.DataFrame(rows)
+    lines = [
+        "# The oracle floor under the learning-speed tables",
+        "",
+        "An oracle knows the answer from its first episode: its greedy policy plays the best "
+        "open-loop keyframe sequence, and it explores as the paper's Q-learner does (epsilon "
+        "0.5). `exploring`: the paper's reading, the successes of the exploring episodes "
+        "count; `greedy`: a greedy evaluation episode after each learning episode counts. p is "
+        "exact over all keyframe sequences for the reset seeds shown (95% bootstrap interval "
+        "over the seeds); floor = E[min(T, M)], T = episodes to n successes in a row; sd = its "
+        "run-to-run standard deviation. The last columns: the probability that 10 runs of the "
+        "oracle average no more than each of the paper's 10-run averages (exact convolution).",
+        "",
+    ]
+    paper_cols = [c for c in table.columns if c.startswith("P(10")]
+    head = ["task", "counted", "oracle keyframes", "p [95%]", "floor [at p's bounds]", "sd"]
+    lines += ["| " + " | ".join(head) + " | paper averages: P(10 oracle runs <= it) |",
+              "|" + "---|" * (len(head) + 1)]  # fmt: skip
+    for r in rows:
+        probs = "; ".join(
+            f"{c.split('paper ')[1].rstrip(')')}: {r[c]:.3f}" for c in paper_cols if c in r
+            and not pd.isna(r[c])
+        )  # fmt: skip
+        lines.append(
+            f"| {r['env_id']} | {r['convergence']} | {r['sequence']} | {r['p']:.3f} "
+            f"[{r['p_low']:.3f}, {r['p_high']:.3f}] ({r['n_seeds']} seeds) | {r['floor']:.1f} "
+            f"[{r['floor_low']:.1f}, {r['floor_high']:.1f}] | {r['floor_sd']:.1f} | {probs} |"
+        )
+    lines += ["", "Winning sequences (from at least one reset): " + "; ".join(
+        f"{r['env_id']}: {r['winning_sequences']}" for r in rows[::2]) + "."]  # fmt: skip
+    text = "\n".join(lines) + "\n"
+    os.makedirs(args.out, exist_ok=True)
+    atomic_write_text(os.path.join(args.out, "floor.csv"), table.to_csv(index=False))
+    atomic_write_text(os.path.join(args.out, "floor.md"), text)
+    write_meta(args.out, seeds=sorted(seeds.values()), wall_time_s=time.perf_counter() - t0,
+               extra={"reset_seeds": "np.random.SeedSequence(12345).generate_state(n)",
+                      "n_seeds": seeds})  # fmt: skip
+    print(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -138,3 +138,25 @@ def test_probability_of_improvement_and_mann_whitney():
     assert p_imp == 1.0 and p_value < 0.05
     p_imp, p_value = improvement_over(base, base.copy())
     assert p_imp == pytest.approx(0.5) and p_value > 0.5
+
+
+def test_streak_distribution_and_the_probability_of_a_low_ten_run_average():
+    from baselines.experiments.floor import prob_mean_at_most, streak_pmf
+
+    pmf = streak_pmf(4 / 9, 3, 40)
+    assert pmf.sum() == pytest.approx(1.0) and pmf[:3].sum() == 0.0
+    assert (np.arange(41) * pmf).sum() == pytest.approx(streak_episodes(4 / 9, 3, 40))
+    assert pmf[3] == pytest.approx((4 / 9) ** 3)
+    rng = np.random.default_rng(1)
+    draws = rng.choice(41, size=(40_000, 10), p=pmf).mean(axis=1)
+    exact = prob_mean_at_most(pmf, 10, 14.3)
+    assert abs((draws <= 14.3).mean() - exact) < 0.01
+    assert prob_mean_at_most(pmf, 10, 40.0) == pytest.approx(1.0)
+
+
+def test_floor_module_doctests():
+    import doctest
+
+    import baselines.experiments.floor as floor
+
+    assert doctest.testmod(floor).failed == 0
