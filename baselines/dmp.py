@@ -12,7 +12,8 @@ Implements Eqs. (1)-(4) of *Integrating simulation with robotic learning from de
 
 with one DMP per Cartesian axis (robot-base x, y, z) and 10 Gaussian basis functions per DMP.
 The paper smooths each demonstration with a 7th-degree polynomial and resamples it at N = 24
-equally spaced points (:func:`resample_demo`), then extracts the forcing term and fits the
+equally spaced points (:func:`resample_demo`, which lives beside the demonstrations in
+``lfd_gym.smoothing`` and is re-exported here), then extracts the forcing term and fits the
 weights "by non-linear regression" (:func:`dmp_imitate`).
 
 Choices the paper leaves open (documented here so code and results can be checked):
@@ -53,6 +54,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from lfd_gym.smoothing import resample_demo
 
 __all__ = [
     "DMP",
@@ -445,48 +448,6 @@ def dmp_imitate(
         den = (psi * (s * s)[:, None]).sum(axis=0)
         weights = (num / np.maximum(den, np.finfo(float).tiny)[:, None]).T
     return weights, Y[0].copy(), goal
-
-
-# --------------------------------------------------------------------------- demonstrations
-
-
-def resample_demo(t: np.ndarray, Y: np.ndarray, n_steps: int = 24, degree: int = 7) -> np.ndarray:
-    """Smooth a noisy demonstration with a polynomial and resample it at equal intervals.
-
-    The apple paper's LfD pre-processing: "smoothed with a 7th degree polynomial and resampled
-    at constant intervals such that each trajectory was represented by N = 24 points".
-
-    Parameters
-    ----------
-    t : array, shape (n_samples,)
-        Sample times, increasing.
-    Y : array, shape (n_samples, n_dims)
-        Recorded positions.
-    n_steps : int
-        Number of output samples N.
-    degree : int
-        Polynomial degree (needs n_samples > degree).
-
-    Returns
-    -------
-    Y_resampled : array, shape (n_steps, n_dims)
-        The fitted polynomial at n_steps equal intervals from t[0] to t[-1].
-    """
-    Y = _trajectory("Y", Y)
-    t = np.asarray(t, dtype=float)
-    if t.shape != (Y.shape[0],) or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
-        raise ValueError(
-            f"t must be finite, strictly increasing, shape (n_samples,) = ({Y.shape[0]},)"
-        )
-    degree = _positive_int("degree", degree)
-    if Y.shape[0] <= degree:
-        raise ValueError(f"Y needs more than degree={degree} samples, got {Y.shape[0]}")
-    n_steps = _positive_int("n_steps", n_steps)
-    t_new = np.linspace(t[0], t[-1], n_steps)
-    out = np.empty((n_steps, Y.shape[1]))
-    for d in range(Y.shape[1]):
-        out[:, d] = np.polynomial.Polynomial.fit(t, Y[:, d], degree)(t_new)
-    return out
 
 
 def minimum_jerk_reach(

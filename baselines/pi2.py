@@ -649,7 +649,7 @@ def optimise_kinematic(
     ----------
     demo : array, shape (n_steps, n_dims)
         Demonstration d(i), equally spaced over ``duration`` (the paper: 24 points, 3 axes;
-        see :func:`baselines.dmp.resample_demo`). At least 2 samples, finite.
+        see :func:`lfd_gym.smoothing.resample_demo`). At least 2 samples, finite.
     goal : array, shape (n_dims,)
         The robot's goal g.
     cost : {"msa", "mca"}

@@ -31,7 +31,7 @@ model, then processes them exactly as the paper did:
 3. **Processing** (the paper's): transform to robot-base coordinates (mm), cut out the reach
    (wrist speed, from an 11-sample moving average, above 5 % of its peak), smooth each axis with a
    7th-degree polynomial and resample at N = 24 equal intervals
-   (:func:`baselines.dmp.resample_demo`).
+   (:func:`lfd_gym.smoothing.resample_demo`).
 
 Everything is in the robot-base frame of ``lfd_gym/AppleReach-v0`` (x towards the tree, z up),
 with the apple at its default position unless told otherwise. Written by hand: it is this
@@ -45,8 +45,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from baselines.dmp import resample_demo
 from lfd_gym.envs.apple_reach import DEFAULT_APPLE_POSITION, FLOOR_HEIGHT
+from lfd_gym.smoothing import resample_demo
 
 __all__ = [
     "DEMONSTRATORS",

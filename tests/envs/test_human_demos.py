@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-from baselines.dmp import resample_demo
 from lfd_gym.human_demos import (
     DEMONSTRATORS,
     TRACKER_FROM_ROBOT,
@@ -18,6 +17,7 @@ from lfd_gym.human_demos import (
     human_demonstrations,
     record_reach,
 )
+from lfd_gym.smoothing import resample_demo
 
 
 @pytest.fixture(scope="module")
