@@ -8,6 +8,12 @@ encoders, six-axis force-torque at the four limb roots, a head IMU).
 
 This module holds what every humanoid task shares and nothing task-specific:
 
+* the constructor: argument checks, the observation space, the sample clock, the servo and
+  home-posture hooks (a task module sets class attributes and overrides a few small hooks, see
+  ``ChildHumanoidEnv``; its registered classes keep their own typed kwargs and manual);
+* the episode skeleton: reset to the home posture (the teacher drawn when supported), the
+  lead-in before the first action, the observation (proprioception, head IMU, task extras,
+  task time);
 * the physics loop, which steps MuJoCo ``substeps`` times per sensor sample and records the
   task's sensor channels every ``sensor_dt`` seconds (the sensor-trace contract of lfd-gym:
   ``sensor_names``, ``sensor_dt`` and ``info["sensor_trace"]``, shape ``(k, len(sensor_names))``);
@@ -34,7 +40,6 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.mujoco import MujocoEnv
-from gymnasium.spaces import Space
 
 from lfd_gym.envs.sampling import sample_clock
 
@@ -58,6 +63,27 @@ _INSTABILITY_WARNINGS = (
 )
 # They are contiguous in mjtWarning, so one slice of ``data.warning.number`` holds them all.
 _WARNING_SLICE = slice(int(_INSTABILITY_WARNINGS[0]), int(_INSTABILITY_WARNINGS[-1]) + 1)
+
+
+def check_flag(name: str, value: object) -> bool:
+    """``value`` as a bool; ``TypeError`` naming ``name`` unless it is one (no truthy ints)."""
+    if not isinstance(value, bool | np.bool_):
+        raise TypeError(f"{name} must be a bool, got {value!r}")
+    return bool(value)
+
+
+def check_nonnegative(name: str, value: float) -> float:
+    """``value`` as a float; ``ValueError`` naming ``name`` unless it is finite and >= 0."""
+    if not (np.isfinite(value) and value >= 0.0):
+        raise ValueError(f"{name} must be a finite number >= 0, got {value}")
+    return float(value)
+
+
+def check_seconds(name: str, value: float) -> float:
+    """``value`` as a float; ``ValueError`` naming ``name`` unless it is finite and > 0."""
+    if not (np.isfinite(value) and value > 0.0):
+        raise ValueError(f"{name} must be a positive number of seconds, got {value}")
+    return float(value)
 
 
 def keyframe_targets(angles_deg: dict[str, float]) -> np.ndarray:
@@ -128,10 +154,18 @@ class SensorChannel:
 class ChildHumanoidEnv(MujocoEnv):
     """Base class of the child-humanoid tasks; see the task classes for the manuals.
 
-    Subclasses set ``_SCENE`` (the MJCF file in ``assets/``), ``_CHANNELS`` (the sensor trace),
-    ``_TEACHER`` (the supported condition's teacher class), optionally ``_MONITORED``, set
-    ``_home_targets`` and implement ``step``. The constructor checks the arguments every
-    humanoid task shares (``supported``, ``teacher``, ``reset_noise_scale``).
+    A task sets the class attributes ``_SCENE`` (the MJCF file in ``assets/``), ``_CHANNELS``
+    (the sensor trace), ``_TEACHER`` (the supported condition's teacher class), ``end_time`` and
+    optionally ``_MONITORED``, ``_OBS_EXTRA``, ``lead_in``, ``pts_config``; it overrides the
+    hooks it needs (``_home_posture``, ``_configure_servos``, ``_init_task``, ``_reset_task``,
+    ``_task_obs``, ``_physics_hook``) and implements ``step`` (usually ``_advance`` then the
+    reward terms). The constructor checks the arguments every humanoid task shares
+    (``supported``, ``teacher``, ``reset_noise_scale``, ``control_dt`` through the sample clock);
+    a registered class passes them on from its own typed kwargs.
+
+    The observation is ``Box(-inf, inf, (60 + _OBS_EXTRA,), float64)``: 26 encoder angles (rad,
+    ``JOINT_NAMES`` order), 26 joint velocities (rad/s), head IMU quaternion (w, x, y, z), head
+    gyro (rad/s), the task's ``_task_obs()`` entries and ``task_time() / end_time``.
     """
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"]}  # noqa: RUF012
@@ -142,10 +176,17 @@ class ChildHumanoidEnv(MujocoEnv):
     #: MuJoCo sensors recorded at every sample besides the trace (``monitored()``); the head
     #: IMU quaternion always is.
     _MONITORED: tuple[str, ...] = ()
+    #: Number of observation entries ``_task_obs()`` adds before the task time.
+    _OBS_EXTRA: int = 0
+    #: Table I's RSST windows (w, n) and labels of the sensor channels.
+    pts_config: tuple[tuple[int, int, str], ...] = ()
     #: seconds between two recorded sensor samples (the paper's 0.005 s)
     sensor_dt: float = 0.005
     #: s of physics before the first action takes effect, recorded in the first step's trace
     lead_in: float = 0.0
+    #: s, the task's episode length after the lead-in (the observation's time scale)
+    end_time: float = 1.0
+    _lead_in_pending: bool = False
 
     def __init__(
         self,
@@ -154,33 +195,27 @@ class ChildHumanoidEnv(MujocoEnv):
         supported: bool,
         teacher: Teacher | None,
         reset_noise_scale: float,
-        observation_space: Space | None,
         render_mode: str | None,
         width: int,
         height: int,
         camera_name: str = "side",
     ) -> None:
-        if not isinstance(supported, bool | np.bool_):
-            raise TypeError(f"supported must be a bool, got {supported!r}")
+        self.supported = check_flag("supported", supported)
         kind = self._TEACHER
         if teacher is not None and (kind is None or not isinstance(teacher, kind)):
             expected = "no teacher" if kind is None else f"a {kind.__name__}"
             raise TypeError(f"teacher must be {expected} or None, got {type(teacher).__name__}")
-        if not (np.isfinite(reset_noise_scale) and reset_noise_scale >= 0.0):
-            raise ValueError(
-                f"reset_noise_scale must be a finite number >= 0, got {reset_noise_scale}"
-            )
-        self.supported = bool(supported)
-        self.reset_noise_scale = float(reset_noise_scale)
+        self.reset_noise_scale = check_nonnegative("reset_noise_scale", reset_noise_scale)
         self._fixed_teacher = teacher
         #: The teacher of the current episode (supported condition only), else None.
         self.teacher: Teacher | None = None
         model_path = os.path.join(ASSET_DIR, self._SCENE)
+        obs_dim = 2 * len(JOINT_NAMES) + 4 + 3 + self._OBS_EXTRA + 1
         # frame_skip is set properly once the model's timestep is known (below).
         super().__init__(
             model_path,
             frame_skip=1,
-            observation_space=observation_space,
+            observation_space=spaces.Box(-np.inf, np.inf, shape=(obs_dim,), dtype=np.float64),
             render_mode=render_mode,
             width=width,
             height=height,
@@ -227,19 +262,72 @@ class ChildHumanoidEnv(MujocoEnv):
         self._monitor_all = np.concatenate(list(self._monitor_cols.values()))
         self._monitor: dict[str, np.ndarray] = {}
         self._clear_monitor()
-        #: Joint targets (rad, actuator order) of the task's home posture; set by the task.
-        self._home_targets = np.zeros(m.nu)
+        # head quaternion (4) then head gyro (3), as one index (the observation's IMU part)
+        self._obs_sensors = np.r_[
+            self._quat_cols, np.arange(self._head_gyro_adr.start, self._head_gyro_adr.stop)
+        ]
         self._ctrl_ref = np.zeros(m.nu)
         self._move_from = np.zeros(m.nu)
         self._move_to = np.zeros(m.nu)
         self._move_t0 = 0.0
         self._move_duration = 0.0
+        #: Joint targets (rad, actuator order) of the task's home posture.
+        self._home_targets = np.array(self._home_posture(), dtype=np.float64)
+        self._configure_servos()
+        self._init_task()
+
+    # ------------------------------------------------------------------ task hooks
+    def _home_posture(self) -> np.ndarray:
+        """Joint targets (rad, actuator order) of the home posture (``self.supported`` is set)."""
+        return np.zeros(self.model.nu)
+
+    def _configure_servos(self) -> None:
+        """Change servo gains of the loaded model (``_set_servo_stiffness``, ``_free_servo``)."""
+
+    def _init_task(self) -> None:
+        """Task state and readout addresses, at the end of the constructor."""
+
+    def _reset_task(self) -> None:
+        """Task state at a reset, after the robot is at home (the teacher drawn)."""
+
+    def _task_obs(self) -> tuple[np.ndarray, ...]:
+        """The task's observation entries (``_OBS_EXTRA`` numbers in all)."""
+        return ()
+
+    def _physics_hook(self) -> Callable[[float], None] | None:
+        """Per-sample callback of ``_simulate`` (default: the teacher's forces when supported)."""
+        if self.teacher is None:
+            return None
+        teacher, m, d = self.teacher, self.model, self.data
+        return lambda t: teacher(m, d)
+
+    # ------------------------------------------------------------------ servos
+    def _set_servo_stiffness(self, joint: str, kp: float) -> None:
+        """Set the position servo of ``joint`` to stiffness ``kp`` (N m / rad), the damping
+        scaled by sqrt(kp / old kp) so that its damping ratio is kept."""
+        m = self.model
+        a = m.actuator(joint).id
+        old = m.actuator_gainprm[a, 0]
+        m.actuator_gainprm[a, 0] = kp
+        m.actuator_biasprm[a, 1] = -kp
+        m.actuator_biasprm[a, 2] *= np.sqrt(kp / old)
+
+    def _free_servo(self, joint: str) -> None:
+        """Switch the position servo of ``joint`` off (no stiffness, no damping)."""
+        m = self.model
+        a = m.actuator(joint).id
+        m.actuator_gainprm[a, 0] = 0.0
+        m.actuator_biasprm[a, 1:3] = 0.0
 
     # ------------------------------------------------------------------ contract
     @property
     def sensor_names(self) -> tuple[str, ...]:
         """Names of the sensor-trace channels (the task's Table I rows)."""
         return tuple(ch.name for ch in self._CHANNELS)
+
+    def task_time(self) -> float:
+        """Seconds since the end of the lead-in (the paper's t; negative during the lead-in)."""
+        return float(self.data.time) - self.lead_in
 
     # ------------------------------------------------------------------ readouts
     def _sensor_slice(self, name: str) -> slice:
@@ -428,6 +516,37 @@ class ChildHumanoidEnv(MujocoEnv):
             self.teacher = self._fixed_teacher or self._TEACHER.sample(self.np_random)
             self.teacher.begin(self.model, self.data)
 
+    def _advance(self, command: Callable[[], None]) -> tuple[np.ndarray, str | None]:
+        """One env step: run ``command`` (it sets the joint targets), then simulate the step.
+
+        The first step of an episode starts with the lead-in: ``lead_in`` seconds at the
+        current targets before ``command`` runs (the sit-up paper records the sensors from
+        0.1 s before the motion starts, and RSST needs past windows before the first change).
+        """
+        hook = self._physics_hook()
+        head = None
+        if self._lead_in_pending:
+            self._lead_in_pending = False
+            head, error = self._simulate(round(self.lead_in / self.sensor_dt), hook)
+            if error is not None:
+                return head, error
+        command()
+        trace, error = self._simulate(self._samples_per_step, hook)
+        return (trace if head is None else np.concatenate([head, trace])), error
+
+    def _get_obs(self) -> np.ndarray:
+        d = self.data
+        return np.concatenate((
+            d.qpos[self._qpos_adr], d.qvel[self._qvel_adr], d.sensordata[self._obs_sensors],
+            *self._task_obs(), (self.task_time() / self.end_time,),
+        ))  # fmt: skip
+
+    def reset_model(self) -> np.ndarray:
+        self._reset_to_home()
+        self._lead_in_pending = self.lead_in > 0.0
+        self._reset_task()
+        return self._get_obs()
+
     def _get_reset_info(self) -> dict[str, Any]:
         info: dict[str, Any] = {"sensor_trace": self._current_sample(), "is_success": False}
         if self.teacher is not None:
@@ -499,9 +618,7 @@ class JointTargetControl:
         if reward_type not in ("dense", "sparse"):
             raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
         for name, value in weights.items():
-            if not (np.isfinite(value) and value >= 0.0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value}")
-            setattr(self, name, float(value))
+            setattr(self, name, check_nonnegative(name, value))
         self.controlled_joints = joints
         self.reward_type = reward_type
         self._act_idx = np.array([JOINT_NAMES.index(j) for j in joints])

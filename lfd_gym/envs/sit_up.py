@@ -8,7 +8,6 @@ supported condition and success test defined here.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -18,6 +17,7 @@ from lfd_gym.envs.child_humanoid import (
     JOINT_NAMES,
     ChildHumanoidEnv,
     SensorChannel,
+    check_seconds,
     keyframe_targets,
 )
 from lfd_gym.teachers import SitUpTeacher
@@ -78,54 +78,27 @@ class SitUpBase(ChildHumanoidEnv):
     pts_config = SITUP_PTS_CONFIG
     #: s at the start of each episode, before the first action takes effect (Section IV-A).
     lead_in: float = _SEGMENT_MARGIN
-    _lead_in_pending: bool = False
+    #: s, the end time t_e of the paper's protocol (after the lead-in).
+    end_time: float = 1.2
 
-    def __init__(
-        self,
-        *,
-        control_dt: float,
-        supported: bool,
-        teacher: SitUpTeacher | None,
-        reset_noise_scale: float,
-        render_mode: str | None,
-        width: int,
-        height: int,
-    ) -> None:
-        obs_dim = 2 * len(JOINT_NAMES) + 4 + 3 + 1
-        super().__init__(
-            control_dt=control_dt,
-            supported=supported,
-            teacher=teacher,
-            reset_noise_scale=reset_noise_scale,
-            observation_space=spaces.Box(-np.inf, np.inf, shape=(obs_dim,), dtype=np.float64),
-            render_mode=render_mode,
-            width=width,
-            height=height,
-        )
-        self._home_targets = HOME_TARGETS.copy()
-        if self.supported:
-            self._free_joints()
+    def _home_posture(self) -> np.ndarray:
+        return HOME_TARGETS
+
+    def _configure_servos(self) -> None:
+        """Supported condition: shoulder and hip pitch freed, torso pitch torque-controlled."""
+        if not self.supported:
+            return
+        for name in _FREED:
+            self._free_servo(name)
+        for name in _COMPLIANT:
+            self._set_servo_stiffness(name, _COMPLIANT_KP)
+
+    def _init_task(self) -> None:
         self._lying_head_height = 0.0
         self._hip_adr = self._qpos_adr[[JOINT_NAMES.index(f"{s}_hip_pitch") for s in "lr"]]
-        # head quaternion (4) then head gyro (3), contiguous or not
-        self._obs_sensors = np.r_[
-            np.arange(self._head_quat_adr.start, self._head_quat_adr.stop),
-            np.arange(self._head_gyro_adr.start, self._head_gyro_adr.stop),
-        ]
 
-    def _free_joints(self) -> None:
-        """Supported condition: shoulder and hip pitch freed, torso pitch torque-controlled."""
-        m = self.model
-        for name in _FREED:
-            a = m.actuator(name).id
-            m.actuator_gainprm[a, 0] = 0.0
-            m.actuator_biasprm[a, 1:3] = 0.0
-        for name in _COMPLIANT:
-            a = m.actuator(name).id
-            kp = m.actuator_gainprm[a, 0]
-            m.actuator_gainprm[a, 0] = _COMPLIANT_KP
-            m.actuator_biasprm[a, 1] = -_COMPLIANT_KP
-            m.actuator_biasprm[a, 2] *= np.sqrt(_COMPLIANT_KP / kp)
+    def _reset_task(self) -> None:
+        self._lying_head_height = self.head_height()
 
     # ------------------------------------------------------------------ task readouts
     def is_sitting(self) -> bool:
@@ -179,52 +152,9 @@ class SitUpBase(ChildHumanoidEnv):
         stop = len(trace) if hits.size == 0 else min(len(trace), start + hits[0] + lead + 1)
         return start, stop
 
-    def _get_obs(self) -> np.ndarray:
-        d = self.data
-        return np.concatenate((
-            d.qpos[self._qpos_adr], d.qvel[self._qvel_adr], d.sensordata[self._obs_sensors],
-            (self.task_time() / self._episode_seconds,),
-        ))  # fmt: skip
-
-    _episode_seconds: float = 1.2
-
-    def task_time(self) -> float:
-        """Seconds since the end of the lead-in (the paper's t; negative during the lead-in)."""
-        return float(self.data.time) - self.lead_in
-
-    def _advance(self, command: Callable[[], None]) -> tuple[np.ndarray, str | None]:
-        """One env step: run ``command`` (it sets the joint targets), then simulate the step.
-
-        The first step of an episode starts with the lead-in: ``lead_in`` seconds at the
-        current targets before ``command`` runs, because the paper records the sensors from
-        0.1 s before the motion starts (and RSST needs past windows before the first change).
-        """
-        hook = self._teacher_hook()
-        head = None
-        if self._lead_in_pending:
-            self._lead_in_pending = False
-            head, error = self._simulate(round(self.lead_in / self.sensor_dt), hook)
-            if error is not None:
-                return head, error
-        command()
-        trace, error = self._simulate(self._samples_per_step, hook)
-        return (trace if head is None else np.concatenate([head, trace])), error
-
     # ------------------------------------------------------------------ episode
-    def reset_model(self) -> np.ndarray:
-        self._reset_to_home()
-        self._lying_head_height = self.head_height()
-        self._lead_in_pending = self.lead_in > 0.0
-        return self._get_obs()
-
     def _get_reset_info(self) -> dict[str, Any]:
         return {**super()._get_reset_info(), "sitting": self.is_sitting()}
-
-    def _teacher_hook(self):
-        if self.teacher is None:
-            return None
-        teacher, m, d = self.teacher, self.model, self.data
-        return lambda t: teacher(m, d)
 
 
 class SitUpEnv(SitUpBase):
@@ -294,9 +224,8 @@ class SitUpEnv(SitUpBase):
     * v0: initial version.
     """
 
-    #: Decision times t_j (s) and the end time t_e of the paper's protocol.
+    #: Decision times t_j (s) of the paper's protocol.
     decision_times: tuple[float, ...] = (0.0, 0.6)
-    end_time: float = 1.2
 
     def __init__(
         self,
@@ -309,10 +238,7 @@ class SitUpEnv(SitUpBase):
         width: int = 480,
         height: int = 480,
     ) -> None:
-        if not (np.isfinite(move_duration) and move_duration > 0.0):
-            raise ValueError(
-                f"move_duration must be a positive number of seconds, got {move_duration}"
-            )
+        self.move_duration = check_seconds("move_duration", move_duration)
         super().__init__(
             control_dt=0.6,
             supported=supported,
@@ -322,7 +248,6 @@ class SitUpEnv(SitUpBase):
             width=width,
             height=height,
         )
-        self.move_duration = float(move_duration)
         self.action_space = spaces.Discrete(3)
         self.n_states = 3 * 27
         self._stage = 0

@@ -16,6 +16,7 @@ physics; ``_first_failure_numpy`` is the same test in numpy (fallback and test r
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -30,6 +31,8 @@ from lfd_gym.envs.child_humanoid import (
     JOINT_NAMES,
     ChildHumanoidEnv,
     SensorChannel,
+    check_flag,
+    check_nonnegative,
     keyframe_targets,
 )
 from lfd_gym.teachers import WalkTeacher
@@ -257,34 +260,18 @@ class WalkBase(ChildHumanoidEnv):
     decision_times: tuple[float, ...] = (0.0, 0.4, 0.8, 1.2)
     end_time: float = 1.6
 
-    def __init__(
-        self,
-        *,
-        control_dt: float,
-        supported: bool,
-        teacher: WalkTeacher | None,
-        reset_noise_scale: float,
-        render_mode: str | None,
-        width: int,
-        height: int,
-    ) -> None:
-        obs_dim = 2 * len(JOINT_NAMES) + 4 + 3 + 3 + 1
-        super().__init__(
-            control_dt=control_dt,
-            supported=supported,
-            teacher=teacher,
-            reset_noise_scale=reset_noise_scale,
-            observation_space=spaces.Box(-np.inf, np.inf, shape=(obs_dim,), dtype=np.float64),
-            render_mode=render_mode,
-            width=width,
-            height=height,
-        )
-        self._set_walk_gains()
-        # head quaternion (4) then head gyro (3), as one index
-        self._obs_sensors = np.r_[
-            self._quat_cols, np.arange(self._head_gyro_adr.start, self._head_gyro_adr.stop)
-        ]
-        self._home_targets = paper_keyframe(TEACHING_HOME if self.supported else REPRODUCTION_HOME)
+    _OBS_EXTRA = 3  # the head position (m, world)
+
+    def _home_posture(self) -> np.ndarray:
+        return paper_keyframe(TEACHING_HOME if self.supported else REPRODUCTION_HOME)
+
+    def _configure_servos(self) -> None:
+        """Walk-specific position-servo stiffness over the shared defaults (``_WALK_KP``)."""
+        for group, kp in _WALK_KP.items():
+            for name in [group] if group in JOINT_NAMES else [f"l_{group}", f"r_{group}"]:
+                self._set_servo_stiffness(name, kp)  # keeps dampratio = 1
+
+    def _init_task(self) -> None:
         self._reactions = {k: paper_keyframe(v) for k, v in REACTION_KEYFRAMES.items()}
         self._move_delay = np.where(_LEG_JOINTS, _STEP_DELAY, 0.0)
         self._move_span = np.where(_LEG_JOINTS, _STEP_DURATION, _LEAN_DURATION)
@@ -296,18 +283,6 @@ class WalkBase(ChildHumanoidEnv):
         self._arm_ft = [
             (m.site(f"{side}_arm_ft").id, self._sensor_slice(f"{side}_arm_force")) for side in "lr"
         ]
-
-    def _set_walk_gains(self) -> None:
-        """Walk-specific position-servo stiffness over the shared defaults (``_WALK_KP``)."""
-        m = self.model
-        for group, kp in _WALK_KP.items():
-            names = [group] if group in JOINT_NAMES else [f"l_{group}", f"r_{group}"]
-            for name in names:
-                a = m.actuator(name).id
-                old = m.actuator_gainprm[a, 0]
-                m.actuator_gainprm[a, 0] = kp
-                m.actuator_biasprm[a, 1] = -kp
-                m.actuator_biasprm[a, 2] *= np.sqrt(kp / old)  # keeps dampratio = 1
 
     # ------------------------------------------------------------------ keyframe execution
     def _start_keyframe(self, target: np.ndarray) -> None:
@@ -400,12 +375,8 @@ class WalkBase(ChildHumanoidEnv):
         """Start and end time (s) of each leg move (keyframe or reaction) of this episode."""
         return list(self._steps)
 
-    def _get_obs(self) -> np.ndarray:
-        d = self.data
-        return np.concatenate((
-            d.qpos[self._qpos_adr], d.qvel[self._qvel_adr], d.sensordata[self._obs_sensors],
-            d.xpos[self._head_id], (d.time / self.end_time,),
-        ))  # fmt: skip
+    def _task_obs(self) -> tuple[np.ndarray, ...]:
+        return (self.data.xpos[self._head_id],)
 
     # ------------------------------------------------------------------ supported condition
     def _reactive_controller(self) -> None:
@@ -434,7 +405,7 @@ class WalkBase(ChildHumanoidEnv):
             st["ctrl"] = st["frm"] + s * (st["to"] - st["frm"])
         d.ctrl[:] = st["ctrl"]
 
-    def _physics_hook(self):
+    def _physics_hook(self) -> Callable[[float], None] | None:
         """Per-sample callback of the supported condition: teacher forces and reactions."""
         if self.teacher is None:
             return None
@@ -447,13 +418,11 @@ class WalkBase(ChildHumanoidEnv):
         return hook
 
     # ------------------------------------------------------------------ episode
-    def reset_model(self) -> np.ndarray:
-        self._reset_to_home()
+    def _reset_task(self) -> None:
         self._steps = []
         if self.teacher is not None:
             self._reaction = {"last": None, "t0": -np.inf, "frm": None, "to": None,
                               "ctrl": self._home_targets.copy(), "pull": 0.0}  # fmt: skip
-        return self._get_obs()
 
     def _get_reset_info(self) -> dict[str, Any]:
         return {**super()._get_reset_info(), "state_index": self.state_index()}
@@ -580,13 +549,8 @@ class WalkEnv(WalkBase):
         width: int = 480,
         height: int = 480,
     ) -> None:
-        if not (np.isfinite(command_noise_deg) and command_noise_deg >= 0.0):
-            raise ValueError(
-                f"command_noise_deg must be a finite number >= 0, got {command_noise_deg}"
-            )
-        if not isinstance(timed_state, bool | np.bool_):
-            raise TypeError(f"timed_state must be a bool, got {timed_state!r}")
-        self.timed_state = bool(timed_state)
+        self.command_noise_deg = check_nonnegative("command_noise_deg", command_noise_deg)
+        self.timed_state = check_flag("timed_state", timed_state)
         self._stage = 0
         super().__init__(
             control_dt=0.4,
@@ -597,7 +561,6 @@ class WalkEnv(WalkBase):
             width=width,
             height=height,
         )
-        self.command_noise_deg = float(command_noise_deg)
         self.action_space = spaces.Discrete(3)
         n_cells = int(np.prod(GRID_SHAPE))
         self.n_states = n_cells * (len(self.decision_times) + 1 if self.timed_state else 1)
@@ -634,8 +597,7 @@ class WalkEnv(WalkBase):
 
     def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = int(self._check_action(action))
-        self._command(a)
-        trace, error = self._simulate(self._samples_per_step, self._physics_hook())
+        trace, error = self._advance(lambda: self._command(a))
         self._stage += 1
         failure, _, cell = self._step_outcome()
         # no failure: every sample of the step, the last (now) included, was upright

@@ -119,9 +119,10 @@ class WalkJointEnv(JointTargetControl, WalkBase):
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = np.asarray(self._check_action(action), dtype=np.float64)
-        if not self.supported:
-            self._set_targets(self._joint_targets(a))
-        trace, error = self._simulate(self._samples_per_step, self._physics_hook())
+        # while supported the reactive controller drives the joints; the action has no effect
+        trace, error = self._advance(
+            (lambda: None) if self.supported else lambda: self._set_targets(self._joint_targets(a))
+        )
         _, fell, cell = self._step_outcome()
         fell = fell and error is None
         # not fell: every sample of the step, the last (now) included, was upright
