@@ -9,12 +9,10 @@ from hypothesis import strategies as st
 from scipy.signal import find_peaks
 
 from benchmarks.shaping_rsst import SIGNAL_KINDS, match_change_points, rsst_accuracy
+from reward_shaping._rsst_numba import _events_channels, _find_peaks_into, _hankel_decompositions
 from reward_shaping.rsst import (
     DEFAULT_NOISE_FLOOR,
     RSSTStream,
-    _events_channels,
-    _find_peaks_into,
-    _hankel_decompositions,
     _RSSTBank,
     change_points,
     min_length,
