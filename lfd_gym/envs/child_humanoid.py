@@ -25,12 +25,16 @@ This module holds what every humanoid task shares and nothing task-specific:
 
 The recording loop is hand-written (it is this project's own contract) and kept to a few vector
 operations per sample so that an environment runs at >= 90 % of raw ``mj_step`` throughput
-(``benchmarks/env_step.py``).
+(``benchmarks/env_step.py``). For the same reason the per-step and per-reset bookkeeping avoids
+numpy's slow paths on tiny arrays: ``take`` instead of fancy indexing, Python scalars for
+bounds and warning counters, cached views of the ``MjData`` arrays, reused sample buffers and one
+``mj_resetData`` per reset (``MujocoEnv.reset`` would add a second one).
 """
 
 from __future__ import annotations
 
 import math
+import operator
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -38,8 +42,9 @@ from typing import Any, Protocol
 
 import mujoco
 import numpy as np
-from gymnasium import spaces
+from gymnasium import Env, spaces
 from gymnasium.envs.mujoco import MujocoEnv
+from gymnasium.spaces import Space
 
 from lfd_gym.envs.sampling import sample_clock
 
@@ -260,12 +265,21 @@ class ChildHumanoidEnv(MujocoEnv):
             self._monitor_parts.append((name, slice(start, start + sl.stop - sl.start)))
             self._monitor_cols[name] = np.arange(sl.start, sl.stop)
         self._monitor_all = np.concatenate(list(self._monitor_cols.values()))
-        self._monitor: dict[str, np.ndarray] = {}
-        self._clear_monitor()
+        self._monitor_index = dict(self._monitor_parts)
+        self._no_monitor_rows = np.zeros((0, self._monitor_all.size))
+        self._monitor_rows = self._no_monitor_rows  # (k, all monitored columns) of the last step
         # head quaternion (4) then head gyro (3), as one index (the observation's IMU part)
         self._obs_sensors = np.r_[
             self._quat_cols, np.arange(self._head_gyro_adr.start, self._head_gyro_adr.stop)
         ]
+        # Views of the MjData arrays the per-step code reads (MuJoCo never reallocates them), and
+        # the instability counters since the last reset (``mj_resetData`` zeroes them).
+        d = self.data
+        self._qpos, self._qvel, self._sensordata = d.qpos, d.qvel, d.sensordata
+        self._xpos, self._xquat, self._ctrl = d.xpos, d.xquat, d.ctrl
+        self._warnings = d.warning.number[_WARNING_SLICE]
+        self._sample_buffers: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._action_bounds: tuple[Space, list[float], list[float]] | None = None
         self._ctrl_ref = np.zeros(m.nu)
         self._move_from = np.zeros(m.nu)
         self._move_to = np.zeros(m.nu)
@@ -365,6 +379,13 @@ class ChildHumanoidEnv(MujocoEnv):
         yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
         return np.array([roll, pitch, yaw])
 
+    def _head_roll_pitch(self) -> tuple[float, float]:
+        """Head roll and pitch (rad), the first two of ``head_euler()``, as floats."""
+        w, x, y, z = self._xquat[self._head_id].tolist()
+        roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+        pitch = math.asin(min(1.0, max(-1.0, 2.0 * (w * y - x * z))))
+        return roll, pitch
+
     def head_pitch(self) -> float:
         """Head inertial pitch (rad), the second of ``head_euler()``."""
         w, x, y, z = self.data.xquat[self._head_id].tolist()
@@ -392,7 +413,7 @@ class ChildHumanoidEnv(MujocoEnv):
         self._move_from = self._ctrl_ref
         self._move_to = self._ctrl_ref
         self._move_duration = 0.0
-        self.data.ctrl[:] = self._ctrl_ref
+        self._ctrl[:] = self._ctrl_ref
 
     def _simulate(
         self, n_samples: int, external: Callable[[float], None] | None = None
@@ -404,8 +425,11 @@ class ChildHumanoidEnv(MujocoEnv):
         MuJoCo warning.
         """
         m, d = self.model, self.data
-        raw = np.empty((n_samples, m.nsensordata))
-        times = np.empty(n_samples)
+        buffers = self._sample_buffers.get(n_samples)
+        if buffers is None:  # one pair per step length, reused (the results are copies)
+            buffers = (np.empty((n_samples, m.nsensordata)), np.empty(n_samples))
+            self._sample_buffers[n_samples] = buffers
+        raw, times = buffers
         ctrl = self._ctrl_schedule(n_samples)
         t_start = d.time
         step, substeps, sensordata, d_ctrl = mujoco.mj_step, self._substeps, d.sensordata, d.ctrl
@@ -426,7 +450,7 @@ class ChildHumanoidEnv(MujocoEnv):
         # MuJoCo resets the state (time included) when it meets a bad qpos/qvel/qacc, so the
         # samples from a blow-up on are those whose clock fell behind; checking the warning
         # counters once per step keeps the per-sample loop lean.
-        error = self._physics_error()
+        error = self._physics_error() if any(self._warnings.tolist()) else None
         if error is not None:
             expected = t_start + self.sensor_dt * np.arange(1, n_samples + 1)
             behind = np.flatnonzero(times < expected - 0.5 * self.sensor_dt)
@@ -434,12 +458,11 @@ class ChildHumanoidEnv(MujocoEnv):
         if ctrl is not None and n_samples:
             self._ctrl_ref = ctrl[n_samples - 1].copy()
         raw = raw[:n_samples]
-        rows = raw[:, self._monitor_all]
-        self._monitor = {name: rows[:, part] for name, part in self._monitor_parts}
-        return self._channels_from_raw(raw[:, self._trace_cols], self._monitor["head_quat"]), error
+        rows = self._monitor_rows = raw.take(self._monitor_all, axis=1)
+        return self._channels_from_raw(raw.take(self._trace_cols, axis=1), rows), error
 
     def _clear_monitor(self) -> None:
-        self._monitor = {name: np.zeros((0, len(c))) for name, c in self._monitor_cols.items()}
+        self._monitor_rows = self._no_monitor_rows
 
     def monitored(self, name: str) -> np.ndarray:
         """Per-sample values of a monitored sensor over the last step, shape (k, sensor dim).
@@ -447,9 +470,10 @@ class ChildHumanoidEnv(MujocoEnv):
         ``name`` is ``"head_quat"`` or one of the task's ``_MONITORED`` sensors; the rows are
         the samples of the last step's ``info["sensor_trace"]`` (none after a reset).
         """
-        if name not in self._monitor:
-            raise KeyError(f"{name!r} is not monitored; monitored: {tuple(self._monitor)}")
-        return self._monitor[name]
+        part = self._monitor_index.get(name)
+        if part is None:
+            raise KeyError(f"{name!r} is not monitored; monitored: {tuple(self._monitor_index)}")
+        return self._monitor_rows[:, part]
 
     def _ctrl_schedule(self, n_samples: int) -> np.ndarray | None:
         """Joint targets for each of the next ``n_samples`` periods (None: unchanged)."""
@@ -463,7 +487,8 @@ class ChildHumanoidEnv(MujocoEnv):
         return self._move_from + s[:, None] * (self._move_to - self._move_from)
 
     def _channels_from_raw(self, raw: np.ndarray, quats: np.ndarray) -> np.ndarray:
-        """Trace channels from raw sensor rows; the inertial pitch from the IMU quaternions."""
+        """Trace channels from raw sensor rows; the inertial pitch from the IMU quaternions
+        (``quats[:, :4]``, w x y z)."""
         if self._pitch_idx.size and raw.shape[0]:
             q = quats
             sin_pitch = 2.0 * (q[:, 0] * q[:, 2] - q[:, 1] * q[:, 3])
@@ -477,22 +502,34 @@ class ChildHumanoidEnv(MujocoEnv):
         Reads ``data.sensordata`` as it is: the state must be forwarded (``_reset_physics``
         ends with ``mj_forward``; ``mj_step`` leaves the sensors of its state).
         """
-        raw = self.data.sensordata[self._trace_cols][None, :].copy()
-        quats = self.data.sensordata[self._quat_cols][None, :].copy()
-        return self._channels_from_raw(raw, quats)
+        raw = self._sensordata.take(self._trace_cols)[None, :]
+        if not self._pitch_idx.size:
+            return raw
+        return self._channels_from_raw(raw, self._sensordata.take(self._quat_cols)[None, :])
 
     def _physics_error(self) -> str | None:
         """Name the MuJoCo instability warning raised since the last reset, if any."""
-        counts = self.data.warning.number[_WARNING_SLICE]
-        if not counts.any():
+        counts = self._warnings.tolist()
+        if not any(counts):
             return None
-        w = _INSTABILITY_WARNINGS[int(np.flatnonzero(counts)[0])]
+        w = _INSTABILITY_WARNINGS[next(i for i, c in enumerate(counts) if c)]
         return f"MuJoCo {mujoco.mjtWarning(w).name} (t={self.data.time:.4f} s after the reset)"
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """``MujocoEnv.reset`` without its ``mj_resetData``: ``reset_model`` resets the data."""
+        Env.reset(self, seed=seed)  # seeds np_random
+        obs = self.reset_model()
+        info = self._get_reset_info()
+        if self.render_mode == "human":
+            self.render()
+        return obs, info
 
     def _reset_physics(self, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.ndarray) -> None:
         mujoco.mj_resetData(self.model, self.data)
-        self.data.qpos[:] = qpos
-        self.data.qvel[:] = qvel
+        self._qpos[:] = qpos
+        self._qvel[:] = qvel
         self._set_targets(ctrl)
         mujoco.mj_forward(self.model, self.data)
 
@@ -535,10 +572,10 @@ class ChildHumanoidEnv(MujocoEnv):
         return (trace if head is None else np.concatenate([head, trace])), error
 
     def _get_obs(self) -> np.ndarray:
-        d = self.data
+        t = float(self.data.time) - self.lead_in  # task_time()
         return np.concatenate((
-            d.qpos[self._qpos_adr], d.qvel[self._qvel_adr], d.sensordata[self._obs_sensors],
-            *self._task_obs(), (self.task_time() / self.end_time,),
+            self._qpos.take(self._qpos_adr), self._qvel.take(self._qvel_adr),
+            self._sensordata.take(self._obs_sensors), *self._task_obs(), (t / self.end_time,),
         ))  # fmt: skip
 
     def reset_model(self) -> np.ndarray:
@@ -574,12 +611,18 @@ class ChildHumanoidEnv(MujocoEnv):
         space = self.action_space
         arr = np.asarray(action)
         if isinstance(space, spaces.Box):
-            if (
-                arr.shape == space.shape
-                and arr.dtype.kind in "iuf"
-                and ((arr >= space.low) & (arr <= space.high)).all()
-            ):
-                return arr
+            if arr.shape == space.shape and arr.dtype.kind in "iuf":
+                bounds = self._action_bounds
+                if bounds is None or bounds[0] is not space:
+                    low, high = space.low.ravel().tolist(), space.high.ravel().tolist()
+                    bounds = self._action_bounds = (space, low, high)
+                # Python floats: an exact comparison, cheaper than numpy on a dozen numbers;
+                # NaN fails it.
+                values = arr.ravel().tolist()
+                if all(map(operator.le, bounds[1], values)) and all(
+                    map(operator.le, values, bounds[2])
+                ):
+                    return arr
         elif arr.dtype.kind in "iu" and arr.shape == () and space.contains(arr):
             return arr
         if arr.shape != space.shape:
@@ -601,6 +644,10 @@ class JointTargetControl:
     joint_low: np.ndarray
     joint_high: np.ndarray
     _ctrl_ref: np.ndarray
+    _move_from: np.ndarray
+    _move_to: np.ndarray
+    _move_duration: float
+    _ctrl: np.ndarray
 
     def _init_joint_control(
         self, controlled_joints: tuple[str, ...], reward_type: str, **weights: float
@@ -644,8 +691,16 @@ class JointTargetControl:
     def _joint_targets(self, action: np.ndarray) -> np.ndarray:
         """Joint targets (rad, actuator order) of a normalised action."""
         target = self._ctrl_ref.copy()
-        target[self._act_idx] = self._act_mid + action * self._act_half
+        target.put(self._act_idx, self._act_mid + action * self._act_half)
         return target
+
+    def _command_action(self, action: np.ndarray) -> None:
+        """Set the joint targets of a normalised action now (``_set_targets`` of
+        ``_joint_targets``, without its copy)."""
+        target = self._joint_targets(action)
+        self._ctrl_ref = self._move_from = self._move_to = target
+        self._move_duration = 0.0
+        self._ctrl[:] = target
 
     def _action_change_cost(self, action: np.ndarray) -> float:
         """``||a_t - a_{t-1}||^2``, and remember ``a_t``."""

@@ -96,7 +96,7 @@ class SitUpJointEnv(JointTargetControl, SitUpBase):
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = np.asarray(self._check_action(action), dtype=np.float64)
-        trace, error = self._advance(lambda: self._set_targets(self._joint_targets(a)))
+        trace, error = self._advance(lambda: self._command_action(a))
         sitting = error is None and self.is_sitting()
         terms = {"reward_success": float(sitting)}
         change = self._action_change_cost(a)

@@ -147,6 +147,7 @@ _GRID_SCALE = np.array(GRID_SHAPE) / np.array(
     [GRID_X[1] - GRID_X[0], GRID_Y[1] - GRID_Y[0], GRID_Z[1] - GRID_Z[0]]
 )
 _GRID_SHAPE = np.array(GRID_SHAPE, dtype=np.float64)
+_GRID_LO_F, _GRID_SCALE_F = tuple(_GRID_LO.tolist()), tuple(_GRID_SCALE.tolist())  # as floats
 
 
 def _clip_cell(cell: tuple[int, int, int]) -> tuple[int, int, int]:
@@ -272,6 +273,7 @@ class WalkBase(ChildHumanoidEnv):
                 self._set_servo_stiffness(name, kp)  # keeps dampratio = 1
 
     def _init_task(self) -> None:
+        self._head_pos_part = self._monitor_index["head_pos"]
         self._reactions = {k: paper_keyframe(v) for k, v in REACTION_KEYFRAMES.items()}
         self._move_delay = np.where(_LEG_JOINTS, _STEP_DELAY, 0.0)
         self._move_span = np.where(_LEG_JOINTS, _STEP_DURATION, _LEAN_DURATION)
@@ -316,7 +318,8 @@ class WalkBase(ChildHumanoidEnv):
         beyond +-20 degrees) or ``"left_grid"``, whichever happened first; ``fell`` is True when
         a fall happened at any sample of the step; ``cell`` is the head's raw grid cell now.
         """
-        pos, quat = self._monitor["head_pos"], self._monitor["head_quat"]
+        rows = self._monitor_rows
+        pos, quat = rows[:, self._head_pos_part], rows[:, :4]  # head_quat is monitored first
         cell = self._raw_cell()
         if not len(pos):
             return None, False, cell
@@ -327,8 +330,8 @@ class WalkBase(ChildHumanoidEnv):
 
     # ------------------------------------------------------------------ task readouts
     def _raw_cell(self) -> tuple[int, int, int]:
-        x, y, z = self.data.xpos[self._head_id].tolist()
-        lo, scale = _GRID_LO, _GRID_SCALE
+        x, y, z = self._xpos[self._head_id].tolist()
+        lo, scale = _GRID_LO_F, _GRID_SCALE_F
         return (
             math.floor((x - lo[0]) * scale[0]),
             math.floor((y - lo[1]) * scale[1]),
@@ -376,7 +379,7 @@ class WalkBase(ChildHumanoidEnv):
         return list(self._steps)
 
     def _task_obs(self) -> tuple[np.ndarray, ...]:
-        return (self.data.xpos[self._head_id],)
+        return (self._xpos[self._head_id],)
 
     # ------------------------------------------------------------------ supported condition
     def _reactive_controller(self) -> None:

@@ -114,25 +114,25 @@ class WalkJointEnv(JointTargetControl, WalkBase):
 
     def reset_model(self) -> np.ndarray:
         obs = super().reset_model()
-        self._prev_head_x = float(self.head_position()[0])
+        self._prev_head_x = float(self._xpos[self._head_id, 0])
         return obs
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = np.asarray(self._check_action(action), dtype=np.float64)
         # while supported the reactive controller drives the joints; the action has no effect
         trace, error = self._advance(
-            (lambda: None) if self.supported else lambda: self._set_targets(self._joint_targets(a))
+            (lambda: None) if self.supported else lambda: self._command_action(a)
         )
         _, fell, cell = self._step_outcome()
         fell = fell and error is None
         # not fell: every sample of the step, the last (now) included, was upright
         success = error is None and not fell and cell == GOAL_CELL
         terms = {"reward_success": float(success)}
-        x = float(self.data.xpos[self._head_id, 0])
+        x = float(self._xpos[self._head_id, 0])
         change = self._action_change_cost(a)
         if self.reward_type == "dense":
             terms["reward_forward"] = self.forward_weight * (x - self._prev_head_x) / self._dt
-            roll, pitch, _ = self.head_euler()
+            roll, pitch = self._head_roll_pitch()
             tilt = max(abs(roll), abs(pitch))
             terms["reward_upright"] = self.upright_weight * (1.0 - tilt / _UPRIGHT_LIMIT)
             terms["reward_ctrl"] = -self.ctrl_cost_weight * change
