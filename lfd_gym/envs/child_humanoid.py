@@ -388,7 +388,7 @@ class ChildHumanoidEnv(MujocoEnv):
 
     def head_pitch(self) -> float:
         """Head inertial pitch (rad), the second of ``head_euler()``."""
-        w, x, y, z = self.data.xquat[self._head_id].tolist()
+        w, x, y, z = self._xquat[self._head_id].tolist()
         return math.asin(min(1.0, max(-1.0, 2.0 * (w * y - x * z))))
 
     def head_position(self) -> np.ndarray:
@@ -397,7 +397,7 @@ class ChildHumanoidEnv(MujocoEnv):
 
     def head_height(self) -> float:
         """Height of the head body above the floor (m)."""
-        return float(self.data.xpos[self._head_id, 2])
+        return float(self._xpos[self._head_id, 2])
 
     # ------------------------------------------------------------------ physics loop
     def _start_move(self, target: np.ndarray, duration: float) -> None:
@@ -490,10 +490,15 @@ class ChildHumanoidEnv(MujocoEnv):
         """Trace channels from raw sensor rows; the inertial pitch from the IMU quaternions
         (``quats[:, :4]``, w x y z)."""
         if self._pitch_idx.size and raw.shape[0]:
-            q = quats
-            sin_pitch = 2.0 * (q[:, 0] * q[:, 2] - q[:, 1] * q[:, 3])
-            pitch = np.arcsin(np.clip(sin_pitch, -1.0, 1.0, out=sin_pitch))
-            raw[:, self._pitch_idx] = pitch[:, None]
+            w, x, y, z = quats[:, :4].T
+            sin_pitch = 2.0 * (w * y - x * z)
+            # np.clip's value, without its Python-level dispatch (the inputs are finite)
+            np.minimum(np.maximum(sin_pitch, -1.0, out=sin_pitch), 1.0, out=sin_pitch)
+            pitch = np.arcsin(sin_pitch, out=sin_pitch)
+            if self._pitch_idx.size == 1:
+                raw[:, self._pitch_channels[0]] = pitch
+            else:
+                raw[:, self._pitch_idx] = pitch[:, None]
         return raw
 
     def _current_sample(self) -> np.ndarray:

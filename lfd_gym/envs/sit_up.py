@@ -104,7 +104,7 @@ class SitUpBase(ChildHumanoidEnv):
     def is_sitting(self) -> bool:
         """True in the sitting posture (the goal state s_g)."""
         pitch = self.head_pitch()
-        hips = float(self.data.qpos[self._hip_adr].min())
+        hips = min(self._qpos.take(self._hip_adr).tolist())
         rise = self.head_height() - self._lying_head_height
         return bool(
             _SIT_HEAD_PITCH[0] <= pitch <= _SIT_HEAD_PITCH[1]
