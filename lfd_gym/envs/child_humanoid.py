@@ -278,7 +278,7 @@ class ChildHumanoidEnv(MujocoEnv):
         self._qpos, self._qvel, self._sensordata = d.qpos, d.qvel, d.sensordata
         self._xpos, self._xquat, self._ctrl = d.xpos, d.xquat, d.ctrl
         self._warnings = d.warning.number[_WARNING_SLICE]
-        self._sample_buffers: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._sample_buffers: dict[int, np.ndarray] = {}
         self._action_bounds: tuple[Space, list[float], list[float]] | None = None
         self._ctrl_ref = np.zeros(m.nu)
         self._move_from = np.zeros(m.nu)
@@ -425,11 +425,11 @@ class ChildHumanoidEnv(MujocoEnv):
         MuJoCo warning.
         """
         m, d = self.model, self.data
-        buffers = self._sample_buffers.get(n_samples)
-        if buffers is None:  # one pair per step length, reused (the results are copies)
-            buffers = (np.empty((n_samples, m.nsensordata)), np.empty(n_samples))
-            self._sample_buffers[n_samples] = buffers
-        raw, times = buffers
+        raw = self._sample_buffers.get(n_samples)
+        if raw is None:  # one buffer per step length, reused (the results are copies)
+            raw = self._sample_buffers[n_samples] = np.empty((n_samples, m.nsensordata))
+        times: list[float] = []  # the clock after each sample (a list: cheaper than numpy here)
+        record_time = times.append
         ctrl = self._ctrl_schedule(n_samples)
         t_start = d.time
         step, substeps, sensordata, d_ctrl = mujoco.mj_step, self._substeps, d.sensordata, d.ctrl
@@ -437,7 +437,7 @@ class ChildHumanoidEnv(MujocoEnv):
             for i in range(n_samples):
                 step(m, d, substeps)
                 raw[i] = sensordata
-                times[i] = d.time
+                record_time(d.time)
         else:
             for i in range(n_samples):
                 if ctrl is not None:
@@ -446,18 +446,18 @@ class ChildHumanoidEnv(MujocoEnv):
                     external(d.time)
                 step(m, d, substeps)
                 raw[i] = sensordata
-                times[i] = d.time
+                record_time(d.time)
         # MuJoCo resets the state (time included) when it meets a bad qpos/qvel/qacc, so the
         # samples from a blow-up on are those whose clock fell behind; checking the warning
         # counters once per step keeps the per-sample loop lean.
         error = self._physics_error() if any(self._warnings.tolist()) else None
         if error is not None:
             expected = t_start + self.sensor_dt * np.arange(1, n_samples + 1)
-            behind = np.flatnonzero(times < expected - 0.5 * self.sensor_dt)
+            behind = np.flatnonzero(np.array(times) < expected - 0.5 * self.sensor_dt)
             n_samples = int(behind[0]) if behind.size else n_samples
+            raw = raw[:n_samples]
         if ctrl is not None and n_samples:
             self._ctrl_ref = ctrl[n_samples - 1].copy()
-        raw = raw[:n_samples]
         rows = self._monitor_rows = raw.take(self._monitor_all, axis=1)
         return self._channels_from_raw(raw.take(self._trace_cols, axis=1), rows), error
 
