@@ -8,6 +8,12 @@ encoders, six-axis force-torque at the four limb roots, a head IMU).
 
 This module holds what every humanoid task shares and nothing task-specific:
 
+* the constructor: argument checks, the observation space, the sample clock, the servo and
+  home-posture hooks (a task module sets class attributes and overrides a few small hooks, see
+  ``ChildHumanoidEnv``; its registered classes keep their own typed kwargs and manual);
+* the episode skeleton: reset to the home posture (the teacher drawn when supported), the
+  lead-in before the first action, the observation (proprioception, head IMU, task extras,
+  task time);
 * the physics loop, which steps MuJoCo ``substeps`` times per sensor sample and records the
   task's sensor channels every ``sensor_dt`` seconds (the sensor-trace contract of lfd-gym:
   ``sensor_names``, ``sensor_dt`` and ``info["sensor_trace"]``, shape ``(k, len(sensor_names))``);
@@ -19,12 +25,16 @@ This module holds what every humanoid task shares and nothing task-specific:
 
 The recording loop is hand-written (it is this project's own contract) and kept to a few vector
 operations per sample so that an environment runs at >= 90 % of raw ``mj_step`` throughput
-(``benchmarks/env_step.py``).
+(``benchmarks/env_step.py``). For the same reason the per-step and per-reset bookkeeping avoids
+numpy's slow paths on tiny arrays: ``take`` instead of fancy indexing, Python scalars for
+bounds and warning counters, cached views of the ``MjData`` arrays, reused sample buffers and one
+``mj_resetData`` per reset (``MujocoEnv.reset`` would add a second one).
 """
 
 from __future__ import annotations
 
 import math
+import operator
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -32,7 +42,7 @@ from typing import Any, Protocol
 
 import mujoco
 import numpy as np
-from gymnasium import spaces
+from gymnasium import Env, spaces
 from gymnasium.envs.mujoco import MujocoEnv
 from gymnasium.spaces import Space
 
@@ -58,6 +68,27 @@ _INSTABILITY_WARNINGS = (
 )
 # They are contiguous in mjtWarning, so one slice of ``data.warning.number`` holds them all.
 _WARNING_SLICE = slice(int(_INSTABILITY_WARNINGS[0]), int(_INSTABILITY_WARNINGS[-1]) + 1)
+
+
+def check_flag(name: str, value: object) -> bool:
+    """``value`` as a bool; ``TypeError`` naming ``name`` unless it is one (no truthy ints)."""
+    if not isinstance(value, bool | np.bool_):
+        raise TypeError(f"{name} must be a bool, got {value!r}")
+    return bool(value)
+
+
+def check_nonnegative(name: str, value: float) -> float:
+    """``value`` as a float; ``ValueError`` naming ``name`` unless it is finite and >= 0."""
+    if not (np.isfinite(value) and value >= 0.0):
+        raise ValueError(f"{name} must be a finite number >= 0, got {value}")
+    return float(value)
+
+
+def check_seconds(name: str, value: float) -> float:
+    """``value`` as a float; ``ValueError`` naming ``name`` unless it is finite and > 0."""
+    if not (np.isfinite(value) and value > 0.0):
+        raise ValueError(f"{name} must be a positive number of seconds, got {value}")
+    return float(value)
 
 
 def keyframe_targets(angles_deg: dict[str, float]) -> np.ndarray:
@@ -128,10 +159,18 @@ class SensorChannel:
 class ChildHumanoidEnv(MujocoEnv):
     """Base class of the child-humanoid tasks; see the task classes for the manuals.
 
-    Subclasses set ``_SCENE`` (the MJCF file in ``assets/``), ``_CHANNELS`` (the sensor trace),
-    ``_TEACHER`` (the supported condition's teacher class), optionally ``_MONITORED``, set
-    ``_home_targets`` and implement ``step``. The constructor checks the arguments every
-    humanoid task shares (``supported``, ``teacher``, ``reset_noise_scale``).
+    A task sets the class attributes ``_SCENE`` (the MJCF file in ``assets/``), ``_CHANNELS``
+    (the sensor trace), ``_TEACHER`` (the supported condition's teacher class), ``end_time`` and
+    optionally ``_MONITORED``, ``_OBS_EXTRA``, ``lead_in``, ``pts_config``; it overrides the
+    hooks it needs (``_home_posture``, ``_configure_servos``, ``_init_task``, ``_reset_task``,
+    ``_task_obs``, ``_physics_hook``) and implements ``step`` (usually ``_advance`` then the
+    reward terms). The constructor checks the arguments every humanoid task shares
+    (``supported``, ``teacher``, ``reset_noise_scale``, ``control_dt`` through the sample clock);
+    a registered class passes them on from its own typed kwargs.
+
+    The observation is ``Box(-inf, inf, (60 + _OBS_EXTRA,), float64)``: 26 encoder angles (rad,
+    ``JOINT_NAMES`` order), 26 joint velocities (rad/s), head IMU quaternion (w, x, y, z), head
+    gyro (rad/s), the task's ``_task_obs()`` entries and ``task_time() / end_time``.
     """
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"]}  # noqa: RUF012
@@ -142,10 +181,17 @@ class ChildHumanoidEnv(MujocoEnv):
     #: MuJoCo sensors recorded at every sample besides the trace (``monitored()``); the head
     #: IMU quaternion always is.
     _MONITORED: tuple[str, ...] = ()
+    #: Number of observation entries ``_task_obs()`` adds before the task time.
+    _OBS_EXTRA: int = 0
+    #: Table I's RSST windows (w, n) and labels of the sensor channels.
+    pts_config: tuple[tuple[int, int, str], ...] = ()
     #: seconds between two recorded sensor samples (the paper's 0.005 s)
     sensor_dt: float = 0.005
     #: s of physics before the first action takes effect, recorded in the first step's trace
     lead_in: float = 0.0
+    #: s, the task's episode length after the lead-in (the observation's time scale)
+    end_time: float = 1.0
+    _lead_in_pending: bool = False
 
     def __init__(
         self,
@@ -154,33 +200,27 @@ class ChildHumanoidEnv(MujocoEnv):
         supported: bool,
         teacher: Teacher | None,
         reset_noise_scale: float,
-        observation_space: Space | None,
         render_mode: str | None,
         width: int,
         height: int,
         camera_name: str = "side",
     ) -> None:
-        if not isinstance(supported, bool | np.bool_):
-            raise TypeError(f"supported must be a bool, got {supported!r}")
+        self.supported = check_flag("supported", supported)
         kind = self._TEACHER
         if teacher is not None and (kind is None or not isinstance(teacher, kind)):
             expected = "no teacher" if kind is None else f"a {kind.__name__}"
             raise TypeError(f"teacher must be {expected} or None, got {type(teacher).__name__}")
-        if not (np.isfinite(reset_noise_scale) and reset_noise_scale >= 0.0):
-            raise ValueError(
-                f"reset_noise_scale must be a finite number >= 0, got {reset_noise_scale}"
-            )
-        self.supported = bool(supported)
-        self.reset_noise_scale = float(reset_noise_scale)
+        self.reset_noise_scale = check_nonnegative("reset_noise_scale", reset_noise_scale)
         self._fixed_teacher = teacher
         #: The teacher of the current episode (supported condition only), else None.
         self.teacher: Teacher | None = None
         model_path = os.path.join(ASSET_DIR, self._SCENE)
+        obs_dim = 2 * len(JOINT_NAMES) + 4 + 3 + self._OBS_EXTRA + 1
         # frame_skip is set properly once the model's timestep is known (below).
         super().__init__(
             model_path,
             frame_skip=1,
-            observation_space=observation_space,
+            observation_space=spaces.Box(-np.inf, np.inf, shape=(obs_dim,), dtype=np.float64),
             render_mode=render_mode,
             width=width,
             height=height,
@@ -225,21 +265,83 @@ class ChildHumanoidEnv(MujocoEnv):
             self._monitor_parts.append((name, slice(start, start + sl.stop - sl.start)))
             self._monitor_cols[name] = np.arange(sl.start, sl.stop)
         self._monitor_all = np.concatenate(list(self._monitor_cols.values()))
-        self._monitor: dict[str, np.ndarray] = {}
-        self._clear_monitor()
-        #: Joint targets (rad, actuator order) of the task's home posture; set by the task.
-        self._home_targets = np.zeros(m.nu)
+        self._monitor_index = dict(self._monitor_parts)
+        self._no_monitor_rows = np.zeros((0, self._monitor_all.size))
+        self._monitor_rows = self._no_monitor_rows  # (k, all monitored columns) of the last step
+        # head quaternion (4) then head gyro (3), as one index (the observation's IMU part)
+        self._obs_sensors = np.r_[
+            self._quat_cols, np.arange(self._head_gyro_adr.start, self._head_gyro_adr.stop)
+        ]
+        # Views of the MjData arrays the per-step code reads (MuJoCo never reallocates them), and
+        # the instability counters since the last reset (``mj_resetData`` zeroes them).
+        d = self.data
+        self._qpos, self._qvel, self._sensordata = d.qpos, d.qvel, d.sensordata
+        self._xpos, self._xquat, self._ctrl = d.xpos, d.xquat, d.ctrl
+        self._warnings = d.warning.number[_WARNING_SLICE]
+        self._sample_buffers: dict[int, np.ndarray] = {}
+        self._action_bounds: tuple[Space, list[float], list[float]] | None = None
         self._ctrl_ref = np.zeros(m.nu)
         self._move_from = np.zeros(m.nu)
         self._move_to = np.zeros(m.nu)
         self._move_t0 = 0.0
         self._move_duration = 0.0
+        #: Joint targets (rad, actuator order) of the task's home posture.
+        self._home_targets = np.array(self._home_posture(), dtype=np.float64)
+        self._configure_servos()
+        self._init_task()
+
+    # ------------------------------------------------------------------ task hooks
+    def _home_posture(self) -> np.ndarray:
+        """Joint targets (rad, actuator order) of the home posture (``self.supported`` is set)."""
+        return np.zeros(self.model.nu)
+
+    def _configure_servos(self) -> None:
+        """Change servo gains of the loaded model (``_set_servo_stiffness``, ``_free_servo``)."""
+
+    def _init_task(self) -> None:
+        """Task state and readout addresses, at the end of the constructor."""
+
+    def _reset_task(self) -> None:
+        """Task state at a reset, after the robot is at home (the teacher drawn)."""
+
+    def _task_obs(self) -> tuple[np.ndarray, ...]:
+        """The task's observation entries (``_OBS_EXTRA`` numbers in all)."""
+        return ()
+
+    def _physics_hook(self) -> Callable[[float], None] | None:
+        """Per-sample callback of ``_simulate`` (default: the teacher's forces when supported)."""
+        if self.teacher is None:
+            return None
+        teacher, m, d = self.teacher, self.model, self.data
+        return lambda t: teacher(m, d)
+
+    # ------------------------------------------------------------------ servos
+    def _set_servo_stiffness(self, joint: str, kp: float) -> None:
+        """Set the position servo of ``joint`` to stiffness ``kp`` (N m / rad), the damping
+        scaled by sqrt(kp / old kp) so that its damping ratio is kept."""
+        m = self.model
+        a = m.actuator(joint).id
+        old = m.actuator_gainprm[a, 0]
+        m.actuator_gainprm[a, 0] = kp
+        m.actuator_biasprm[a, 1] = -kp
+        m.actuator_biasprm[a, 2] *= np.sqrt(kp / old)
+
+    def _free_servo(self, joint: str) -> None:
+        """Switch the position servo of ``joint`` off (no stiffness, no damping)."""
+        m = self.model
+        a = m.actuator(joint).id
+        m.actuator_gainprm[a, 0] = 0.0
+        m.actuator_biasprm[a, 1:3] = 0.0
 
     # ------------------------------------------------------------------ contract
     @property
     def sensor_names(self) -> tuple[str, ...]:
         """Names of the sensor-trace channels (the task's Table I rows)."""
         return tuple(ch.name for ch in self._CHANNELS)
+
+    def task_time(self) -> float:
+        """Seconds since the end of the lead-in (the paper's t; negative during the lead-in)."""
+        return float(self.data.time) - self.lead_in
 
     # ------------------------------------------------------------------ readouts
     def _sensor_slice(self, name: str) -> slice:
@@ -277,9 +379,16 @@ class ChildHumanoidEnv(MujocoEnv):
         yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
         return np.array([roll, pitch, yaw])
 
+    def _head_roll_pitch(self) -> tuple[float, float]:
+        """Head roll and pitch (rad), the first two of ``head_euler()``, as floats."""
+        w, x, y, z = self._xquat[self._head_id].tolist()
+        roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+        pitch = math.asin(min(1.0, max(-1.0, 2.0 * (w * y - x * z))))
+        return roll, pitch
+
     def head_pitch(self) -> float:
         """Head inertial pitch (rad), the second of ``head_euler()``."""
-        w, x, y, z = self.data.xquat[self._head_id].tolist()
+        w, x, y, z = self._xquat[self._head_id].tolist()
         return math.asin(min(1.0, max(-1.0, 2.0 * (w * y - x * z))))
 
     def head_position(self) -> np.ndarray:
@@ -288,7 +397,7 @@ class ChildHumanoidEnv(MujocoEnv):
 
     def head_height(self) -> float:
         """Height of the head body above the floor (m)."""
-        return float(self.data.xpos[self._head_id, 2])
+        return float(self._xpos[self._head_id, 2])
 
     # ------------------------------------------------------------------ physics loop
     def _start_move(self, target: np.ndarray, duration: float) -> None:
@@ -304,7 +413,7 @@ class ChildHumanoidEnv(MujocoEnv):
         self._move_from = self._ctrl_ref
         self._move_to = self._ctrl_ref
         self._move_duration = 0.0
-        self.data.ctrl[:] = self._ctrl_ref
+        self._ctrl[:] = self._ctrl_ref
 
     def _simulate(
         self, n_samples: int, external: Callable[[float], None] | None = None
@@ -316,8 +425,11 @@ class ChildHumanoidEnv(MujocoEnv):
         MuJoCo warning.
         """
         m, d = self.model, self.data
-        raw = np.empty((n_samples, m.nsensordata))
-        times = np.empty(n_samples)
+        raw = self._sample_buffers.get(n_samples)
+        if raw is None:  # one buffer per step length, reused (the results are copies)
+            raw = self._sample_buffers[n_samples] = np.empty((n_samples, m.nsensordata))
+        times: list[float] = []  # the clock after each sample (a list: cheaper than numpy here)
+        record_time = times.append
         ctrl = self._ctrl_schedule(n_samples)
         t_start = d.time
         step, substeps, sensordata, d_ctrl = mujoco.mj_step, self._substeps, d.sensordata, d.ctrl
@@ -325,7 +437,7 @@ class ChildHumanoidEnv(MujocoEnv):
             for i in range(n_samples):
                 step(m, d, substeps)
                 raw[i] = sensordata
-                times[i] = d.time
+                record_time(d.time)
         else:
             for i in range(n_samples):
                 if ctrl is not None:
@@ -334,24 +446,23 @@ class ChildHumanoidEnv(MujocoEnv):
                     external(d.time)
                 step(m, d, substeps)
                 raw[i] = sensordata
-                times[i] = d.time
+                record_time(d.time)
         # MuJoCo resets the state (time included) when it meets a bad qpos/qvel/qacc, so the
         # samples from a blow-up on are those whose clock fell behind; checking the warning
         # counters once per step keeps the per-sample loop lean.
-        error = self._physics_error()
+        error = self._physics_error() if any(self._warnings.tolist()) else None
         if error is not None:
             expected = t_start + self.sensor_dt * np.arange(1, n_samples + 1)
-            behind = np.flatnonzero(times < expected - 0.5 * self.sensor_dt)
+            behind = np.flatnonzero(np.array(times) < expected - 0.5 * self.sensor_dt)
             n_samples = int(behind[0]) if behind.size else n_samples
+            raw = raw[:n_samples]
         if ctrl is not None and n_samples:
             self._ctrl_ref = ctrl[n_samples - 1].copy()
-        raw = raw[:n_samples]
-        rows = raw[:, self._monitor_all]
-        self._monitor = {name: rows[:, part] for name, part in self._monitor_parts}
-        return self._channels_from_raw(raw[:, self._trace_cols], self._monitor["head_quat"]), error
+        rows = self._monitor_rows = raw.take(self._monitor_all, axis=1)
+        return self._channels_from_raw(raw.take(self._trace_cols, axis=1), rows), error
 
     def _clear_monitor(self) -> None:
-        self._monitor = {name: np.zeros((0, len(c))) for name, c in self._monitor_cols.items()}
+        self._monitor_rows = self._no_monitor_rows
 
     def monitored(self, name: str) -> np.ndarray:
         """Per-sample values of a monitored sensor over the last step, shape (k, sensor dim).
@@ -359,9 +470,10 @@ class ChildHumanoidEnv(MujocoEnv):
         ``name`` is ``"head_quat"`` or one of the task's ``_MONITORED`` sensors; the rows are
         the samples of the last step's ``info["sensor_trace"]`` (none after a reset).
         """
-        if name not in self._monitor:
-            raise KeyError(f"{name!r} is not monitored; monitored: {tuple(self._monitor)}")
-        return self._monitor[name]
+        part = self._monitor_index.get(name)
+        if part is None:
+            raise KeyError(f"{name!r} is not monitored; monitored: {tuple(self._monitor_index)}")
+        return self._monitor_rows[:, part]
 
     def _ctrl_schedule(self, n_samples: int) -> np.ndarray | None:
         """Joint targets for each of the next ``n_samples`` periods (None: unchanged)."""
@@ -375,12 +487,18 @@ class ChildHumanoidEnv(MujocoEnv):
         return self._move_from + s[:, None] * (self._move_to - self._move_from)
 
     def _channels_from_raw(self, raw: np.ndarray, quats: np.ndarray) -> np.ndarray:
-        """Trace channels from raw sensor rows; the inertial pitch from the IMU quaternions."""
+        """Trace channels from raw sensor rows; the inertial pitch from the IMU quaternions
+        (``quats[:, :4]``, w x y z)."""
         if self._pitch_idx.size and raw.shape[0]:
-            q = quats
-            sin_pitch = 2.0 * (q[:, 0] * q[:, 2] - q[:, 1] * q[:, 3])
-            pitch = np.arcsin(np.clip(sin_pitch, -1.0, 1.0, out=sin_pitch))
-            raw[:, self._pitch_idx] = pitch[:, None]
+            w, x, y, z = quats[:, :4].T
+            sin_pitch = 2.0 * (w * y - x * z)
+            # np.clip's value, without its Python-level dispatch (the inputs are finite)
+            np.minimum(np.maximum(sin_pitch, -1.0, out=sin_pitch), 1.0, out=sin_pitch)
+            pitch = np.arcsin(sin_pitch, out=sin_pitch)
+            if self._pitch_idx.size == 1:
+                raw[:, self._pitch_channels[0]] = pitch
+            else:
+                raw[:, self._pitch_idx] = pitch[:, None]
         return raw
 
     def _current_sample(self) -> np.ndarray:
@@ -389,22 +507,34 @@ class ChildHumanoidEnv(MujocoEnv):
         Reads ``data.sensordata`` as it is: the state must be forwarded (``_reset_physics``
         ends with ``mj_forward``; ``mj_step`` leaves the sensors of its state).
         """
-        raw = self.data.sensordata[self._trace_cols][None, :].copy()
-        quats = self.data.sensordata[self._quat_cols][None, :].copy()
-        return self._channels_from_raw(raw, quats)
+        raw = self._sensordata.take(self._trace_cols)[None, :]
+        if not self._pitch_idx.size:
+            return raw
+        return self._channels_from_raw(raw, self._sensordata.take(self._quat_cols)[None, :])
 
     def _physics_error(self) -> str | None:
         """Name the MuJoCo instability warning raised since the last reset, if any."""
-        counts = self.data.warning.number[_WARNING_SLICE]
-        if not counts.any():
+        counts = self._warnings.tolist()
+        if not any(counts):
             return None
-        w = _INSTABILITY_WARNINGS[int(np.flatnonzero(counts)[0])]
+        w = _INSTABILITY_WARNINGS[next(i for i, c in enumerate(counts) if c)]
         return f"MuJoCo {mujoco.mjtWarning(w).name} (t={self.data.time:.4f} s after the reset)"
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """``MujocoEnv.reset`` without its ``mj_resetData``: ``reset_model`` resets the data."""
+        Env.reset(self, seed=seed)  # seeds np_random
+        obs = self.reset_model()
+        info = self._get_reset_info()
+        if self.render_mode == "human":
+            self.render()
+        return obs, info
 
     def _reset_physics(self, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.ndarray) -> None:
         mujoco.mj_resetData(self.model, self.data)
-        self.data.qpos[:] = qpos
-        self.data.qvel[:] = qvel
+        self._qpos[:] = qpos
+        self._qvel[:] = qvel
         self._set_targets(ctrl)
         mujoco.mj_forward(self.model, self.data)
 
@@ -427,6 +557,37 @@ class ChildHumanoidEnv(MujocoEnv):
         if self.supported and self._TEACHER is not None:
             self.teacher = self._fixed_teacher or self._TEACHER.sample(self.np_random)
             self.teacher.begin(self.model, self.data)
+
+    def _advance(self, command: Callable[[], None]) -> tuple[np.ndarray, str | None]:
+        """One env step: run ``command`` (it sets the joint targets), then simulate the step.
+
+        The first step of an episode starts with the lead-in: ``lead_in`` seconds at the
+        current targets before ``command`` runs (the sit-up paper records the sensors from
+        0.1 s before the motion starts, and RSST needs past windows before the first change).
+        """
+        hook = self._physics_hook()
+        head = None
+        if self._lead_in_pending:
+            self._lead_in_pending = False
+            head, error = self._simulate(round(self.lead_in / self.sensor_dt), hook)
+            if error is not None:
+                return head, error
+        command()
+        trace, error = self._simulate(self._samples_per_step, hook)
+        return (trace if head is None else np.concatenate([head, trace])), error
+
+    def _get_obs(self) -> np.ndarray:
+        t = float(self.data.time) - self.lead_in  # task_time()
+        return np.concatenate((
+            self._qpos.take(self._qpos_adr), self._qvel.take(self._qvel_adr),
+            self._sensordata.take(self._obs_sensors), *self._task_obs(), (t / self.end_time,),
+        ))  # fmt: skip
+
+    def reset_model(self) -> np.ndarray:
+        self._reset_to_home()
+        self._lead_in_pending = self.lead_in > 0.0
+        self._reset_task()
+        return self._get_obs()
 
     def _get_reset_info(self) -> dict[str, Any]:
         info: dict[str, Any] = {"sensor_trace": self._current_sample(), "is_success": False}
@@ -455,12 +616,18 @@ class ChildHumanoidEnv(MujocoEnv):
         space = self.action_space
         arr = np.asarray(action)
         if isinstance(space, spaces.Box):
-            if (
-                arr.shape == space.shape
-                and arr.dtype.kind in "iuf"
-                and ((arr >= space.low) & (arr <= space.high)).all()
-            ):
-                return arr
+            if arr.shape == space.shape and arr.dtype.kind in "iuf":
+                bounds = self._action_bounds
+                if bounds is None or bounds[0] is not space:
+                    low, high = space.low.ravel().tolist(), space.high.ravel().tolist()
+                    bounds = self._action_bounds = (space, low, high)
+                # Python floats: an exact comparison, cheaper than numpy on a dozen numbers;
+                # NaN fails it.
+                values = arr.ravel().tolist()
+                if all(map(operator.le, bounds[1], values)) and all(
+                    map(operator.le, values, bounds[2])
+                ):
+                    return arr
         elif arr.dtype.kind in "iu" and arr.shape == () and space.contains(arr):
             return arr
         if arr.shape != space.shape:
@@ -482,6 +649,10 @@ class JointTargetControl:
     joint_low: np.ndarray
     joint_high: np.ndarray
     _ctrl_ref: np.ndarray
+    _move_from: np.ndarray
+    _move_to: np.ndarray
+    _move_duration: float
+    _ctrl: np.ndarray
 
     def _init_joint_control(
         self, controlled_joints: tuple[str, ...], reward_type: str, **weights: float
@@ -499,9 +670,7 @@ class JointTargetControl:
         if reward_type not in ("dense", "sparse"):
             raise ValueError(f"reward_type must be 'dense' or 'sparse', got {reward_type!r}")
         for name, value in weights.items():
-            if not (np.isfinite(value) and value >= 0.0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value}")
-            setattr(self, name, float(value))
+            setattr(self, name, check_nonnegative(name, value))
         self.controlled_joints = joints
         self.reward_type = reward_type
         self._act_idx = np.array([JOINT_NAMES.index(j) for j in joints])
@@ -527,8 +696,16 @@ class JointTargetControl:
     def _joint_targets(self, action: np.ndarray) -> np.ndarray:
         """Joint targets (rad, actuator order) of a normalised action."""
         target = self._ctrl_ref.copy()
-        target[self._act_idx] = self._act_mid + action * self._act_half
+        target.put(self._act_idx, self._act_mid + action * self._act_half)
         return target
+
+    def _command_action(self, action: np.ndarray) -> None:
+        """Set the joint targets of a normalised action now (``_set_targets`` of
+        ``_joint_targets``, without its copy)."""
+        target = self._joint_targets(action)
+        self._ctrl_ref = self._move_from = self._move_to = target
+        self._move_duration = 0.0
+        self._ctrl[:] = target
 
     def _action_change_cost(self, action: np.ndarray) -> float:
         """``||a_t - a_{t-1}||^2``, and remember ``a_t``."""
