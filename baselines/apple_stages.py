@@ -49,7 +49,15 @@ import numpy as np
 import lfd_gym  # noqa: F401  (registers the ids)
 from baselines.costs import COST_KINDS, CostScales, cost_scales, cost_terms
 from baselines.dmp import DMP, _positive, _positive_int, _trajectory, _vector
-from baselines.pi2 import N_ROLLOUTS, NOISE_STD, PI2, KinematicResult, optimise_kinematic
+from baselines.pi2 import (
+    DEFAULT_NOISE_UNITS,
+    N_ROLLOUTS,
+    NOISE_STD,
+    PI2,
+    KinematicResult,
+    noise_scale,
+    optimise_kinematic,
+)
 
 __all__ = [
     "DURATION",
@@ -363,6 +371,7 @@ def simulation_stage(
     duration: float = DURATION,
     n_rollouts: int = N_ROLLOUTS,
     noise_std: float = NOISE_STD,
+    noise_units: str = DEFAULT_NOISE_UNITS,
 ) -> KinematicResult:
     """LfD and the simulation stage: ``optimise_kinematic`` from the robot's start and goal.
 
@@ -380,6 +389,8 @@ def simulation_stage(
         T (s).
     n_rollouts, noise_std
         PI² settings (10 roll-outs, σ = 20).
+    noise_units : {"weight", "displacement"}
+        Units of σ (``baselines.pi2.noise_scale``).
 
     Returns
     -------
@@ -390,7 +401,7 @@ def simulation_stage(
     return optimise_kinematic(
         demo, _vector("goal", goal, demo.shape[1]), cost, n_iterations, seed=seed,
         y0=_vector("y0", y0, demo.shape[1]), duration=duration, n_rollouts=n_rollouts,
-        noise_std=noise_std,
+        noise_std=noise_std, noise_units=noise_units,
     )  # fmt: skip
 
 
@@ -449,6 +460,7 @@ def hardware_stage(
     n_iterations: int = N_HARDWARE_ITERATIONS,
     n_rollouts: int = N_ROLLOUTS,
     noise_std: float = NOISE_STD,
+    noise_units: str = DEFAULT_NOISE_UNITS,
     seed: int,
 ) -> HardwareResult:
     """PI² on the MuJoCo arm: costs from the measured via-point positions.
@@ -470,7 +482,9 @@ def hardware_stage(
     n_rollouts : int
         Roll-outs per iteration (10).
     noise_std : float
-        Exploration σ on the weights (20, as in simulation).
+        Exploration σ (20, as in simulation).
+    noise_units : {"weight", "displacement"}
+        Units of σ (``baselines.pi2.noise_scale``), as in simulation.
     seed : int
 
     Returns
@@ -494,7 +508,7 @@ def hardware_stage(
     dmp.configure(y0=y0, goal=goal)
     psi, phi = dmp.features()
     learner = PI2(weights, seed=seed, phi=phi, psi=psi, n_rollouts=n_rollouts,
-                  noise_std=noise_std)  # fmt: skip
+                  noise_std=noise_std, noise_scale=noise_scale(dmp, noise_units))  # fmt: skip
     dt = executor.duration / (executor.n_points - 1)
     rollouts = np.empty((n_iterations, n_rollouts, executor.n_points, 3))
     costs = np.empty((n_iterations, n_rollouts))

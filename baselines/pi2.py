@@ -63,9 +63,11 @@ from baselines.dmp import (
 )
 
 __all__ = [
+    "NOISE_UNITS",
     "PI2",
     "VARIANTS",
     "KinematicResult",
+    "noise_scale",
     "optimise_kinematic",
     "pi2_sample",
     "pi2_update",
@@ -75,7 +77,11 @@ __all__ = [
 
 VARIANTS = ("pi2", "pibb")
 N_ROLLOUTS = 10  # roll-outs per iteration (the paper)
-NOISE_STD = 20.0  # exploration noise on the weights, position units of f (the paper's constant)
+NOISE_STD = 20.0  # exploration noise σ (the paper's constant), in the units of NOISE_UNITS
+#: Units of σ: "weight" (σ on the forcing-term weights w of Eq. (3), f = φ·w in the acceleration
+#: units of Eq. (1)) or "displacement" (σ in mm of the peak path change a weight change produces).
+NOISE_UNITS = ("weight", "displacement")
+DEFAULT_NOISE_UNITS = "weight"
 H = 10.0  # eliteness h of the exponential weighting (Theodorou et al. 2010)
 N_ITERATIONS = 5000  # PI² iterations of the simulation stage (the paper)
 DURATION = 46.0  # s, duration of the robot's 24-via-point trajectory (the paper)
@@ -113,6 +119,57 @@ def _basis_pair(phi: np.ndarray | None, psi: np.ndarray | None, n_params: int) -
     if not (np.all(np.isfinite(phi)) and np.all(np.isfinite(psi)) and np.all(psi >= 0)):
         raise ValueError("phi must be finite and psi finite and >= 0")
     return phi, psi
+
+
+def _noise_scale_vector(scale: np.ndarray | None, n_params: int) -> np.ndarray | None:
+    if scale is None:
+        return None
+    scale = np.asarray(scale, dtype=float)
+    if scale.shape != (n_params,) or not np.all(np.isfinite(scale)) or np.any(scale <= 0):
+        raise ValueError(
+            f"noise_scale must be None or positive finite numbers of shape (n_params,) = "
+            f"({n_params},), got {scale!r}"
+        )
+    return scale
+
+
+def noise_scale(dmp: DMP, units: str) -> np.ndarray | None:
+    """Per-weight multiplier of σ that gives the exploration noise the ``units`` asked for.
+
+    Parameters
+    ----------
+    dmp : baselines.dmp.DMP
+        The DMP whose weights are explored (its basis, duration and samples; start and goal do
+        not matter, Eqs. (1)-(4) being linear in the weights).
+    units : {"weight", "displacement"}
+        ``"weight"``: σ is on the weights w of Eq. (3) themselves (returns None, scale 1).
+        ``"displacement"``: σ is in position units (mm) of path change: a change of 1 in
+        weight b moves the sampled path by at most c_b = max_i |∂p(t_i)/∂w_b| (one column of
+        ``DMP.linear_map().position``), so weight b is explored with σ / c_b and a one-σ change
+        of any single weight moves the path by exactly σ at its peak.
+
+    Returns
+    -------
+    scale : array, shape (n_basis,), or None
+        1 / c_b for ``"displacement"``; None (unit scale) for ``"weight"``.
+
+    Notes
+    -----
+    Why two readings. Eq. (1) puts f(s) beside the spring α_v β_v (g − p): a weight change Δw
+    shifts the position by about Δw / (α_v β_v) = Δw / 156 times the basis's share of the
+    movement, so σ = 20 on the weights moves the path by a fraction of a millimetre. The paper
+    chose its σ = 20 "by trial and error" and its paths moved far from the demonstrations
+    (+47.9 % and +166.6 % distance to the demonstration, Table 1), which fits σ meant as a
+    displacement in the robot's millimetres better than σ on the weights.
+    """
+    if units not in NOISE_UNITS:
+        raise ValueError(f"noise_units must be one of {NOISE_UNITS}, got {units!r}")
+    if units == "weight":
+        return None
+    peak = np.abs(dmp.linear_map().position).max(axis=0)
+    if not np.all(peak > 0):
+        raise ValueError("a basis function has no effect on the sampled path; cannot scale it")
+    return 1.0 / peak
 
 
 def _costs_time_last(costs: np.ndarray, n_rollouts: int, n_dims: int, variant: str) -> np.ndarray:
@@ -154,15 +211,23 @@ def _probabilities(S: np.ndarray, h: float) -> np.ndarray:
     return e / e.sum(axis=0)
 
 
-def _time_average_matrix(phi: np.ndarray, psi: np.ndarray) -> np.ndarray:
+def _time_average_matrix(
+    phi: np.ndarray, psi: np.ndarray, scale: np.ndarray | None = None
+) -> np.ndarray:
     """A[i, b] = (N − i) ψ_b(i) g_ib / (g_iᵀ g_i Σ_i' (N − i') ψ_b(i')), shape (N, n_params).
 
     Then [δθ]_b = Σ_i c(i) A[i, b] with c(i) = Σ_k P_k(i) g_iᵀ ε_k: the projection M(i) ε_k and
-    the time average of Theodorou et al. (2010) in one matrix.
+    the time average of Theodorou et al. (2010) in one matrix. With a per-parameter noise scale
+    (noise covariance Σ = σ² diag(scale²) = λ R⁻¹) the projection is M(i) = Σ g_i g_iᵀ /
+    (g_iᵀ Σ g_i) (Theodorou et al. 2010, Eq. (18) with R⁻¹ ∝ Σ), i.e. g_ib is replaced by
+    scale_b² g_ib and g_iᵀ g_i by g_iᵀ Σ g_i / σ².
     """
     n_steps = phi.shape[0]
     w = (n_steps - np.arange(n_steps))[:, None] * psi
-    return w * phi * _safe_inverse((phi * phi).sum(axis=1))[:, None] * _safe_inverse(w.sum(0))
+    if scale is None:
+        return w * phi * _safe_inverse((phi * phi).sum(axis=1))[:, None] * _safe_inverse(w.sum(0))
+    sphi = phi * scale * scale
+    return w * sphi * _safe_inverse((phi * sphi).sum(axis=1))[:, None] * _safe_inverse(w.sum(0))
 
 
 def _delta_pi2(eps: np.ndarray, q: np.ndarray, phi_t: np.ndarray, A: np.ndarray, h: float):
@@ -204,7 +269,11 @@ def probability_weights(S: np.ndarray, h: float = H) -> np.ndarray:
 
 
 def pi2_sample(
-    theta: np.ndarray, n_rollouts: int, noise_std: float, rng: np.random.Generator
+    theta: np.ndarray,
+    n_rollouts: int,
+    noise_std: float,
+    rng: np.random.Generator,
+    noise_scale: np.ndarray | None = None,
 ) -> np.ndarray:
     """Exploration noise ε_k = σ N(0, I) for each roll-out (the paper: σ = 20).
 
@@ -215,15 +284,20 @@ def pi2_sample(
     noise_std : float
         σ > 0.
     rng : numpy.random.Generator
+    noise_scale : array, shape (n_params,), optional
+        Per-parameter multiplier of σ (:func:`noise_scale`); default 1.
 
     Returns
     -------
     eps : array, shape (n_rollouts, n_dims, n_params)
-        One ``rng.standard_normal`` draw of that shape, times σ. Roll-out k uses θ + eps[k].
+        One ``rng.standard_normal`` draw of that shape, times σ (times ``noise_scale``).
+        Roll-out k uses θ + eps[k].
     """
     n_rollouts = _positive_int("n_rollouts", n_rollouts)
     noise_std = _positive("noise_std", noise_std)
-    return noise_std * rng.standard_normal((n_rollouts, *np.shape(theta)))
+    scale = _noise_scale_vector(noise_scale, np.shape(theta)[-1])
+    eps = noise_std * rng.standard_normal((n_rollouts, *np.shape(theta)))
+    return eps if scale is None else eps * scale
 
 
 def pi2_update(
@@ -234,6 +308,7 @@ def pi2_update(
     *,
     h: float = H,
     variant: str = "pi2",
+    noise_scale: np.ndarray | None = None,
 ) -> np.ndarray:
     """The PI² (or PI^BB) parameter update δθ from one iteration's noise and costs.
 
@@ -252,6 +327,9 @@ def pi2_update(
         Eliteness of the exponential weighting.
     variant : {"pi2", "pibb"}
         Per-time-step PI² (Theodorou et al. 2010) or episode-level PI^BB.
+    noise_scale : array, shape (n_params,), optional
+        The per-parameter scale the noise was drawn with (:func:`pi2_sample`): the projection
+        becomes M(i) = Σ g gᵀ / (gᵀ Σ g) with Σ ∝ diag(noise_scale²). Default isotropic.
 
     Returns
     -------
@@ -271,7 +349,8 @@ def pi2_update(
     phi, psi = _basis_pair(phi, psi, eps.shape[2])
     if q.shape[2] != phi.shape[0]:
         raise ValueError(f"costs must have n_steps = {phi.shape[0]} (as phi), got {q.shape[2]}")
-    return _delta_pi2(eps, q, phi.T, _time_average_matrix(phi, psi), h)
+    scale = _noise_scale_vector(noise_scale, eps.shape[2])
+    return _delta_pi2(eps, q, phi.T, _time_average_matrix(phi, psi, scale), h)
 
 
 def pi2_update_loop(
@@ -282,10 +361,12 @@ def pi2_update_loop(
     *,
     h: float = H,
     variant: str = "pi2",
+    noise_scale: np.ndarray | None = None,
 ) -> np.ndarray:
     """Plain-loop reference of :func:`pi2_update` (same arguments and result), written straight
     from Theodorou et al. (2010), Table 2, one roll-out, row and time step at a time: explicit
-    projection matrices M(i) = g gᵀ / (gᵀ g) and explicit sums. For tests and benchmarks.
+    projection matrices M(i) = Σ g gᵀ / (gᵀ Σ g) (Σ = I unless ``noise_scale``) and explicit
+    sums. For tests and benchmarks.
     """
     variant = _variant(variant)
     eps = np.asarray(eps, dtype=float)
@@ -314,8 +395,9 @@ def pi2_update_loop(
             S = [sum(qd[k, i:]) for k in range(n_rollouts)]
             P = weights(S)
             g = phi[i]
-            gg = float(g @ g)
-            M = np.outer(g, g) / gg if gg > 0 else np.zeros((n_params, n_params))
+            Sigma = np.eye(n_params) if noise_scale is None else np.diag(noise_scale**2)
+            gg = float(g @ Sigma @ g)
+            M = Sigma @ np.outer(g, g) / gg if gg > 0 else np.zeros((n_params, n_params))
             step = np.zeros(n_params)
             for k in range(n_rollouts):
                 step += P[k] * (M @ eps[k, d])
@@ -352,6 +434,9 @@ class PI2:
     h : float
         Eliteness of the exponential weighting (10).
     variant : {"pi2", "pibb"}
+    noise_scale : array, shape (n_params,), optional
+        Per-parameter multiplier of σ (:func:`noise_scale`, e.g. σ in mm of path change);
+        the PI² projection uses the matching covariance (:func:`pi2_update`). Default 1.
 
     Examples
     --------
@@ -382,6 +467,7 @@ class PI2:
         noise_std: float = NOISE_STD,
         h: float = H,
         variant: str = "pi2",
+        noise_scale: np.ndarray | None = None,
     ) -> None:
         theta = np.array(theta, dtype=float)
         if theta.ndim == 1:
@@ -395,6 +481,7 @@ class PI2:
         self.noise_std = _positive("noise_std", noise_std)
         self.h = _nonnegative("h", h)
         self.variant = _variant(variant)
+        self.noise_scale = _noise_scale_vector(noise_scale, theta.shape[1])
         self.rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
         self.iteration = 0
         self._eps: np.ndarray | None = None
@@ -402,7 +489,7 @@ class PI2:
             phi, psi = _basis_pair(phi, psi, theta.shape[1])
             self.n_steps: int | None = phi.shape[0]
             self._phi_t = np.ascontiguousarray(phi.T)
-            self._A = _time_average_matrix(phi, psi)
+            self._A = _time_average_matrix(phi, psi, self.noise_scale)
         else:
             self.n_steps = None
 
@@ -420,6 +507,8 @@ class PI2:
         """
         # The draw of pi2_sample (arguments checked once, in __init__).
         self._eps = self.noise_std * self.rng.standard_normal((self.n_rollouts, *self._theta.shape))
+        if self.noise_scale is not None:
+            self._eps *= self.noise_scale
         return self._theta + self._eps
 
     def tell(self, costs: np.ndarray) -> np.ndarray:
@@ -505,6 +594,10 @@ class KinematicResult:
         MSA, squared acceleration change for MCA) and ``total``, per axis.
     wall_time_s : float
         Time of the learning loop.
+    noise_std : float
+        σ of the exploration noise.
+    noise_units : {"weight", "displacement"}
+        Its units (:func:`noise_scale`).
     """
 
     cost: str
@@ -523,6 +616,8 @@ class KinematicResult:
     terms_initial: dict[str, np.ndarray] = field(repr=False)
     terms_learned: dict[str, np.ndarray] = field(repr=False)
     wall_time_s: float = 0.0
+    noise_std: float = NOISE_STD
+    noise_units: str = DEFAULT_NOISE_UNITS
 
     @property
     def n_iterations(self) -> int:
@@ -633,6 +728,7 @@ def optimise_kinematic(
     alpha_s: float = ALPHA_S,
     n_substeps: int = N_SUBSTEPS,
     backend: str = "vectorised",
+    noise_units: str = DEFAULT_NOISE_UNITS,
 ) -> KinematicResult:
     """The apple paper's simulation stage: LfD DMPs, then PI² on the kinematic model.
 
@@ -669,6 +765,9 @@ def optimise_kinematic(
         ``"loop"`` is a plain per-roll-out Python reference of the same algorithm (each roll-out
         integrated step by step, costs and update in loops): same random draws, same result to
         rounding, a few hundred times slower.
+    noise_units : {"weight", "displacement"}
+        Units of ``noise_std`` (:func:`noise_scale`): on the weights (bit-for-bit the runs
+        before the option existed) or in mm of path change.
 
     Returns
     -------
@@ -695,6 +794,7 @@ def optimise_kinematic(
     ).imitate(demo, regression=regression).configure(y0=y0, goal=goal)  # fmt: skip
     psi, phi = dmp.features()
     lmap = dmp.linear_map()
+    scale = noise_scale(dmp, noise_units)
     dt = duration / (n_steps - 1)
     demo_t = np.ascontiguousarray(demo.T)
     theta0 = dmp.weights.copy()
@@ -710,7 +810,7 @@ def optimise_kinematic(
         offsets = np.hstack([lmap.position_offset.T, lmap.acceleration_offset.T])  # (D, 2N)
         learner = PI2(
             theta0, seed=rng, phi=phi, psi=psi, n_rollouts=n_rollouts, noise_std=noise_std,
-            h=h, variant=variant,
+            h=h, variant=variant, noise_scale=scale,
         )  # fmt: skip
         norm = np.array([[n_steps], [1.0], [n_steps]])
         it = 0
@@ -730,14 +830,16 @@ def optimise_kinematic(
             beta_v=beta_v, alpha_s=alpha_s, n_substeps=n_substeps,
         )  # fmt: skip
         for it in range(n_iterations):
-            eps = pi2_sample(theta, n_rollouts, noise_std, rng)
+            eps = pi2_sample(theta, n_rollouts, noise_std, rng, scale)
             Ys, Ydds = [], []
             for k in range(n_rollouts):
                 Y, _, Ydd = dmp_rollout(theta + eps[k], y0, goal, **kw)
                 Ys.append(Y)
                 Ydds.append(Ydd)
             costs, maxima[it] = _loop_costs(Ys, Ydds, demo, goal, dt, cost)
-            theta = theta + pi2_update_loop(eps, costs, phi, psi, h=h, variant=variant)
+            theta = theta + pi2_update_loop(
+                eps, costs, phi, psi, h=h, variant=variant, noise_scale=scale
+            )
             thetas[it + 1] = theta
     wall = time.perf_counter() - start
 
@@ -768,4 +870,6 @@ def optimise_kinematic(
         terms_initial={k: v[0] for k, v in terms.items()},
         terms_learned={k: v[-1] for k, v in terms.items()},
         wall_time_s=wall,
+        noise_std=noise_std,
+        noise_units=noise_units,
     )

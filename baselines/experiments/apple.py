@@ -65,6 +65,7 @@ from baselines.apple_stages import (
     simulation_stage,
 )
 from baselines.costs import cost_scales
+from baselines.pi2 import DEFAULT_NOISE_UNITS, NOISE_STD, NOISE_UNITS
 from baselines.results import atomic_write_text, write_meta
 from lfd_gym.envs.apple_reach import DEFAULT_APPLE_POSITION, DEFAULT_STEM_DIRECTION
 from lfd_gym.human_demos import HumanDemo, human_demonstrations
@@ -165,13 +166,34 @@ def table1(
     t0 = time.perf_counter()
     demos = human_demonstrations(demo_seed)
     y0 = ArmExecutor().home_mm()
+    jobs = list(itertools.product(demos, COSTS, seeds))
+    bar = progress(jobs, desc="Table 1", unit="run", quiet=quiet)
+    runs = pd.DataFrame(_kinematic_rows(bar, y0, n_iterations))
+    table = _table1_summary(runs)
+    os.makedirs(out, exist_ok=True)
+    _write(out, "runs.csv", runs.to_csv(index=False))
+    _write(out, "table1.csv", table.to_csv(index=False))
+    _write(out, "table1.md", _table1_markdown(table, runs, seeds, demo_seed, n_iterations))
+    write_meta(
+        out, command=_command(), seeds=list(seeds), wall_time_s=time.perf_counter() - t0,
+        extra={"demo_seed": demo_seed, "n_iterations": n_iterations, "y0_mm": y0.tolist(),
+               "goal_mm": (1000 * DEFAULT_APPLE_POSITION).tolist(), "duration_s": DURATION},
+    )  # fmt: skip
+    return table
+
+
+def _kinematic_rows(
+    jobs, y0: np.ndarray, n_iterations: int, noise_std: float = NOISE_STD,
+    noise_units: str = DEFAULT_NOISE_UNITS,
+) -> list[dict]:  # fmt: skip
+    """One Table 1 row per (demonstration, cost, seed) job: % changes and mm figures."""
     rows = []
-    runs = list(itertools.product(demos, COSTS, seeds))
-    for demo, cost, seed in progress(runs, desc="Table 1", unit="run", quiet=quiet):
+    for demo, cost, seed in jobs:
         goal = _default_target(demo).goal_mm
         res = simulation_stage(
-            demo.trajectory, y0, goal, cost=cost, n_iterations=n_iterations, seed=seed
-        )
+            demo.trajectory, y0, goal, cost=cost, n_iterations=n_iterations, seed=seed,
+            noise_std=noise_std, noise_units=noise_units,
+        )  # fmt: skip
         pc = res.percent_change
         gd0, gd1 = res.goal_distance
         dd0, dd1 = res.demo_distance
@@ -181,7 +203,11 @@ def table1(
             "demo_rms_mm_initial": dd0, "demo_rms_mm_learned": dd1,
             "wall_time_s": res.wall_time_s,
         })  # fmt: skip
-    runs = pd.DataFrame(rows)
+    return rows
+
+
+def _table1_summary(runs: pd.DataFrame) -> pd.DataFrame:
+    """Mean, S.E. and 95 % CI over the demonstrations (each the mean over its seeds)."""
     summary = []
     for cost in COSTS:
         sub = runs[runs.cost == cost]
@@ -197,17 +223,7 @@ def table1(
                 "agrees_with_paper_sign": bool(np.sign(mean) == np.sign(paper)),
                 "ci_excludes_zero": bool(lo > 0 or hi < 0),
             })  # fmt: skip
-    table = pd.DataFrame(summary)
-    os.makedirs(out, exist_ok=True)
-    _write(out, "runs.csv", runs.to_csv(index=False))
-    _write(out, "table1.csv", table.to_csv(index=False))
-    _write(out, "table1.md", _table1_markdown(table, runs, seeds, demo_seed, n_iterations))
-    write_meta(
-        out, command=_command(), seeds=list(seeds), wall_time_s=time.perf_counter() - t0,
-        extra={"demo_seed": demo_seed, "n_iterations": n_iterations, "y0_mm": y0.tolist(),
-               "goal_mm": (1000 * DEFAULT_APPLE_POSITION).tolist(), "duration_s": DURATION},
-    )  # fmt: skip
-    return table
+    return pd.DataFrame(summary)
 
 
 def _table1_markdown(
@@ -250,6 +266,148 @@ def _table1_markdown(
             f"{r.demo_rms_mm_initial:.1f} -> {r.demo_rms_mm_learned:.1f} |"
         )
     return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------- noise units
+
+#: σ of the sensitivity sweep, per unit (the issue's {2, 20, 200} in each, and a few more).
+NOISE_SWEEP = {"weight": (2.0, 20.0, 200.0, 2000.0), "displacement": (0.5, 2.0, 5.0, 20.0, 200.0)}
+_UNIT_TITLES = {
+    "weight": "σ on the weights w (acceleration units of Eq. (1))",
+    "displacement": "σ in mm of peak path change",
+}
+
+
+def noise_units(
+    sweep: dict[str, Sequence[float]], seeds: Sequence[int], demo_seed: int, n_iterations: int,
+    out: str, quiet: bool = False,
+) -> pd.DataFrame:  # fmt: skip
+    """Table 1 for every (noise units, σ) of ``sweep``; ``noise_units.md/.csv/.png``, runs.csv."""
+    t0 = time.perf_counter()
+    demos = human_demonstrations(demo_seed)
+    y0 = ArmExecutor().home_mm()
+    configs = [(u, float(sig)) for u in NOISE_UNITS for sig in sweep.get(u, ())]
+    if not configs:
+        raise ValueError(f"sweep must give sigmas for at least one of {NOISE_UNITS}")
+    jobs = list(itertools.product(configs, demos, COSTS, seeds))
+    bar = progress_bar(total=len(jobs), desc="noise units", unit="run", quiet=quiet)
+    all_runs, tables = [], []
+    for units, sigma in configs:
+        sub_jobs = [(d, c, s) for (cfg, d, c, s) in jobs if cfg == (units, sigma)]
+        rows = []
+        for job in sub_jobs:
+            rows += _kinematic_rows([job], y0, n_iterations, noise_std=sigma, noise_units=units)
+            bar.update()
+        runs = pd.DataFrame(rows).assign(noise_units=units, noise_std=sigma)
+        table = _table1_summary(runs).assign(noise_units=units, noise_std=sigma)
+        mm = runs.groupby("cost")[
+            [
+                "demo_rms_mm_initial",
+                "demo_rms_mm_learned",
+                "goal_distance_mm_initial",
+                "goal_distance_mm_learned",
+            ]
+        ].mean()
+        table = table.join(mm, on="cost")
+        table["paper_within_ci"] = (table.paper >= table.ci95_low) & (
+            table.paper <= table.ci95_high
+        )
+        all_runs.append(runs)
+        tables.append(table)
+    bar.close()
+    runs = pd.concat(all_runs, ignore_index=True)
+    table = pd.concat(tables, ignore_index=True)
+    os.makedirs(out, exist_ok=True)
+    _write(out, "runs.csv", runs.to_csv(index=False))
+    _write(out, "noise_units.csv", table.to_csv(index=False))
+    _write(out, "noise_units.md", _noise_units_markdown(table, seeds, demo_seed, n_iterations))
+    _noise_units_figure(table, os.path.join(out, "noise_units.png"))
+    write_meta(
+        out, command=_command(), seeds=list(seeds), wall_time_s=time.perf_counter() - t0,
+        extra={"demo_seed": demo_seed, "n_iterations": n_iterations,
+               "sweep": {u: [float(x) for x in v] for u, v in sweep.items()},
+               "default_noise_units": DEFAULT_NOISE_UNITS, "default_noise_std": NOISE_STD,
+               "files": ["noise_units.md", "noise_units.csv", "noise_units.png", "runs.csv"]},
+    )  # fmt: skip
+    return table
+
+
+def _noise_units_markdown(table: pd.DataFrame, seeds: Sequence[int], ds: int, n_it: int) -> str:
+    lines = [
+        "# Table 1 against the exploration noise: units and size of σ",
+        "",
+        f"% change after {n_it} PI² iterations (kinematic model), learned vs LfD DMP, as in "
+        f"``results/apple/table1`` (6 human demonstrations of lfd_gym.human_demos seed {ds}, "
+        f"PI² seeds {list(seeds)}; mean over the demonstrations with its 95 % Student-t CI). "
+        "Units (``baselines.pi2.noise_scale``): **weight** = σ on the forcing-term weights of "
+        "Eq. (3) (the default, and the committed Table 1 at σ = 20); **displacement** = σ in mm "
+        "of the peak path change a single weight change produces (weight b explored with "
+        "σ / c_b, c_b its peak position response). Signs = how many of the 4 terms have the "
+        "paper's sign; in CI = how many of the paper's 4 values lie in our 95 % CI.",
+        "",
+        "| units | σ | cost | goal % | demo % | accel. % | total % | signs | in CI | "
+        "RMS to demo mm LfD -> learned | |p(N)-g| mm learned |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for (units, sigma, cost), sub in table.groupby(["noise_units", "noise_std", "cost"],
+                                                   sort=False):  # fmt: skip
+        sub = sub.set_index("term")
+        cells = [
+            f"{m:.1f} [{lo:.1f}, {hi:.1f}]"
+            for m, lo, hi in sub.loc[list(TERMS), ["mean", "ci95_low", "ci95_high"]].to_numpy()
+        ]
+        r = sub.iloc[0]
+        lines.append(
+            f"| {units} | {sigma:g} | {cost.upper()} | "
+            + " | ".join(cells)
+            + f" | {int(sub.agrees_with_paper_sign.sum())}/4 | {int(sub.paper_within_ci.sum())}/4"
+            f" | {r.demo_rms_mm_initial:.1f} -> {r.demo_rms_mm_learned:.1f} | "
+            f"{r.goal_distance_mm_learned:.3f} |"
+        )
+    for cost in COSTS:
+        paper = PAPER_TABLE1[cost]
+        lines.append(
+            f"| paper | 20 | {cost.upper()} | "
+            + " | ".join(f"{paper[t][0]:.1f} ({paper[t][1]:g})" for t in TERMS)
+            + " | 4/4 | | | |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _noise_units_figure(table: pd.DataFrame, path: str) -> None:
+    plt = _plt()
+    fig, axes = plt.subplots(2, 4, figsize=(15, 6.5))
+    order = ("distance_to_demo", "total", "distance_to_goal", "acceleration")
+    colors = {"weight": "tab:blue", "displacement": "tab:red"}
+    for row, cost in enumerate(COSTS):
+        for col, term in enumerate(order):
+            ax = axes[row, col]
+            for units in NOISE_UNITS:
+                sub = table[(table.cost == cost) & (table.term == term)
+                            & (table.noise_units == units)].sort_values("noise_std")  # fmt: skip
+                if sub.empty:
+                    continue
+                err = np.vstack([sub["mean"] - sub.ci95_low, sub.ci95_high - sub["mean"]])
+                ax.errorbar(sub.noise_std, sub["mean"], yerr=err, marker="o", ms=4, capsize=3,
+                            color=colors[units], label=_UNIT_TITLES[units])  # fmt: skip
+            paper = PAPER_TABLE1[cost][term][0]
+            ax.axhline(paper, color="k", ls="--", lw=1, label=f"paper ({paper:g} %)")
+            ax.axhline(0.0, color="gray", lw=0.5)
+            ax.axvline(20.0, color="gray", ls=":", lw=1)
+            ax.plot([20.0], [paper], marker="*", ms=12, color="k", ls="none")
+            ax.set_xscale("log")
+            if term in ("distance_to_goal", "acceleration"):
+                ax.set_yscale("symlog", linthresh=100.0)
+            ax.set_title(f"{cost.upper()}: {TERM_TITLES[term]}", fontsize=9)
+            ax.set_xlabel("σ (paper: 20)")
+            if col == 0:
+                ax.set_ylabel("% change, learned vs LfD")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle("Table 1 against exploration noise σ, two readings of its units "
+                 "(mean over 6 demonstrations, 95 % CI; star: the paper)")  # fmt: skip
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 # --------------------------------------------------------------------------- Table 2
@@ -577,7 +735,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         prog="python -m baselines.experiments.apple", description=__doc__.splitlines()[0]
     )
     parser.add_argument(
-        "experiment", choices=["table1", "table2", "figures", "success", "all", "index"]
+        "experiment",
+        choices=["table1", "table2", "figures", "success", "noise_units", "all", "index"],
     )
     parser.add_argument("--seeds", type=int, nargs="+", default=list(DEFAULT_SEEDS),
                         help="PI² seeds (table1, table2)")  # fmt: skip
@@ -605,6 +764,10 @@ def main(argv: Sequence[str] | None = None) -> None:
         out = args.out if (args.out and len(todo) == 1) else os.path.join(RESULTS, name)
         if name == "table1":
             print(table1(args.seeds, args.demo_seed, args.iterations, out, args.quiet).to_string())
+        elif name == "noise_units":
+            table = noise_units(NOISE_SWEEP, args.seeds, args.demo_seed, args.iterations, out,
+                                args.quiet)  # fmt: skip
+            print(table[["noise_units", "noise_std", "cost", "term", "mean"]].to_string())
         elif name == "table2":
             table = table2(args.demo, args.seeds, args.demo_seed, args.iterations, out, args.quiet)
             print(table.to_string())
