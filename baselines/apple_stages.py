@@ -30,6 +30,25 @@ closes the gripper for ``close_time`` s; success is ``info["is_success"]`` at th
 beyond the action box are clipped to it (the controller's speed limit). The robot starts at
 home without reset noise, as an industrial arm does.
 
+**Two success tests.** ``Execution.success`` is the env's ``info["is_success"]`` at the end
+of the closing (grasp site within 2 cm of the apple centre, up axis within 25 deg of the stem,
+both fingers on the apple, stem intact). It cannot tell a learned DMP from the LfD one: the
+LfD DMPs already end within 9 mm. :class:`StrictGraspTest` (``Execution.strict_success``) is
+the test a grasp engineer would sign off, judged *at the moment the fingers start to close*
+(the end of the movement, before the fingers can drag the fruit to the centre): the grasp site
+within 2 mm of the apple centre and the up axis within 10 deg of the stem; nothing touched the
+apple before the fingers closed (no finger swept into it); and after the closing both fingers
+hold it, the stem is intact and the apple still hangs from the tree (not knocked off: the
+detachment is the next sub-movement). Why 2 mm: the apple's position is known exactly here
+and the arm repeats to a fraction of a millimetre, so a larger error at the closing is the
+motion plan's own (the DMP not reaching its goal), not the positioning's; an error along the
+closing axis makes one finger arrive first and shove the fruit, one along the other axes closes
+the fingers off the equator. 2 mm is 5 % of the apple's radius. The experiments also report
+the verdict at 5, 10 and 20 mm, so a reader who would accept a coarser grasp can read it off.
+
+**Clearance** (:func:`finger_clearance`): the grasp planner's cost term that keeps the open
+gripper's fingers and palm a margin away from the apple while the hand approaches it.
+
 **Retargeting** (:func:`retarget`): a DMP learned for one apple reaches another by moving its
 goal to the new apple's grasp position (the weights and the start stay); the orientation target
 follows the new stem.
@@ -66,8 +85,11 @@ __all__ = [
     "Execution",
     "GraspTarget",
     "HardwareResult",
+    "StrictGraspTest",
     "dmp_via_points",
+    "finger_clearance",
     "grasp_rotation",
+    "gripper_gap",
     "hardware_stage",
     "measured_terms",
     "percent_change",
@@ -84,6 +106,18 @@ TRACK_GAIN = 2.0  # 1/s, position feedback of the via-point follower
 ORIENT_GAIN = 2.0  # 1/s, orientation feedback
 ORIENT_FRACTION = 0.5  # the grasp orientation is reached by this fraction of the movement
 TRACKING_TOLERANCE = 5.0  # mm, |measured - via point| the follower keeps (tested)
+STRICT_POSITION_TOLERANCE = 0.002  # m, grasp site to apple centre when the fingers close
+STRICT_ORIENTATION_TOLERANCE_DEG = 10.0  # deg, up axis to stem when the fingers close
+CLEARANCE_MARGIN = 10.0  # mm, free space kept between the apple and the open gripper
+# The open gripper in the grasp-site frame (mm; axes up, closing, approach), from
+# lfd_gym/assets/industrial_arm_body.xml: box centres and half sizes of both fingers (inner
+# faces 62 mm from the centre when open, 12 x 30 x 100 mm) and the palm; the apple's radius.
+_GRIPPER_BOXES_MM = np.array([
+    [[0.0, 68.0, -5.0], [15.0, 6.0, 50.0]],  # finger (one side)
+    [[0.0, -68.0, -5.0], [15.0, 6.0, 50.0]],  # finger (other side)
+    [[0.0, 0.0, -70.0], [25.0, 75.0, 15.0]],  # palm
+])  # fmt: skip
+_APPLE_RADIUS_MM = 40.0
 
 
 # --------------------------------------------------------------------------- targets
@@ -186,6 +220,11 @@ class Execution:
         Whether the gripper or arm touched the apple before the gripper closed.
     grasp_distance, grasp_angle : float
         Final grasp-site to apple distance (m) and up-axis to stem angle (rad).
+    close_distance, close_angle : float
+        The same at the moment the fingers start to close (the end of the movement); NaN if
+        the run stopped before.
+    strict_success : bool
+        :class:`StrictGraspTest` (the executor's) passed.
     """
 
     via_points: np.ndarray = field(repr=False)
@@ -198,11 +237,51 @@ class Execution:
     touched_early: bool
     grasp_distance: float
     grasp_angle: float
+    close_distance: float = math.nan
+    close_angle: float = math.nan
+    strict_success: bool = False
 
     @property
     def tracking_error(self) -> float:
         """Largest |measured - via point| over the 24 via points (mm)."""
         return float(np.linalg.norm(self.measured - self.via_points, axis=1).max())
+
+
+@dataclass(frozen=True)
+class StrictGraspTest:
+    """A grasp test judged when the fingers close (see the module docstring for why).
+
+    Attributes
+    ----------
+    position_tolerance : float
+        m, grasp site to apple centre at the moment the fingers start to close (0.002).
+    orientation_tolerance_deg : float
+        deg, gripper up axis to stem at that moment (10).
+
+    The test passes when the env's own success holds at the end, nothing touched the apple
+    before the closing, the apple still hangs from the tree, and both errors at the closing are
+    within their tolerances.
+    """
+
+    position_tolerance: float = STRICT_POSITION_TOLERANCE
+    orientation_tolerance_deg: float = STRICT_ORIENTATION_TOLERANCE_DEG
+
+    def __post_init__(self) -> None:
+        _positive("position_tolerance", self.position_tolerance)
+        _positive("orientation_tolerance_deg", self.orientation_tolerance_deg)
+
+    def passed(
+        self, *, success: bool, touched_early: bool, stem_attached: bool,
+        close_distance: float, close_angle: float,
+    ) -> bool:  # fmt: skip
+        """Whether a grasp with these outcomes passes (NaN errors fail)."""
+        return bool(
+            success
+            and not touched_early
+            and stem_attached
+            and close_distance <= self.position_tolerance
+            and close_angle <= math.radians(self.orientation_tolerance_deg)
+        )
 
 
 class ArmExecutor:
@@ -223,6 +302,8 @@ class ArmExecutor:
         Fraction of T over which the gripper turns to its grasp orientation.
     supported : bool
         The env's supported condition (the stem cannot break).
+    strict_test : StrictGraspTest
+        The test behind ``Execution.strict_success`` (default tolerances 2 mm, 10 deg).
 
     Examples
     --------
@@ -245,6 +326,7 @@ class ArmExecutor:
         orient_gain: float = ORIENT_GAIN,
         orient_fraction: float = ORIENT_FRACTION,
         supported: bool = False,
+        strict_test: StrictGraspTest | None = None,
     ) -> None:
         self.duration = _positive("duration", duration)
         self.n_points = _positive_int("n_points", n_points)
@@ -256,6 +338,9 @@ class ArmExecutor:
         self.track_gain = _positive("track_gain", track_gain)
         self.orient_gain = _positive("orient_gain", orient_gain)
         self.orient_fraction = _positive("orient_fraction", orient_fraction)
+        if strict_test is not None and not isinstance(strict_test, StrictGraspTest):
+            raise TypeError(f"strict_test must be a StrictGraspTest, got {strict_test!r}")
+        self.strict_test = strict_test or StrictGraspTest()
         self.env = gym.make(
             ENV_ID, supported=supported, reset_noise_scale=0.0, terminate_on_success=False
         ).unwrapped
@@ -318,8 +403,11 @@ class ArmExecutor:
         measured = [path[0]]
         touched = False
         info: dict = {}
+        close_distance = close_angle = math.nan
         for k in range(n_move + self._n_close):
             t = k * dt
+            if k == n_move:  # the fingers start to close now
+                close_distance, close_angle = env.grasp_errors()
             if k < n_move:
                 i = k // self._per_via
                 frac = (t - i * h) / h
@@ -343,18 +431,107 @@ class ArmExecutor:
             if truncated:  # a physics blow-up: the arm stopped
                 break
         measured += [path[-1]] * (self.n_points - len(measured))
+        success = bool(info.get("is_success", False))
+        strict = self.strict_test.passed(
+            success=success, touched_early=touched, stem_attached=bool(env.stem_attached),
+            close_distance=close_distance, close_angle=close_angle,
+        )  # fmt: skip
         return Execution(
             via_points=via_mm,
             measured=1000.0 * np.array(measured),
             path=1000.0 * np.array(path),
-            success=bool(info.get("is_success", False)),
+            success=success,
             grasped=bool(info.get("grasped", False)),
             stem_attached=bool(env.stem_attached),
             stem_intact=bool(env.stem_intact),
             touched_early=touched,
             grasp_distance=float(info.get("grasp_distance", math.nan)),
             grasp_angle=float(info.get("grasp_angle", math.nan)),
+            close_distance=float(close_distance),
+            close_angle=float(close_angle),
+            strict_success=strict,
         )
+
+
+# --------------------------------------------------------------------------- clearance
+
+
+def gripper_gap(positions_mm: np.ndarray, target: GraspTarget) -> np.ndarray:
+    """Free space between the apple and the open gripper at grasp-site positions (mm).
+
+    The apple centre is expressed in the grasp frame (``target.rotation()``; the controller has
+    turned the gripper to it by mid-movement, and only the end of the path comes near the
+    apple) and its distance to the nearest of the open gripper's boxes (both fingers, inner
+    faces 62 mm from the centre, 12 x 30 x 100 mm, and the palm; from the MJCF) less the
+    apple's radius (40 mm) is the gap: negative where a box would be inside the apple. At the
+    grasp pose itself (the site at the centre) the gap is 15 mm: the palm is 55 mm behind the
+    centre (the fingers' play is 22 mm on each side).
+
+    Parameters
+    ----------
+    positions_mm : array, shape (..., 3)
+        Grasp-site positions (mm, robot base), finite.
+    target : GraspTarget
+
+    Returns
+    -------
+    gap : array, shape (...)
+        mm.
+    """
+    P = np.asarray(positions_mm, dtype=float)
+    if P.ndim < 1 or P.shape[-1] != 3 or not np.all(np.isfinite(P)):
+        raise ValueError(f"positions_mm must be finite with shape (..., 3), got shape {P.shape}")
+    rel = (target.goal_mm - P) @ target.rotation()  # apple centre: up, closing, approach
+    centres, halves = _GRIPPER_BOXES_MM[:, 0], _GRIPPER_BOXES_MM[:, 1]
+    outside = np.maximum(np.abs(rel[..., None, :] - centres) - halves, 0.0)  # (..., 3 boxes, 3)
+    return np.sqrt((outside**2).sum(axis=-1)).min(axis=-1) - _APPLE_RADIUS_MM
+
+
+def finger_clearance(
+    positions_mm: np.ndarray,
+    target: GraspTarget,
+    *,
+    margin: float = CLEARANCE_MARGIN,
+    n_sub: int = 8,
+) -> np.ndarray:
+    """Clearance cost of a grasp-site path: how far the open gripper intrudes on the apple.
+
+    The grasp planner's term: ``max(0, margin − gap)²`` (mm²) with the gap of
+    :func:`gripper_gap`, zero while the fingers and the palm keep ``margin`` mm from the apple's
+    surface, growing quadratically inside the clearance. The arm moves linearly between via
+    points, so sample i > 0 carries the worst of ``n_sub`` points on the segment from sample
+    i − 1 to i (sample 0 its own). A margin under 15 mm costs nothing at the grasp pose.
+
+    Parameters
+    ----------
+    positions_mm : array, shape (..., n_steps, 3)
+        Grasp-site positions (mm, robot base) at the samples.
+    target : GraspTarget
+        The apple and the grasp orientation.
+    margin : float
+        mm of free space to keep (10), >= 0.
+    n_sub : int
+        Points per segment (8).
+
+    Returns
+    -------
+    cost : array, shape (..., n_steps)
+        mm².
+    """
+    P = np.asarray(positions_mm, dtype=float)
+    if P.ndim < 2 or P.shape[-1] != 3 or P.shape[-2] < 1 or not np.all(np.isfinite(P)):
+        raise ValueError(
+            f"positions_mm must be finite with shape (..., n_steps, 3), got shape {P.shape}"
+        )
+    margin = float(margin)
+    if not (np.isfinite(margin) and margin >= 0):
+        raise ValueError(f"margin must be a finite number >= 0 (mm), got {margin!r}")
+    n_sub = _positive_int("n_sub", n_sub)
+    u = np.arange(1, n_sub + 1) / n_sub  # points on each segment, its end included
+    prev = np.concatenate([P[..., :1, :], P[..., :-1, :]], axis=-2)
+    pts = prev[..., None, :] + u[:, None] * (P - prev)[..., None, :]  # (..., N, n_sub, 3)
+    gap = gripper_gap(pts, target)
+    return (np.maximum(margin - gap, 0.0) ** 2).max(axis=-1)
 
 
 # --------------------------------------------------------------------------- stages
@@ -372,6 +549,8 @@ def simulation_stage(
     n_rollouts: int = N_ROLLOUTS,
     noise_std: float = NOISE_STD,
     noise_units: str = DEFAULT_NOISE_UNITS,
+    clearance: GraspTarget | None = None,
+    clearance_margin: float = CLEARANCE_MARGIN,
 ) -> KinematicResult:
     """LfD and the simulation stage: ``optimise_kinematic`` from the robot's start and goal.
 
@@ -391,6 +570,11 @@ def simulation_stage(
         PI² settings (10 roll-outs, σ = 20).
     noise_units : {"weight", "displacement"}
         Units of σ (``baselines.pi2.noise_scale``).
+    clearance : GraspTarget, optional
+        Add the grasp planner's clearance term for this apple (:func:`finger_clearance`,
+        normalised and equally weighted like the paper's terms); default none (the paper).
+    clearance_margin : float
+        Its margin (mm).
 
     Returns
     -------
@@ -402,6 +586,9 @@ def simulation_stage(
         demo, _vector("goal", goal, demo.shape[1]), cost, n_iterations, seed=seed,
         y0=_vector("y0", y0, demo.shape[1]), duration=duration, n_rollouts=n_rollouts,
         noise_std=noise_std, noise_units=noise_units,
+        extra_cost=None if clearance is None else (
+            lambda Y: finger_clearance(Y, clearance, margin=clearance_margin)
+        ),
     )  # fmt: skip
 
 

@@ -729,6 +729,7 @@ def optimise_kinematic(
     n_substeps: int = N_SUBSTEPS,
     backend: str = "vectorised",
     noise_units: str = DEFAULT_NOISE_UNITS,
+    extra_cost: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> KinematicResult:
     """The apple paper's simulation stage: LfD DMPs, then PI² on the kinematic model.
 
@@ -768,6 +769,13 @@ def optimise_kinematic(
     noise_units : {"weight", "displacement"}
         Units of ``noise_std`` (:func:`noise_scale`): on the weights (bit-for-bit the runs
         before the option existed) or in mm of path change.
+    extra_cost : callable, optional
+        A further cost term of the positions, ``extra_cost(Y : array, shape (n_rollouts,
+        n_steps, n_dims)) -> array, shape (n_rollouts, n_steps)``, >= 0 (e.g. the grasp
+        planner's clearance, ``baselines.apple_stages.finger_clearance``). Like the paper's
+        terms it is normalised by its maximum over the iteration's roll-outs and N, and it is
+        added to every axis's per-step cost ("normalized and equally weighted"). It is not
+        part of the reported Table 1 terms. Vectorised backend only.
 
     Returns
     -------
@@ -781,6 +789,8 @@ def optimise_kinematic(
         raise ValueError(f"cost must be one of {COST_KINDS}, got {cost!r}")
     if backend not in ("vectorised", "loop"):
         raise ValueError(f'backend must be "vectorised" or "loop", got {backend!r}')
+    if extra_cost is not None and (backend != "vectorised" or not callable(extra_cost)):
+        raise ValueError('extra_cost must be a callable, with backend="vectorised"')
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
         raise ValueError(f"seed must be an int, got {seed!r}")
     n_iterations = _positive_int("n_iterations", n_iterations)
@@ -818,7 +828,16 @@ def optimise_kinematic(
         def cost_fn(W: np.ndarray) -> np.ndarray:
             PA = W @ maps_t + offsets  # (K, D, 2N)
             raw = _raw_terms(PA[..., :n_steps], PA[..., n_steps:], demo_t, goal, dt, cost)
-            return _normalised_costs(*raw, norm, maxima[it]).swapaxes(1, 2)
+            q = _normalised_costs(*raw, norm, maxima[it])
+            if extra_cost is not None:
+                c = np.asarray(extra_cost(PA[..., :n_steps].swapaxes(1, 2)), dtype=float)
+                if c.shape != (W.shape[0], n_steps) or not np.all(np.isfinite(c) & (c >= 0)):
+                    raise ValueError(
+                        f"extra_cost must return finite values >= 0 of shape "
+                        f"({W.shape[0]}, {n_steps}), got shape {c.shape}"
+                    )
+                q = q + (c * _safe_inverse(np.asarray(n_steps * c.max())))[:, None, :]
+            return q.swapaxes(1, 2)
 
         for it in range(n_iterations):
             learner.step(cost_fn)

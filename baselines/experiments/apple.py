@@ -55,9 +55,12 @@ from scipy import stats
 from baselines.apple_stages import (
     DURATION,
     N_POINTS,
+    STRICT_ORIENTATION_TOLERANCE_DEG,
+    STRICT_POSITION_TOLERANCE,
     ArmExecutor,
     GraspTarget,
     dmp_via_points,
+    gripper_gap,
     hardware_stage,
     measured_terms,
     percent_change,
@@ -634,11 +637,30 @@ def figures(demo_name: str, seed: int, demo_seed: int, n_iterations: int, out: s
 # --------------------------------------------------------------------------- success
 
 
+STRICT_TOLERANCES_MM = (2.0, 5.0, 10.0, 20.0)  # the strict test's curve over its tolerance
+#: Stages added by ``--clearance``: (name, noise units, σ, with the clearance term).
+CLEARANCE_STAGES = (
+    ("sim_clear", "weight", NOISE_STD, True),
+    ("sim_mm", "displacement", 2.0, False),
+    ("sim_clear_mm", "displacement", 2.0, True),
+)
+
+
 def success(
     demo_names: Sequence[str], n_apples: int, cost: str, seed: int, demo_seed: int,
-    n_iterations: int, out: str, quiet: bool = False,
+    n_iterations: int, out: str, quiet: bool = False, strict: bool = False,
+    clearance_margin: float | None = None,
 ) -> pd.DataFrame:  # fmt: skip
-    """Grasp success over ``n_apples`` randomised apples for each stage's DMP."""
+    """Grasp success over ``n_apples`` randomised apples for each stage's DMP.
+
+    ``strict`` adds the strict test (``baselines.apple_stages.StrictGraspTest``) beside the
+    env's, and its curve over the position tolerance; ``clearance_margin`` (mm) adds the
+    simulation stages of ``CLEARANCE_STAGES`` (with the clearance cost term, and/or the noise
+    in mm of path change) and a figure of the gripper-apple gap per demonstration
+    (``clearance_<demo>.png``). Either writes the strict tables.
+    """
+    strict = strict or clearance_margin is not None
+    os.makedirs(out, exist_ok=True)
     t0 = time.perf_counter()
     demos = human_demonstrations(demo_seed)
     executor = ArmExecutor()
@@ -649,6 +671,16 @@ def success(
     for name in demo_names:
         demo = _pick(demos, name)
         stages = _stage_runs(executor, demo, y0, cost, seed, n_iterations)
+        if clearance_margin is not None:
+            for stage, units, sigma, with_clearance in CLEARANCE_STAGES:
+                stages["weights"][stage] = simulation_stage(
+                    demo.trajectory, y0, _default_target(demo).goal_mm, cost=cost,
+                    n_iterations=n_iterations, seed=seed, noise_std=sigma, noise_units=units,
+                    clearance=_default_target(demo) if with_clearance else None,
+                    clearance_margin=clearance_margin,
+                ).weights_learned  # fmt: skip
+            _clearance_figure(executor, demo, y0, stages["weights"], clearance_margin,
+                              os.path.join(out, f"clearance_{name}.png"))  # fmt: skip
         bar.update()
         targets = executor.sample_targets(n_apples, APPLE_SEED, demo.approach)
         for i, target in enumerate(targets):
@@ -665,6 +697,11 @@ def success(
                     "touched_early": run.touched_early, "grasp_distance_m": run.grasp_distance,
                     "grasp_angle_deg": math.degrees(run.grasp_angle),
                     "end_to_goal_mm": dist_goal, "tracking_mm": run.tracking_error,
+                    **({"strict_success": run.strict_success,
+                        "close_distance_mm": 1000 * run.close_distance,
+                        "close_angle_deg": math.degrees(run.close_angle),
+                        "min_gap_mm": float(gripper_gap(run.path, target).min())}
+                       if strict else {}),
                 })  # fmt: skip
             bar.update()
     bar.close()
@@ -681,18 +718,39 @@ def success(
             "stem_torn": int((~sub.stem_intact).sum()),
             "median_end_to_goal_mm": float(sub.end_to_goal_mm.median()),
         })  # fmt: skip
+        if strict:
+            ks = int(sub.strict_success.sum())
+            slo, shi = _wilson(ks, n)
+            base = (sub.success & ~sub.touched_early & sub.stem_attached
+                    & (sub.close_angle_deg <= STRICT_ORIENTATION_TOLERANCE_DEG))  # fmt: skip
+            summary[-1].update({
+                "strict_successes": ks, "strict_rate": ks / n, "strict_wilson95_low": slo,
+                "strict_wilson95_high": shi,
+                **{f"strict_at_{tol:g}mm": int((base & (sub.close_distance_mm <= tol)).sum())
+                   for tol in STRICT_TOLERANCES_MM},
+                "median_close_distance_mm": float(sub.close_distance_mm.median()),
+                "max_close_angle_deg": float(sub.close_angle_deg.max()),
+                "median_min_gap_mm": float(sub.min_gap_mm.median()),
+            })  # fmt: skip
     table = pd.DataFrame(summary)
     os.makedirs(out, exist_ok=True)
     _write(out, "runs.csv", runs.to_csv(index=False))
     _write(out, "success.csv", table.to_csv(index=False))
-    _write(out, "success.md", _success_markdown(table, cost, seed, demo_seed, n_apples))
+    if strict:
+        _write(out, "success.md", _success_strict_markdown(table, cost, seed, demo_seed, n_apples,
+                                                           clearance_margin))  # fmt: skip
+    else:
+        _write(out, "success.md", _success_markdown(table, cost, seed, demo_seed, n_apples))
     write_meta(
         out, command=_command(), seeds=[seed, *range(APPLE_SEED, APPLE_SEED + n_apples)],
         wall_time_s=time.perf_counter() - t0,
         extra={"demos": list(demo_names), "cost": cost, "demo_seed": demo_seed,
                "pi2_seed": seed, "apple_reset_seeds": [APPLE_SEED, APPLE_SEED + n_apples - 1],
                "n_iterations_sim": n_iterations, "n_iterations_hw": 2,
-               "env_id": "lfd_gym/AppleReach-v0"},
+               "env_id": "lfd_gym/AppleReach-v0", "strict": strict,
+               "strict_position_tolerance_m": STRICT_POSITION_TOLERANCE,
+               "strict_orientation_tolerance_deg": STRICT_ORIENTATION_TOLERANCE_DEG,
+               "clearance_margin_mm": clearance_margin},
     )  # fmt: skip
     return table
 
@@ -727,6 +785,101 @@ def _success_markdown(table: pd.DataFrame, cost: str, seed: int, ds: int, n: int
     return "\n".join(lines) + "\n"
 
 
+_STAGE_TITLES = {
+    "lfd": "LfD only", "sim": "after simulation", "hw": "after simulation + 2 MuJoCo iterations",
+    "sim_clear": "after simulation with the clearance term",
+    "sim_mm": "after simulation, σ = 2 mm of path change",
+    "sim_clear_mm": "after simulation with the clearance term, σ = 2 mm of path change",
+}  # fmt: skip
+
+
+def _success_strict_markdown(
+    table: pd.DataFrame, cost: str, seed: int, ds: int, n: int, margin: float | None
+) -> str:
+    tols = " / ".join(f"{t:g}" for t in STRICT_TOLERANCES_MM)
+    lines = [
+        "# Reach-to-grasp success on lfd_gym/AppleReach-v0: the env's test and a strict one",
+        "",
+        f"{n} apples drawn from the env's randomisation region (reset seeds {APPLE_SEED}.."
+        f"{APPLE_SEED + n - 1}), DMPs learned for the default apple ({cost.upper()} cost, PI² "
+        f"seed {seed}, demonstrations of lfd_gym.human_demos seed {ds}) and retargeted by "
+        "moving the goal, as in ``results/apple/success``. **env test**: "
+        '``info["is_success"]`` after the closing (grasp site within 2 cm of the apple centre, '
+        "up axis within 25 deg of the stem, both fingers on the apple, stem intact). **strict "
+        "test** (``baselines.apple_stages.StrictGraspTest``), judged at the moment the fingers "
+        f"start to close: grasp site within {1000 * STRICT_POSITION_TOLERANCE:g} mm of the "
+        f"apple centre and up axis within {STRICT_ORIENTATION_TOLERANCE_DEG:g} deg of the stem; "
+        "nothing touched the apple before the closing; after it the env test holds and the "
+        "apple still hangs from the tree. The strict test's curve over its position tolerance "
+        f"({tols} mm, the other conditions unchanged) shows how much the verdict rests on the "
+        f"{1000 * STRICT_POSITION_TOLERANCE:g} mm. Gap = free space between the open gripper "
+        "(fingers, palm) and the apple along the executed path "
+        "(``baselines.apple_stages.gripper_gap``; negative = inside the apple)."
+        + (f" Clearance term: margin {margin:g} mm (``finger_clearance``)." if margin else ""),
+        "",
+        "| demo | stage | env test | strict test [95 % CI] | strict at " + tols + " mm | "
+        "touched before closing | knocked off | median error at closing mm | "
+        "max angle at closing deg | median min gap mm |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in table.iterrows():
+        curve = " / ".join(str(int(r[f"strict_at_{t:g}mm"])) for t in STRICT_TOLERANCES_MM)
+        lines.append(
+            f"| {r.demo} | {_STAGE_TITLES[r.stage]} | {r.successes}/{r.apples} | "
+            f"{r.strict_successes}/{r.apples} [{r.strict_wilson95_low:.2f}, "
+            f"{r.strict_wilson95_high:.2f}] | {curve} | {r.touched_early} | {r.knocked_off} | "
+            f"{r.median_close_distance_mm:.2f} | {r.max_close_angle_deg:.1f} | "
+            f"{r.median_min_gap_mm:.1f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _clearance_figure(
+    executor: ArmExecutor, demo: HumanDemo, y0: np.ndarray, weights: dict, margin: float,
+    path: str,
+) -> None:  # fmt: skip
+    """The gripper-apple gap along each stage's executed path, and the path near the apple."""
+    plt = _plt()
+    target = _default_target(demo)
+    goal = target.goal_mm
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    colors = {"lfd": "tab:blue", "sim": "tab:red", "hw": "tab:orange", "sim_clear": "tab:green",
+              "sim_mm": "tab:purple", "sim_clear_mm": "tab:olive"}  # fmt: skip
+    R = target.rotation()
+    for stage, w in weights.items():
+        run = executor.execute(dmp_via_points(w, y0, goal), target)
+        t = np.arange(run.path.shape[0]) * executor.env.dt
+        gap = gripper_gap(run.path, target)
+        label = (f"{_STAGE_TITLES[stage]}: env {'ok' if run.success else 'fail'}, strict "
+                 f"{'ok' if run.strict_success else 'fail'}")  # fmt: skip
+        axes[0].plot(t, gap, color=colors[stage], label=label)
+        rel = (run.path - goal) @ R  # grasp site relative to the apple: up, closing, approach
+        axes[1].plot(rel[:, 2], rel[:, 1], color=colors[stage])
+        axes[2].plot(rel[:, 2], rel[:, 0], color=colors[stage])
+    axes[0].axhline(0.0, color="k", lw=0.8)
+    axes[0].axhline(margin, color="gray", ls="--", lw=0.8, label=f"clearance margin {margin:g} mm")
+    axes[0].set_ylim(-45, 120)
+    axes[0].set_xlabel("t (s)")
+    axes[0].set_ylabel("gap open gripper - apple (mm)")
+    axes[0].legend(fontsize=7)
+    for ax, (j, name) in zip(axes[1:], ((1, "closing"), (0, "up")), strict=True):
+        ax.add_patch(plt.Circle((0, 0), 40.0, color="darkred", alpha=0.3))
+        for c, h in (((68.0, -5.0), (6.0, 50.0)), ((-68.0, -5.0), (6.0, 50.0))):
+            if j == 1:  # finger outlines at the grasp pose, relative to the apple
+                ax.add_patch(plt.Rectangle((c[1] - h[1], c[0] - h[0]), 2 * h[1], 2 * h[0],
+                                           fill=False, ls=":", color="k"))  # fmt: skip
+        ax.set_xlim(-250, 60)
+        ax.set_ylim(-150, 150)
+        ax.set_aspect("equal")
+        ax.set_xlabel("grasp site - apple along the approach axis (mm)")
+        ax.set_ylabel(f"... along the {name} axis (mm)")
+    axes[1].set_title("path near the apple (fingers dotted at the grasp)", fontsize=9)
+    fig.suptitle(f"Demonstration {demo.name}, default apple: does the open gripper clear it?")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 # --------------------------------------------------------------------------- CLI
 
 
@@ -750,6 +903,15 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--iterations", type=int, default=5000, help="simulated PI² iterations")
     parser.add_argument("--out", default=None, help="output directory (one experiment)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--strict", action="store_true",
+                        help="success: add the strict grasp test (StrictGraspTest)")  # fmt: skip
+    parser.add_argument(
+        "--clearance",
+        type=float,
+        default=None,
+        metavar="MM",
+        help="success: add a stage with the clearance cost term (margin, mm)",
+    )
     args = parser.parse_args(argv)
     words = list(sys.argv[1:] if argv is None else argv)
     _COMMAND["line"] = " ".join(["python -m baselines.experiments.apple", *words])
@@ -775,7 +937,8 @@ def main(argv: Sequence[str] | None = None) -> None:
             figures(args.demo, args.seed, args.demo_seed, args.iterations, out)
         else:
             print(success(args.demos, args.apples, args.cost, args.seed, args.demo_seed,
-                          args.iterations, out, args.quiet).to_string())  # fmt: skip
+                          args.iterations, out, args.quiet, args.strict,
+                          args.clearance).to_string())  # fmt: skip
     if not (args.out and len(todo) == 1):  # a run into --out leaves results/apple alone
         write_index(RESULTS)
 
