@@ -20,8 +20,10 @@ Choices the paper leaves open (documented here so code and results can be checke
 * **τ is a rate.** The paper writes 1/τ on the left-hand side, so τ multiplies time. The default
   is τ = 1/T for a movement of duration T: the phase then runs from s(0) = 1 to
   s(T) = exp(−α) whatever T is, and f and the weights w are in *position units* (per normalised
-  time squared). The paper's exploration noise, N(0, 1) × 20 on the weights, is meant in these
-  units; with the Motoman's robot-base coordinates that is millimetres.
+  time squared): a weight change Δw moves the path by about Δw / (α_v β_v) times the basis's
+  share of the movement, so the paper's exploration noise, N(0, 1) × 20 on the weights, moves
+  the path by a fraction of a millimetre (``baselines.pi2.noise_scale`` offers σ in mm of path
+  change instead, and says which reading the evidence supports).
 * **Constants** (the paper gives none): the customary α_v = 25, β_v = α_v / 4 = 6.25 (critical
   damping) and α = 4.6, so that s(T) = exp(−4.6) ≈ 0.01 and f has vanished at the end.
 * **No (g − y0) factor in f**, exactly as Eq. (3) is printed: a moved goal shifts the movement

@@ -21,6 +21,14 @@ Gaussian activations. With R ∝ I the control-cost matrix cancels from M, so M 
 projection on g_i; the control-cost term ½ θᵀRθ of the cost-to-go is left out (the apple paper's
 costs have none). When all S_k(i) are equal the weights are uniform.
 
+**Units of the noise** (``noise_units``, :func:`noise_scale`). ``"weight"`` (the default): σ is
+on the weights themselves, f = φ·w in the acceleration units of Eq. (1), so σ = 20 moves the
+path by at most 20 / (α_v β_v) ≈ 0.13 mm per weight. ``"displacement"``: σ in mm of the peak
+path change a single weight change produces (weight b explored with σ / c_b, c_b its peak
+position response); the noise covariance is then Σ = σ² diag(1 / c_b²) and the projection
+M(i) = Σ g_i g_iᵀ / (g_iᵀ Σ g_i) (R⁻¹ ∝ Σ in Theodorou et al. 2010), the isotropic formula
+above when all c_b are equal.
+
 ``variant="pibb"`` is PI^BB (Stulp & Sigaud 2012): the same exponential weighting of the whole
 episode's cost S_k = Σ_i q_k(i), and one update of the whole parameter vector, δθ = Σ_k P_k ε_k.
 
@@ -155,12 +163,23 @@ def noise_scale(dmp: DMP, units: str) -> np.ndarray | None:
 
     Notes
     -----
-    Why two readings. Eq. (1) puts f(s) beside the spring α_v β_v (g − p): a weight change Δw
-    shifts the position by about Δw / (α_v β_v) = Δw / 156 times the basis's share of the
-    movement, so σ = 20 on the weights moves the path by a fraction of a millimetre. The paper
-    chose its σ = 20 "by trial and error" and its paths moved far from the demonstrations
-    (+47.9 % and +166.6 % distance to the demonstration, Table 1), which fits σ meant as a
-    displacement in the robot's millimetres better than σ on the weights.
+    Why two readings, and why ``"weight"`` is the default. Eq. (1) puts f(s) beside the spring
+    α_v β_v (g − p): a weight change Δw shifts the position by about Δw / (α_v β_v) = Δw / 156
+    times the basis's share of the movement, so σ = 20 on the weights moves the path by a
+    fraction of a millimetre, while the paper's paths moved far from the demonstrations
+    (+47.9 % MSA, +166.6 % MCA distance to the demonstration, Table 1). The displacement
+    reading makes σ = 20 mean 20 mm. Measured (``python -m baselines.experiments.apple
+    noise_units``, results/apple/noise_units: 6 demonstrations x 5 seeds, 5000 iterations):
+    at the paper's σ = 20 the weight reading has the paper's sign in all 4 terms of both costs
+    (goal −100 %, demonstration +3.9 % / +5.8 %, acceleration −5.9 % / −22.6 %, total −69 % /
+    −72 %); the displacement reading has it in 1 of 4 (the goal error grows from 4.7 mm to
+    7.9 mm, the acceleration by +598 % / +514 %, and the path moves *towards* the
+    demonstration, −56 %). No σ in either reading gives the paper's distance to the
+    demonstration with the goal and acceleration improving: the only positive demonstration
+    changes of that size (+198 % / +210 %, σ = 200 mm) come with the goal error 84 mm and the
+    total cost +370 %. So the evidence supports the weight reading for Table 1; the
+    displacement reading is the one under which PI² can reshape a path by centimetres (the
+    B-side clearance fix of results/apple/success_strict_clearance).
     """
     if units not in NOISE_UNITS:
         raise ValueError(f"noise_units must be one of {NOISE_UNITS}, got {units!r}")

@@ -18,14 +18,22 @@ Markdown + CSV (or PNG) and ``meta.json`` into its own directory under ``results
             and executed on the arm).
 ``success`` Reach-to-grasp success on ``AppleReach-v0`` over ``--apples`` randomised apples for
             the DMPs after each stage, learned for the default apple and retargeted to each new
-            apple by moving the DMP goal to the new apple's grasp position.
-``all``     All of the above with their defaults.
+            apple by moving the DMP goal to the new apple's grasp position. ``--strict`` adds
+            the strict grasp test (``baselines.apple_stages.StrictGraspTest``: pose error at
+            the moment the fingers close, no contact before, apple still hanging) beside the
+            env's; ``--clearance MM`` adds simulation stages with the grasp planner's clearance
+            term and/or σ in mm of path change (``CLEARANCE_STAGES``) and a gap figure.
+``noise_units`` Table 1 for σ in ``NOISE_SWEEP`` in each unit of the exploration noise
+            (``baselines.pi2.noise_scale``: on the weights, or in mm of path change), with a
+            PNG of the four terms against σ and the paper's values marked.
+``all``     table1, table2, figures and success with their defaults.
 
 Robot start y0: the grasp site at the arm's home posture; goal g: the apple's centre (where the
 grasp site must be); T = 46 s, N = 24 (the paper). Costs and PI² settings as the paper
 (10 roll-outs, σ = 20, 5000 simulated and 2 hardware iterations).
 
-Usage: ``python -m baselines.experiments.apple {table1,table2,figures,success,all} [options]``
+Usage: ``python -m baselines.experiments.apple {table1,table2,figures,success,noise_units,all}
+[options]``
 
 The committed results (one core; wall times in each meta.json)::
 
@@ -35,6 +43,11 @@ The committed results (one core; wall times in each meta.json)::
     python -m baselines.experiments.apple success     # results/apple/success, ~4.5 min
     python -m baselines.experiments.apple success --demos B-front B-side C-front C-side \
         --out results/apple/success_other_demos       # ~9 min
+    python -m baselines.experiments.apple noise_units # results/apple/noise_units, ~4.5 min CPU
+    python -m baselines.experiments.apple success --strict --demos A-front C-front \
+        --out results/apple/success_strict
+    python -m baselines.experiments.apple success --strict --clearance 10 --demos B-side \
+        --out results/apple/success_strict_clearance
 """
 
 from __future__ import annotations

@@ -4,6 +4,7 @@ planner's clearance term (``gripper_gap``, ``finger_clearance``)."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -175,3 +176,22 @@ def test_clearance_grows_inside_the_margin():
     a, b = target.goal_mm, target.goal_mm + 136.0 * closing
     np.testing.assert_allclose(gripper_gap(np.stack([a, b]), target), [15.0, 22.0], atol=1e-9)
     assert finger_clearance(np.stack([a, b]), target)[1] > 100.0
+
+
+# --------------------------------------------------------------------------- commands
+
+
+@pytest.mark.slow
+def test_noise_units_command_writes_table_figure_and_meta(tmp_path):
+    from baselines.experiments.apple import noise_units
+
+    sweep = {"weight": (20.0,), "displacement": (2.0, 20.0)}
+    table = noise_units(sweep, [0], 0, 10, str(tmp_path), quiet=True)
+    assert len(table) == 3 * 2 * 4  # (units, sigma) x costs x terms
+    md = (tmp_path / "noise_units.md").read_text()
+    assert md.count("| displacement | 20 | MSA |") == 1 and "| paper | 20 | MCA |" in md
+    meta = json.loads((tmp_path / "meta.json").read_text())
+    assert meta["sweep"] == {"weight": [20.0], "displacement": [2.0, 20.0]}
+    assert meta["default_noise_units"] == "weight"
+    for name in ("noise_units.csv", "noise_units.png", "runs.csv"):
+        assert (tmp_path / name).stat().st_size > 0
