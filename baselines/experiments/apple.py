@@ -45,9 +45,11 @@ The committed results (one core; wall times in each meta.json)::
         --out results/apple/success_other_demos       # ~9 min
     python -m baselines.experiments.apple noise_units # results/apple/noise_units, ~4.5 min CPU
     python -m baselines.experiments.apple success --strict --demos A-front C-front \
-        --out results/apple/success_strict
+        --out results/apple/success_strict            # ~5 min CPU
+    python -m baselines.experiments.apple success --strict --demos A-side B-front C-side \
+        --out results/apple/success_strict_other_demos  # ~6.5 min CPU
     python -m baselines.experiments.apple success --strict --clearance 10 --demos B-side \
-        --out results/apple/success_strict_clearance
+        --out results/apple/success_strict_clearance  # ~5 min CPU
 """
 
 from __future__ import annotations
