@@ -18,14 +18,22 @@ Markdown + CSV (or PNG) and ``meta.json`` into its own directory under ``results
             and executed on the arm).
 ``success`` Reach-to-grasp success on ``AppleReach-v0`` over ``--apples`` randomised apples for
             the DMPs after each stage, learned for the default apple and retargeted to each new
-            apple by moving the DMP goal to the new apple's grasp position.
-``all``     All of the above with their defaults.
+            apple by moving the DMP goal to the new apple's grasp position. ``--strict`` adds
+            the strict grasp test (``baselines.apple_stages.StrictGraspTest``: pose error at
+            the moment the fingers close, no contact before, apple still hanging) beside the
+            env's; ``--clearance MM`` adds simulation stages with the grasp planner's clearance
+            term and/or σ in mm of path change (``CLEARANCE_STAGES``) and a gap figure.
+``noise_units`` Table 1 for σ in ``NOISE_SWEEP`` in each unit of the exploration noise
+            (``baselines.pi2.noise_scale``: on the weights, or in mm of path change), with a
+            PNG of the four terms against σ and the paper's values marked.
+``all``     table1, table2, figures and success with their defaults.
 
 Robot start y0: the grasp site at the arm's home posture; goal g: the apple's centre (where the
 grasp site must be); T = 46 s, N = 24 (the paper). Costs and PI² settings as the paper
 (10 roll-outs, σ = 20, 5000 simulated and 2 hardware iterations).
 
-Usage: ``python -m baselines.experiments.apple {table1,table2,figures,success,all} [options]``
+Usage: ``python -m baselines.experiments.apple {table1,table2,figures,success,noise_units,all}
+[options]``
 
 The committed results (one core; wall times in each meta.json)::
 
@@ -35,6 +43,13 @@ The committed results (one core; wall times in each meta.json)::
     python -m baselines.experiments.apple success     # results/apple/success, ~4.5 min
     python -m baselines.experiments.apple success --demos B-front B-side C-front C-side \
         --out results/apple/success_other_demos       # ~9 min
+    python -m baselines.experiments.apple noise_units # results/apple/noise_units, ~4.5 min CPU
+    python -m baselines.experiments.apple success --strict --demos A-front C-front \
+        --out results/apple/success_strict            # ~5 min CPU
+    python -m baselines.experiments.apple success --strict --demos A-side B-front C-side \
+        --out results/apple/success_strict_other_demos  # ~6.5 min CPU
+    python -m baselines.experiments.apple success --strict --clearance 10 --demos B-side \
+        --out results/apple/success_strict_clearance  # ~5 min CPU
 """
 
 from __future__ import annotations
@@ -55,9 +70,12 @@ from scipy import stats
 from baselines.apple_stages import (
     DURATION,
     N_POINTS,
+    STRICT_ORIENTATION_TOLERANCE_DEG,
+    STRICT_POSITION_TOLERANCE,
     ArmExecutor,
     GraspTarget,
     dmp_via_points,
+    gripper_gap,
     hardware_stage,
     measured_terms,
     percent_change,
@@ -65,6 +83,7 @@ from baselines.apple_stages import (
     simulation_stage,
 )
 from baselines.costs import cost_scales
+from baselines.pi2 import DEFAULT_NOISE_UNITS, NOISE_STD, NOISE_UNITS
 from baselines.results import atomic_write_text, write_meta
 from lfd_gym.envs.apple_reach import DEFAULT_APPLE_POSITION, DEFAULT_STEM_DIRECTION
 from lfd_gym.human_demos import HumanDemo, human_demonstrations
@@ -165,13 +184,34 @@ def table1(
     t0 = time.perf_counter()
     demos = human_demonstrations(demo_seed)
     y0 = ArmExecutor().home_mm()
+    jobs = list(itertools.product(demos, COSTS, seeds))
+    bar = progress(jobs, desc="Table 1", unit="run", quiet=quiet)
+    runs = pd.DataFrame(_kinematic_rows(bar, y0, n_iterations))
+    table = _table1_summary(runs)
+    os.makedirs(out, exist_ok=True)
+    _write(out, "runs.csv", runs.to_csv(index=False))
+    _write(out, "table1.csv", table.to_csv(index=False))
+    _write(out, "table1.md", _table1_markdown(table, runs, seeds, demo_seed, n_iterations))
+    write_meta(
+        out, command=_command(), seeds=list(seeds), wall_time_s=time.perf_counter() - t0,
+        extra={"demo_seed": demo_seed, "n_iterations": n_iterations, "y0_mm": y0.tolist(),
+               "goal_mm": (1000 * DEFAULT_APPLE_POSITION).tolist(), "duration_s": DURATION},
+    )  # fmt: skip
+    return table
+
+
+def _kinematic_rows(
+    jobs, y0: np.ndarray, n_iterations: int, noise_std: float = NOISE_STD,
+    noise_units: str = DEFAULT_NOISE_UNITS,
+) -> list[dict]:  # fmt: skip
+    """One Table 1 row per (demonstration, cost, seed) job: % changes and mm figures."""
     rows = []
-    runs = list(itertools.product(demos, COSTS, seeds))
-    for demo, cost, seed in progress(runs, desc="Table 1", unit="run", quiet=quiet):
+    for demo, cost, seed in jobs:
         goal = _default_target(demo).goal_mm
         res = simulation_stage(
-            demo.trajectory, y0, goal, cost=cost, n_iterations=n_iterations, seed=seed
-        )
+            demo.trajectory, y0, goal, cost=cost, n_iterations=n_iterations, seed=seed,
+            noise_std=noise_std, noise_units=noise_units,
+        )  # fmt: skip
         pc = res.percent_change
         gd0, gd1 = res.goal_distance
         dd0, dd1 = res.demo_distance
@@ -181,7 +221,11 @@ def table1(
             "demo_rms_mm_initial": dd0, "demo_rms_mm_learned": dd1,
             "wall_time_s": res.wall_time_s,
         })  # fmt: skip
-    runs = pd.DataFrame(rows)
+    return rows
+
+
+def _table1_summary(runs: pd.DataFrame) -> pd.DataFrame:
+    """Mean, S.E. and 95 % CI over the demonstrations (each the mean over its seeds)."""
     summary = []
     for cost in COSTS:
         sub = runs[runs.cost == cost]
@@ -197,17 +241,7 @@ def table1(
                 "agrees_with_paper_sign": bool(np.sign(mean) == np.sign(paper)),
                 "ci_excludes_zero": bool(lo > 0 or hi < 0),
             })  # fmt: skip
-    table = pd.DataFrame(summary)
-    os.makedirs(out, exist_ok=True)
-    _write(out, "runs.csv", runs.to_csv(index=False))
-    _write(out, "table1.csv", table.to_csv(index=False))
-    _write(out, "table1.md", _table1_markdown(table, runs, seeds, demo_seed, n_iterations))
-    write_meta(
-        out, command=_command(), seeds=list(seeds), wall_time_s=time.perf_counter() - t0,
-        extra={"demo_seed": demo_seed, "n_iterations": n_iterations, "y0_mm": y0.tolist(),
-               "goal_mm": (1000 * DEFAULT_APPLE_POSITION).tolist(), "duration_s": DURATION},
-    )  # fmt: skip
-    return table
+    return pd.DataFrame(summary)
 
 
 def _table1_markdown(
@@ -250,6 +284,148 @@ def _table1_markdown(
             f"{r.demo_rms_mm_initial:.1f} -> {r.demo_rms_mm_learned:.1f} |"
         )
     return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------- noise units
+
+#: σ of the sensitivity sweep, per unit (the issue's {2, 20, 200} in each, and a few more).
+NOISE_SWEEP = {"weight": (2.0, 20.0, 200.0, 2000.0), "displacement": (0.5, 2.0, 5.0, 20.0, 200.0)}
+_UNIT_TITLES = {
+    "weight": "σ on the weights w (acceleration units of Eq. (1))",
+    "displacement": "σ in mm of peak path change",
+}
+
+
+def noise_units(
+    sweep: dict[str, Sequence[float]], seeds: Sequence[int], demo_seed: int, n_iterations: int,
+    out: str, quiet: bool = False,
+) -> pd.DataFrame:  # fmt: skip
+    """Table 1 for every (noise units, σ) of ``sweep``; ``noise_units.md/.csv/.png``, runs.csv."""
+    t0 = time.perf_counter()
+    demos = human_demonstrations(demo_seed)
+    y0 = ArmExecutor().home_mm()
+    configs = [(u, float(sig)) for u in NOISE_UNITS for sig in sweep.get(u, ())]
+    if not configs:
+        raise ValueError(f"sweep must give sigmas for at least one of {NOISE_UNITS}")
+    jobs = list(itertools.product(configs, demos, COSTS, seeds))
+    bar = progress_bar(total=len(jobs), desc="noise units", unit="run", quiet=quiet)
+    all_runs, tables = [], []
+    for units, sigma in configs:
+        sub_jobs = [(d, c, s) for (cfg, d, c, s) in jobs if cfg == (units, sigma)]
+        rows = []
+        for job in sub_jobs:
+            rows += _kinematic_rows([job], y0, n_iterations, noise_std=sigma, noise_units=units)
+            bar.update()
+        runs = pd.DataFrame(rows).assign(noise_units=units, noise_std=sigma)
+        table = _table1_summary(runs).assign(noise_units=units, noise_std=sigma)
+        mm = runs.groupby("cost")[
+            [
+                "demo_rms_mm_initial",
+                "demo_rms_mm_learned",
+                "goal_distance_mm_initial",
+                "goal_distance_mm_learned",
+            ]
+        ].mean()
+        table = table.join(mm, on="cost")
+        table["paper_within_ci"] = (table.paper >= table.ci95_low) & (
+            table.paper <= table.ci95_high
+        )
+        all_runs.append(runs)
+        tables.append(table)
+    bar.close()
+    runs = pd.concat(all_runs, ignore_index=True)
+    table = pd.concat(tables, ignore_index=True)
+    os.makedirs(out, exist_ok=True)
+    _write(out, "runs.csv", runs.to_csv(index=False))
+    _write(out, "noise_units.csv", table.to_csv(index=False))
+    _write(out, "noise_units.md", _noise_units_markdown(table, seeds, demo_seed, n_iterations))
+    _noise_units_figure(table, os.path.join(out, "noise_units.png"))
+    write_meta(
+        out, command=_command(), seeds=list(seeds), wall_time_s=time.perf_counter() - t0,
+        extra={"demo_seed": demo_seed, "n_iterations": n_iterations,
+               "sweep": {u: [float(x) for x in v] for u, v in sweep.items()},
+               "default_noise_units": DEFAULT_NOISE_UNITS, "default_noise_std": NOISE_STD,
+               "files": ["noise_units.md", "noise_units.csv", "noise_units.png", "runs.csv"]},
+    )  # fmt: skip
+    return table
+
+
+def _noise_units_markdown(table: pd.DataFrame, seeds: Sequence[int], ds: int, n_it: int) -> str:
+    lines = [
+        "# Table 1 against the exploration noise: units and size of σ",
+        "",
+        f"% change after {n_it} PI² iterations (kinematic model), learned vs LfD DMP, as in "
+        f"``results/apple/table1`` (6 human demonstrations of lfd_gym.human_demos seed {ds}, "
+        f"PI² seeds {list(seeds)}; mean over the demonstrations with its 95 % Student-t CI). "
+        "Units (``baselines.pi2.noise_scale``): **weight** = σ on the forcing-term weights of "
+        "Eq. (3) (the default, and the committed Table 1 at σ = 20); **displacement** = σ in mm "
+        "of the peak path change a single weight change produces (weight b explored with "
+        "σ / c_b, c_b its peak position response). Signs = how many of the 4 terms have the "
+        "paper's sign; in CI = how many of the paper's 4 values lie in our 95 % CI.",
+        "",
+        "| units | σ | cost | goal % | demo % | accel. % | total % | signs | in CI | "
+        "RMS to demo mm LfD -> learned | |p(N)-g| mm learned |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for (units, sigma, cost), sub in table.groupby(["noise_units", "noise_std", "cost"],
+                                                   sort=False):  # fmt: skip
+        sub = sub.set_index("term")
+        cells = [
+            f"{m:.1f} [{lo:.1f}, {hi:.1f}]"
+            for m, lo, hi in sub.loc[list(TERMS), ["mean", "ci95_low", "ci95_high"]].to_numpy()
+        ]
+        r = sub.iloc[0]
+        lines.append(
+            f"| {units} | {sigma:g} | {cost.upper()} | "
+            + " | ".join(cells)
+            + f" | {int(sub.agrees_with_paper_sign.sum())}/4 | {int(sub.paper_within_ci.sum())}/4"
+            f" | {r.demo_rms_mm_initial:.1f} -> {r.demo_rms_mm_learned:.1f} | "
+            f"{r.goal_distance_mm_learned:.3f} |"
+        )
+    for cost in COSTS:
+        paper = PAPER_TABLE1[cost]
+        lines.append(
+            f"| paper | 20 | {cost.upper()} | "
+            + " | ".join(f"{paper[t][0]:.1f} ({paper[t][1]:g})" for t in TERMS)
+            + " | 4/4 | | | |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _noise_units_figure(table: pd.DataFrame, path: str) -> None:
+    plt = _plt()
+    fig, axes = plt.subplots(2, 4, figsize=(15, 6.5))
+    order = ("distance_to_demo", "total", "distance_to_goal", "acceleration")
+    colors = {"weight": "tab:blue", "displacement": "tab:red"}
+    for row, cost in enumerate(COSTS):
+        for col, term in enumerate(order):
+            ax = axes[row, col]
+            for units in NOISE_UNITS:
+                sub = table[(table.cost == cost) & (table.term == term)
+                            & (table.noise_units == units)].sort_values("noise_std")  # fmt: skip
+                if sub.empty:
+                    continue
+                err = np.vstack([sub["mean"] - sub.ci95_low, sub.ci95_high - sub["mean"]])
+                ax.errorbar(sub.noise_std, sub["mean"], yerr=err, marker="o", ms=4, capsize=3,
+                            color=colors[units], label=_UNIT_TITLES[units])  # fmt: skip
+            paper = PAPER_TABLE1[cost][term][0]
+            ax.axhline(paper, color="k", ls="--", lw=1, label=f"paper ({paper:g} %)")
+            ax.axhline(0.0, color="gray", lw=0.5)
+            ax.axvline(20.0, color="gray", ls=":", lw=1)
+            ax.plot([20.0], [paper], marker="*", ms=12, color="k", ls="none")
+            ax.set_xscale("log")
+            if term in ("distance_to_goal", "acceleration"):
+                ax.set_yscale("symlog", linthresh=100.0)
+            ax.set_title(f"{cost.upper()}: {TERM_TITLES[term]}", fontsize=9)
+            ax.set_xlabel("σ (paper: 20)")
+            if col == 0:
+                ax.set_ylabel("% change, learned vs LfD")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle("Table 1 against exploration noise σ, two readings of its units "
+                 "(mean over 6 demonstrations, 95 % CI; star: the paper)")  # fmt: skip
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 # --------------------------------------------------------------------------- Table 2
@@ -476,11 +652,30 @@ def figures(demo_name: str, seed: int, demo_seed: int, n_iterations: int, out: s
 # --------------------------------------------------------------------------- success
 
 
+STRICT_TOLERANCES_MM = (2.0, 5.0, 10.0, 20.0)  # the strict test's curve over its tolerance
+#: Stages added by ``--clearance``: (name, noise units, σ, with the clearance term).
+CLEARANCE_STAGES = (
+    ("sim_clear", "weight", NOISE_STD, True),
+    ("sim_mm", "displacement", 2.0, False),
+    ("sim_clear_mm", "displacement", 2.0, True),
+)
+
+
 def success(
     demo_names: Sequence[str], n_apples: int, cost: str, seed: int, demo_seed: int,
-    n_iterations: int, out: str, quiet: bool = False,
+    n_iterations: int, out: str, quiet: bool = False, strict: bool = False,
+    clearance_margin: float | None = None,
 ) -> pd.DataFrame:  # fmt: skip
-    """Grasp success over ``n_apples`` randomised apples for each stage's DMP."""
+    """Grasp success over ``n_apples`` randomised apples for each stage's DMP.
+
+    ``strict`` adds the strict test (``baselines.apple_stages.StrictGraspTest``) beside the
+    env's, and its curve over the position tolerance; ``clearance_margin`` (mm) adds the
+    simulation stages of ``CLEARANCE_STAGES`` (with the clearance cost term, and/or the noise
+    in mm of path change) and a figure of the gripper-apple gap per demonstration
+    (``clearance_<demo>.png``). Either writes the strict tables.
+    """
+    strict = strict or clearance_margin is not None
+    os.makedirs(out, exist_ok=True)
     t0 = time.perf_counter()
     demos = human_demonstrations(demo_seed)
     executor = ArmExecutor()
@@ -491,6 +686,16 @@ def success(
     for name in demo_names:
         demo = _pick(demos, name)
         stages = _stage_runs(executor, demo, y0, cost, seed, n_iterations)
+        if clearance_margin is not None:
+            for stage, units, sigma, with_clearance in CLEARANCE_STAGES:
+                stages["weights"][stage] = simulation_stage(
+                    demo.trajectory, y0, _default_target(demo).goal_mm, cost=cost,
+                    n_iterations=n_iterations, seed=seed, noise_std=sigma, noise_units=units,
+                    clearance=_default_target(demo) if with_clearance else None,
+                    clearance_margin=clearance_margin,
+                ).weights_learned  # fmt: skip
+            _clearance_figure(executor, demo, y0, stages["weights"], clearance_margin,
+                              os.path.join(out, f"clearance_{name}.png"))  # fmt: skip
         bar.update()
         targets = executor.sample_targets(n_apples, APPLE_SEED, demo.approach)
         for i, target in enumerate(targets):
@@ -507,6 +712,11 @@ def success(
                     "touched_early": run.touched_early, "grasp_distance_m": run.grasp_distance,
                     "grasp_angle_deg": math.degrees(run.grasp_angle),
                     "end_to_goal_mm": dist_goal, "tracking_mm": run.tracking_error,
+                    **({"strict_success": run.strict_success,
+                        "close_distance_mm": 1000 * run.close_distance,
+                        "close_angle_deg": math.degrees(run.close_angle),
+                        "min_gap_mm": float(gripper_gap(run.path, target).min())}
+                       if strict else {}),
                 })  # fmt: skip
             bar.update()
     bar.close()
@@ -523,18 +733,39 @@ def success(
             "stem_torn": int((~sub.stem_intact).sum()),
             "median_end_to_goal_mm": float(sub.end_to_goal_mm.median()),
         })  # fmt: skip
+        if strict:
+            ks = int(sub.strict_success.sum())
+            slo, shi = _wilson(ks, n)
+            base = (sub.success & ~sub.touched_early & sub.stem_attached
+                    & (sub.close_angle_deg <= STRICT_ORIENTATION_TOLERANCE_DEG))  # fmt: skip
+            summary[-1].update({
+                "strict_successes": ks, "strict_rate": ks / n, "strict_wilson95_low": slo,
+                "strict_wilson95_high": shi,
+                **{f"strict_at_{tol:g}mm": int((base & (sub.close_distance_mm <= tol)).sum())
+                   for tol in STRICT_TOLERANCES_MM},
+                "median_close_distance_mm": float(sub.close_distance_mm.median()),
+                "max_close_angle_deg": float(sub.close_angle_deg.max()),
+                "median_min_gap_mm": float(sub.min_gap_mm.median()),
+            })  # fmt: skip
     table = pd.DataFrame(summary)
     os.makedirs(out, exist_ok=True)
     _write(out, "runs.csv", runs.to_csv(index=False))
     _write(out, "success.csv", table.to_csv(index=False))
-    _write(out, "success.md", _success_markdown(table, cost, seed, demo_seed, n_apples))
+    if strict:
+        _write(out, "success.md", _success_strict_markdown(table, cost, seed, demo_seed, n_apples,
+                                                           clearance_margin))  # fmt: skip
+    else:
+        _write(out, "success.md", _success_markdown(table, cost, seed, demo_seed, n_apples))
     write_meta(
         out, command=_command(), seeds=[seed, *range(APPLE_SEED, APPLE_SEED + n_apples)],
         wall_time_s=time.perf_counter() - t0,
         extra={"demos": list(demo_names), "cost": cost, "demo_seed": demo_seed,
                "pi2_seed": seed, "apple_reset_seeds": [APPLE_SEED, APPLE_SEED + n_apples - 1],
                "n_iterations_sim": n_iterations, "n_iterations_hw": 2,
-               "env_id": "lfd_gym/AppleReach-v0"},
+               "env_id": "lfd_gym/AppleReach-v0", "strict": strict,
+               "strict_position_tolerance_m": STRICT_POSITION_TOLERANCE,
+               "strict_orientation_tolerance_deg": STRICT_ORIENTATION_TOLERANCE_DEG,
+               "clearance_margin_mm": clearance_margin},
     )  # fmt: skip
     return table
 
@@ -569,6 +800,101 @@ def _success_markdown(table: pd.DataFrame, cost: str, seed: int, ds: int, n: int
     return "\n".join(lines) + "\n"
 
 
+_STAGE_TITLES = {
+    "lfd": "LfD only", "sim": "after simulation", "hw": "after simulation + 2 MuJoCo iterations",
+    "sim_clear": "after simulation with the clearance term",
+    "sim_mm": "after simulation, σ = 2 mm of path change",
+    "sim_clear_mm": "after simulation with the clearance term, σ = 2 mm of path change",
+}  # fmt: skip
+
+
+def _success_strict_markdown(
+    table: pd.DataFrame, cost: str, seed: int, ds: int, n: int, margin: float | None
+) -> str:
+    tols = " / ".join(f"{t:g}" for t in STRICT_TOLERANCES_MM)
+    lines = [
+        "# Reach-to-grasp success on lfd_gym/AppleReach-v0: the env's test and a strict one",
+        "",
+        f"{n} apples drawn from the env's randomisation region (reset seeds {APPLE_SEED}.."
+        f"{APPLE_SEED + n - 1}), DMPs learned for the default apple ({cost.upper()} cost, PI² "
+        f"seed {seed}, demonstrations of lfd_gym.human_demos seed {ds}) and retargeted by "
+        "moving the goal, as in ``results/apple/success``. **env test**: "
+        '``info["is_success"]`` after the closing (grasp site within 2 cm of the apple centre, '
+        "up axis within 25 deg of the stem, both fingers on the apple, stem intact). **strict "
+        "test** (``baselines.apple_stages.StrictGraspTest``), judged at the moment the fingers "
+        f"start to close: grasp site within {1000 * STRICT_POSITION_TOLERANCE:g} mm of the "
+        f"apple centre and up axis within {STRICT_ORIENTATION_TOLERANCE_DEG:g} deg of the stem; "
+        "nothing touched the apple before the closing; after it the env test holds and the "
+        "apple still hangs from the tree. The strict test's curve over its position tolerance "
+        f"({tols} mm, the other conditions unchanged) shows how much the verdict rests on the "
+        f"{1000 * STRICT_POSITION_TOLERANCE:g} mm. Gap = free space between the open gripper "
+        "(fingers, palm) and the apple along the executed path "
+        "(``baselines.apple_stages.gripper_gap``; negative = inside the apple)."
+        + (f" Clearance term: margin {margin:g} mm (``finger_clearance``)." if margin else ""),
+        "",
+        "| demo | stage | env test | strict test [95 % CI] | strict at " + tols + " mm | "
+        "touched before closing | knocked off | median error at closing mm | "
+        "max angle at closing deg | median min gap mm |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in table.iterrows():
+        curve = " / ".join(str(int(r[f"strict_at_{t:g}mm"])) for t in STRICT_TOLERANCES_MM)
+        lines.append(
+            f"| {r.demo} | {_STAGE_TITLES[r.stage]} | {r.successes}/{r.apples} | "
+            f"{r.strict_successes}/{r.apples} [{r.strict_wilson95_low:.2f}, "
+            f"{r.strict_wilson95_high:.2f}] | {curve} | {r.touched_early} | {r.knocked_off} | "
+            f"{r.median_close_distance_mm:.2f} | {r.max_close_angle_deg:.1f} | "
+            f"{r.median_min_gap_mm:.1f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _clearance_figure(
+    executor: ArmExecutor, demo: HumanDemo, y0: np.ndarray, weights: dict, margin: float,
+    path: str,
+) -> None:  # fmt: skip
+    """The gripper-apple gap along each stage's executed path, and the path near the apple."""
+    plt = _plt()
+    target = _default_target(demo)
+    goal = target.goal_mm
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    colors = {"lfd": "tab:blue", "sim": "tab:red", "hw": "tab:orange", "sim_clear": "tab:green",
+              "sim_mm": "tab:purple", "sim_clear_mm": "tab:olive"}  # fmt: skip
+    R = target.rotation()
+    for stage, w in weights.items():
+        run = executor.execute(dmp_via_points(w, y0, goal), target)
+        t = np.arange(run.path.shape[0]) * executor.env.dt
+        gap = gripper_gap(run.path, target)
+        label = (f"{_STAGE_TITLES[stage]}: env {'ok' if run.success else 'fail'}, strict "
+                 f"{'ok' if run.strict_success else 'fail'}")  # fmt: skip
+        axes[0].plot(t, gap, color=colors[stage], label=label)
+        rel = (run.path - goal) @ R  # grasp site relative to the apple: up, closing, approach
+        axes[1].plot(rel[:, 2], rel[:, 1], color=colors[stage])
+        axes[2].plot(rel[:, 2], rel[:, 0], color=colors[stage])
+    axes[0].axhline(0.0, color="k", lw=0.8)
+    axes[0].axhline(margin, color="gray", ls="--", lw=0.8, label=f"clearance margin {margin:g} mm")
+    axes[0].set_ylim(-45, 120)
+    axes[0].set_xlabel("t (s)")
+    axes[0].set_ylabel("gap open gripper - apple (mm)")
+    axes[0].legend(fontsize=7)
+    for ax, (j, name) in zip(axes[1:], ((1, "closing"), (0, "up")), strict=True):
+        ax.add_patch(plt.Circle((0, 0), 40.0, color="darkred", alpha=0.3))
+        for c, h in (((68.0, -5.0), (6.0, 50.0)), ((-68.0, -5.0), (6.0, 50.0))):
+            if j == 1:  # finger outlines at the grasp pose, relative to the apple
+                ax.add_patch(plt.Rectangle((c[1] - h[1], c[0] - h[0]), 2 * h[1], 2 * h[0],
+                                           fill=False, ls=":", color="k"))  # fmt: skip
+        ax.set_xlim(-250, 60)
+        ax.set_ylim(-150, 150)
+        ax.set_aspect("equal")
+        ax.set_xlabel("grasp site - apple along the approach axis (mm)")
+        ax.set_ylabel(f"... along the {name} axis (mm)")
+    axes[1].set_title("path near the apple (fingers dotted at the grasp)", fontsize=9)
+    fig.suptitle(f"Demonstration {demo.name}, default apple: does the open gripper clear it?")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 # --------------------------------------------------------------------------- CLI
 
 
@@ -577,7 +903,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         prog="python -m baselines.experiments.apple", description=__doc__.splitlines()[0]
     )
     parser.add_argument(
-        "experiment", choices=["table1", "table2", "figures", "success", "all", "index"]
+        "experiment",
+        choices=["table1", "table2", "figures", "success", "noise_units", "all", "index"],
     )
     parser.add_argument("--seeds", type=int, nargs="+", default=list(DEFAULT_SEEDS),
                         help="PI² seeds (table1, table2)")  # fmt: skip
@@ -591,6 +918,15 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--iterations", type=int, default=5000, help="simulated PI² iterations")
     parser.add_argument("--out", default=None, help="output directory (one experiment)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--strict", action="store_true",
+                        help="success: add the strict grasp test (StrictGraspTest)")  # fmt: skip
+    parser.add_argument(
+        "--clearance",
+        type=float,
+        default=None,
+        metavar="MM",
+        help="success: add a stage with the clearance cost term (margin, mm)",
+    )
     args = parser.parse_args(argv)
     words = list(sys.argv[1:] if argv is None else argv)
     _COMMAND["line"] = " ".join(["python -m baselines.experiments.apple", *words])
@@ -605,6 +941,10 @@ def main(argv: Sequence[str] | None = None) -> None:
         out = args.out if (args.out and len(todo) == 1) else os.path.join(RESULTS, name)
         if name == "table1":
             print(table1(args.seeds, args.demo_seed, args.iterations, out, args.quiet).to_string())
+        elif name == "noise_units":
+            table = noise_units(NOISE_SWEEP, args.seeds, args.demo_seed, args.iterations, out,
+                                args.quiet)  # fmt: skip
+            print(table[["noise_units", "noise_std", "cost", "term", "mean"]].to_string())
         elif name == "table2":
             table = table2(args.demo, args.seeds, args.demo_seed, args.iterations, out, args.quiet)
             print(table.to_string())
@@ -612,7 +952,8 @@ def main(argv: Sequence[str] | None = None) -> None:
             figures(args.demo, args.seed, args.demo_seed, args.iterations, out)
         else:
             print(success(args.demos, args.apples, args.cost, args.seed, args.demo_seed,
-                          args.iterations, out, args.quiet).to_string())  # fmt: skip
+                          args.iterations, out, args.quiet, args.strict,
+                          args.clearance).to_string())  # fmt: skip
     if not (args.out and len(todo) == 1):  # a run into --out leaves results/apple alone
         write_index(RESULTS)
 
