@@ -1,0 +1,296 @@
+"""Running one cell: train a learner under a shaping, evaluate it along the way, return a row.
+
+Every learner is evaluated the same way: ``eval_episodes`` episodes of the *unshaped* task (the
+same env id and kwargs, so returns are comparable across shapings) on the fixed seeds
+``eval_seed, eval_seed + 1, ...`` (disjoint from training seeds, which the config keeps below
+``eval_seed``), with the deterministic policy (greedy Q, SB3 ``deterministic=True``; the random
+learner stays random, seeded), at step 0 and at ``eval_points`` evenly spaced budgets. The row
+holds that learning curve, the final success rate and return, the training episodes and
+environment steps to the first successful training episode, the normalised area under the
+success curve (trapezoid over the budget, in [0, 1]) and the wall time.
+
+Seeding is per cell: everything random derives from ``cell.seed`` (learner, training resets),
+so a cell gives the same result in any worker, with any number of workers, on either backend.
+"""
+
+from __future__ import annotations
+
+import platform
+import time
+import traceback
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from baselines.bench.config import Cell
+
+__all__ = ["applicability", "run_cell"]
+
+Policy = Callable[[Any, dict[str, Any]], Any]
+
+
+def applicability(cell: Cell, space: gym.Space, has_state_index: bool) -> str | None:
+    """Why ``cell``'s learner does not apply to the task, or None if it does."""
+    if cell.learner == "qlearning":
+        if type(space).__name__ != "Discrete":
+            return f"tabular Q-learning needs a Discrete action space, not {type(space).__name__}"
+        if not has_state_index:
+            return "tabular Q-learning needs info['state_index'] (env.unwrapped.n_states)"
+        return None
+    if cell.learner == "random":
+        return None
+    from baselines.sb3 import action_space_reason
+
+    return action_space_reason(cell.learner, space)
+
+
+def checkpoints(steps: int, points: int) -> list[int]:
+    """Budgets at which the curve is evaluated: 0 and ``points`` evenly spaced ones."""
+    return [0] + [round(steps * k / points) for k in range(1, points + 1)]
+
+
+def evaluate(env: gym.Env, policy: Policy, seeds: list[int]) -> tuple[float, float]:
+    """Success rate and mean return of ``policy`` over one episode per seed."""
+    successes, returns = [], []
+    for seed in seeds:
+        obs, info = env.reset(seed=seed)
+        total, done = 0.0, False
+        while not done:
+            obs, r, terminated, truncated, info = env.step(policy(obs, info))
+            total += float(r)
+            done = terminated or truncated
+        successes.append(bool(info.get("is_success", False)))
+        returns.append(total)
+    return float(np.mean(successes)), float(np.mean(returns))
+
+
+def _shaped(cell: Cell, env: gym.Env, ref: dict[str, Any] | None, gamma: float) -> gym.Env:
+    from baselines.sb3 import DemoShaping
+
+    return DemoShaping(
+        env,
+        cell.shaping,
+        mode=cell.mode,
+        gamma=gamma,
+        reference=None if ref is None else ref["reference"],
+        scales=None if ref is None else ref["scales"],
+        **cell.shaping_kwargs,
+    )
+
+
+class _Tracker:
+    """Training episodes and steps, and when the first successful training episode ended."""
+
+    def __init__(self) -> None:
+        self.steps = 0
+        self.episodes = 0
+        self.first_success: tuple[int, int] | None = None  # (episodes, steps)
+
+    def episode_end(self, success: bool) -> None:
+        self.episodes += 1
+        if success and self.first_success is None:
+            self.first_success = (self.episodes, self.steps)
+
+
+def _run_qlearning(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> tuple:
+    from baselines.qlearning import GAMMA, QLearning
+
+    kw = dict(cell.learner_kwargs)
+    n_consecutive = int(kw.pop("n_consecutive", 3))
+    env = _shaped(cell, gym.make(cell.task, **cell.task_kwargs), ref, GAMMA)
+    learner = QLearning(env.unwrapped.n_states, int(env.action_space.n), seed=cell.seed, **kw)
+    greedy: Policy = lambda obs, info: int(np.argmax(learner.q[int(info["state_index"])]))  # noqa: E731
+    marks = checkpoints(cell.steps, cell.eval_points)
+    curve = [(0, *evaluate(eval_env, greedy, seeds))]
+    track, streak, converged, k = _Tracker(), 0, False, 1
+    # the same episode seeds as QLearning.run (prefix of one SeedSequence stream)
+    ep_seeds = np.random.SeedSequence(cell.seed).generate_state(cell.steps)
+    while track.steps < cell.steps and not converged:
+        _, ok = learner.episode(_Counting(env, track), seed=int(ep_seeds[track.episodes]))
+        track.episode_end(ok)
+        streak = streak + 1 if ok else 0
+        converged = streak >= n_consecutive  # the paper's protocol: the run is over
+        while k < len(marks) and (track.steps >= marks[k] or converged):
+            curve.append((marks[k], *evaluate(eval_env, greedy, seeds)))
+            k += 1
+    while k < len(marks):  # budget ended within an episode boundary's rounding
+        curve.append((marks[k], *evaluate(eval_env, greedy, seeds)))
+        k += 1
+    env.close()
+    return curve, track, {"converged": converged}
+
+
+class _Counting(gym.Wrapper):
+    """Counts steps into a :class:`_Tracker` (for learners that run whole episodes)."""
+
+    def __init__(self, env: gym.Env, track: _Tracker) -> None:
+        super().__init__(env)
+        self._track = track
+
+    def step(self, action: Any) -> tuple:
+        self._track.steps += 1
+        return self.env.step(action)
+
+
+def _run_random(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> tuple:
+    env = _shaped(cell, gym.make(cell.task, **cell.task_kwargs), ref, 0.99)
+    env.action_space.seed(cell.seed)
+    eval_space = eval_env.action_space
+    eval_space.seed(cell.seed + 1)
+    policy: Policy = lambda obs, info: eval_space.sample()  # noqa: E731
+    marks = checkpoints(cell.steps, cell.eval_points)
+    curve = [(0, *evaluate(eval_env, policy, seeds))]
+    track, k = _Tracker(), 1
+    ep_seeds = np.random.SeedSequence(cell.seed).generate_state(cell.steps)
+    env.reset(seed=int(ep_seeds[0]))
+    while track.steps < cell.steps:
+        _, _, terminated, truncated, info = env.step(env.action_space.sample())
+        track.steps += 1
+        if terminated or truncated:
+            track.episode_end(bool(info.get("is_success", False)))
+            env.reset(seed=int(ep_seeds[min(track.episodes, cell.steps - 1)]))
+        while k < len(marks) and track.steps >= marks[k]:
+            curve.append((marks[k], *evaluate(eval_env, policy, seeds)))
+            k += 1
+    env.close()
+    return curve, track, {}
+
+
+def _run_sb3(
+    cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int], tensorboard: str | None
+) -> tuple:
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from baselines.sb3 import make_model
+
+    model = make_model(
+        cell.learner,
+        cell.task,
+        seed=cell.seed,
+        env_kwargs=cell.task_kwargs,
+        wrap=lambda env, gamma: _shaped(cell, env, ref, gamma),
+        overrides=cell.learner_kwargs,
+        tensorboard_log=tensorboard,
+    )
+    vecnorm = model.get_vec_normalize_env()
+
+    def policy(obs: Any, info: dict[str, Any]) -> Any:
+        if vecnorm is not None:
+            obs = vecnorm.normalize_obs(obs)
+        action, _ = model.predict(obs, deterministic=True)
+        return action.item() if isinstance(eval_env.action_space, gym.spaces.Discrete) else action
+
+    marks = checkpoints(cell.steps, cell.eval_points)
+    curve = [(0, *evaluate(eval_env, policy, seeds))]
+    track = _Tracker()
+
+    class _Curve(BaseCallback):
+        k = 1
+
+        def _on_step(self) -> bool:
+            track.steps = self.num_timesteps
+            for info in self.locals["infos"]:
+                if "episode" in info:  # Monitor marks the end of an episode
+                    track.episode_end(bool(info.get("is_success", False)))
+            while self.k < len(marks) and self.num_timesteps >= marks[self.k]:
+                curve.append((marks[self.k], *evaluate(eval_env, policy, seeds)))
+                self.k += 1
+            return True
+
+    callback = _Curve()
+    name = cell.label.replace(" ", "_").replace("=", "")
+    model.learn(total_timesteps=cell.steps, callback=callback, tb_log_name=name)
+    while callback.k < len(marks):  # the last rollout may stop short of the budget by rounding
+        curve.append((marks[callback.k], *evaluate(eval_env, policy, seeds)))
+        callback.k += 1
+    model.get_env().close()
+    return curve, track, {}
+
+
+def versions() -> dict[str, str]:
+    """Versions of what a result depends on."""
+    import gymnasium
+    import mujoco
+
+    import lfd_gym
+
+    out = {
+        "lfd_gym": lfd_gym.__version__,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "mujoco": mujoco.__version__,
+        "gymnasium": gymnasium.__version__,
+    }
+    try:
+        import stable_baselines3
+        import torch
+
+        out["stable_baselines3"] = stable_baselines3.__version__
+        out["torch"] = torch.__version__
+    except ImportError:  # pragma: no cover - both are dependencies
+        pass
+    return out
+
+
+def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
+    """Run one cell; return its store row (``status`` done or failed, never raises).
+
+    ``payload``: ``cell`` (a :class:`Cell`), ``reference`` (the task's cached reference dict or
+    None), ``tensorboard`` (a directory or None), ``git_revision``.
+    """
+    cell: Cell = payload["cell"]
+    row: dict[str, Any] = {
+        "experiment": cell.experiment,
+        "key": cell.key,
+        "task": cell.task,
+        "shaping": cell.shaping,
+        "mode": cell.mode,
+        "learner": cell.learner,
+        "seed": cell.seed,
+        "config": cell.resolved(),
+        "git_revision": payload.get("git_revision"),
+    }
+    t0 = time.perf_counter()
+    try:
+        import torch
+
+        torch.set_num_threads(1)  # one core per cell: the pool provides the parallelism
+        import lfd_gym  # noqa: F401
+
+        ref = payload.get("reference")
+        seeds = [cell.eval_seed + i for i in range(cell.eval_episodes)]
+        eval_env = gym.make(cell.task, **cell.task_kwargs)
+        if cell.learner == "qlearning":
+            curve, track, extra = _run_qlearning(cell, ref, eval_env, seeds)
+        elif cell.learner == "random":
+            curve, track, extra = _run_random(cell, ref, eval_env, seeds)
+        else:
+            tb = payload.get("tensorboard")
+            curve, track, extra = _run_sb3(cell, ref, eval_env, seeds, tb)
+        eval_env.close()
+        steps = np.array([c[0] for c in curve], dtype=float)
+        success = np.array([c[1] for c in curve])
+        auc = float(np.trapezoid(success, steps / cell.steps))
+        first = track.first_success
+        row.update(
+            status="done",
+            metrics={
+                "success_rate": curve[-1][1],
+                "return": curve[-1][2],
+                "auc": auc,
+                "train_steps": track.steps,
+                "train_episodes": track.episodes,
+                "episodes_to_first_success": None if first is None else first[0],
+                "steps_to_first_success": None if first is None else first[1],
+                **extra,
+            },
+            curve=[[int(s), float(sr), float(r)] for s, sr, r in curve],
+        )
+    except Exception:
+        row.update(status="failed", traceback=traceback.format_exc())
+    row["wall_time_s"] = time.perf_counter() - t0
+    row["versions"] = versions()
+    row["finished"] = time.time()
+    return row

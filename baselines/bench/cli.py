@@ -1,0 +1,188 @@
+"""``lfd-bench``: run a benchmark grid, report it, list what exists, reproduce a paper experiment.
+
+Usage::
+
+    lfd-bench run configs/quick.yaml [--workers N] [--backend local|ray] [--address ADDR]
+                  [--store PATH] [--tensorboard DIR] [--quiet] [--no-report]
+    lfd-bench report EXPERIMENT [--store PATH] [--out DIR] [--reps 2000] [--no-plots]
+    lfd-bench list
+    lfd-bench reproduce NAME [ARGS ...]     # e.g. lfd-bench reproduce situp-table4 --runs 10
+
+``run`` validates the whole config first (one message naming each bad key and the allowed
+values), skips the cells already finished in the store, retries failed ones, and then writes
+and prints the report. ``reproduce`` calls a paper experiment's own ``main`` with ``ARGS``,
+which writes its ``results/`` folder as ``python -m baselines.experiments.<module>`` does.
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import importlib
+import inspect
+import os
+import sys
+from collections.abc import Sequence
+
+from baselines.bench import DEFAULT_STORE
+
+__all__ = ["EXPERIMENTS", "main"]
+
+#: ``lfd-bench reproduce`` names: module of ``baselines.experiments``, leading arguments, what.
+EXPERIMENTS: dict[str, tuple[str, tuple[str, ...], str]] = {
+    "situp-table4": ("situp_table4", (), "sit-up learning speed, Table IV (results/situp_table4)"),
+    "walk-learning": ("walk_learning", (), "walk learning speed, Sec. IV-A2"),
+    "situp-subgoals": ("situp_subgoals", (), "sit-up sub-goal separation, Fig. 8"),
+    "walk-subgoals": ("walk_subgoals", (), "walk sub-goal separation, Fig. 12"),
+    "apple-table1": ("apple", ("table1",), "apple reach, Table 1 (PI² costs)"),
+    "apple-table2": ("apple", ("table2",), "apple reach, Table 2 (stages)"),
+    "apple-figures": ("apple", ("figures",), "apple reach, Figs. 3-4"),
+    "apple-success": ("apple", ("success",), "apple reach, grasp success"),
+    "apple": ("apple", ("all",), "every apple experiment"),
+}
+
+
+def _store(path: str):
+    from baselines.bench.store import Store
+
+    return Store(path)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from baselines.bench.config import ConfigError, load_config
+    from baselines.bench.runner import run
+
+    try:
+        config = load_config(args.config)
+    except (ConfigError, FileNotFoundError) as err:
+        print(f"lfd-bench: {err}", file=sys.stderr)
+        return 2
+    with _store(args.store) as store:
+        summary = run(
+            config,
+            store,
+            workers=args.workers,
+            backend=args.backend,
+            address=args.address,
+            tensorboard=args.tensorboard,
+            quiet=args.quiet,
+        )
+        print(
+            f"{config.experiment}: {summary['total']} cells, {summary['already_done']} already "
+            f"in the store, {summary['done']} done, {summary['failed']} failed, "
+            f"{summary['skipped']} skipped ({summary['wall_time_s']:.1f} s)"
+        )
+        if not args.no_report:
+            from baselines.bench.report import report
+
+            _, text = report(store, config.experiment, config.output_dir, command=_command())
+            print(text)
+            print(f"written to {config.output_dir}/")
+    return 1 if summary["failed"] else 0
+
+
+def _command() -> str:
+    return " ".join(["lfd-bench", *sys.argv[1:]])
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from baselines.bench.report import report
+
+    with _store(args.store) as store:
+        try:
+            _, text = report(
+                store, args.experiment, args.out, reps=args.reps, plots=not args.no_plots,
+                command=_command(),
+            )  # fmt: skip
+        except ValueError as err:
+            print(f"lfd-bench: {err}", file=sys.stderr)
+            return 2
+    print(text)
+    return 0
+
+
+def _cmd_list(args: argparse.Namespace) -> int:
+    import lfd_gym
+    import reward_shaping
+    from baselines.bench.config import LEARNERS, MODES
+
+    print("env ids (lfd_gym.ENV_IDS):")
+    for i in lfd_gym.ENV_IDS:
+        print(f"  {i}")
+    print(f"shapings (reward_shaping.SHAPINGS), modes {', '.join(MODES)}:")
+    for name in reward_shaping.SHAPINGS:
+        print(f"  {name}")
+    print("learners:")
+    for name, what in LEARNERS.items():
+        print(f"  {name:10s} {what}")
+    print("paper experiments (lfd-bench reproduce NAME):")
+    for name, (_, _, what) in EXPERIMENTS.items():
+        print(f"  {name:15s} {what}")
+    print("configs:")
+    for path in sorted(glob.glob(os.path.join("configs", "*.yaml"))):
+        print(f"  {path}")
+    if os.path.exists(args.store):
+        print(f"experiments in {args.store}:")
+        with _store(args.store) as store:
+            for _, r in store.experiments().iterrows():
+                print(f"  {r.experiment}: {r.done} done, {r.failed} failed, {r.skipped} skipped")
+    return 0
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    module_name, lead, _ = EXPERIMENTS[args.name]
+    module = importlib.import_module(f"baselines.experiments.{module_name}")
+    argv = [*lead, *args.args]
+    if "argv" in inspect.signature(module.main).parameters:
+        module.main(argv)
+    else:  # these mains read sys.argv themselves
+        saved = sys.argv
+        sys.argv = [f"baselines.experiments.{module_name}", *argv]
+        try:
+            module.main()
+        finally:
+            sys.argv = saved
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="lfd-bench", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("run", help="run a config's grid (resumable)")
+    p.add_argument("config", help="a YAML config, e.g. configs/quick.yaml")
+    p.add_argument("--workers", type=int, default=None, help="processes (default: one a core)")
+    p.add_argument("--backend", choices=("local", "ray"), default="local")
+    p.add_argument("--address", default=None, help="Ray cluster address (--backend ray)")
+    p.add_argument("--store", default=DEFAULT_STORE, help=f"results store ({DEFAULT_STORE})")
+    p.add_argument("--tensorboard", default=None, metavar="DIR", help="SB3 TensorBoard logs")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--no-report", action="store_true", help="do not write/print the report")
+    p.set_defaults(func=_cmd_run)
+    p = sub.add_parser("report", help="write and print an experiment's report")
+    p.add_argument("experiment")
+    p.add_argument("--store", default=DEFAULT_STORE)
+    p.add_argument("--out", default=None, help="default: the config's output")
+    p.add_argument("--reps", type=int, default=2000, help="bootstrap resamples")
+    p.add_argument("--no-plots", action="store_true")
+    p.set_defaults(func=_cmd_report)
+    p = sub.add_parser("list", help="ids, shapings, learners, experiments, configs")
+    p.add_argument("--store", default=DEFAULT_STORE)
+    p.set_defaults(func=_cmd_list)
+    p = sub.add_parser("reproduce", help="run a paper experiment of baselines.experiments")
+    p.add_argument("name", choices=tuple(EXPERIMENTS))
+    p.add_argument("args", nargs=argparse.REMAINDER, help="passed to the experiment")
+    p.set_defaults(func=_cmd_reproduce)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``lfd-bench`` console script; returns the exit status."""
+    args = _parser().parse_args(argv)
+    if getattr(args, "workers", None) is not None and args.workers < 1:
+        print(f"lfd-bench: --workers must be a positive int, got {args.workers}", file=sys.stderr)
+        return 2
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

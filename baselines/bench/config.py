@@ -1,0 +1,387 @@
+"""The ``lfd-bench`` config schema (pydantic), its expansion into cells, and the cell hash.
+
+A config is a YAML mapping::
+
+    experiment: quick                 # name in the store and of the report
+    output: results/quick             # where ``report`` writes (default results/<experiment>)
+    tasks: [{id: lfd_gym/SitUp-v0}]   # or "all": every id in lfd_gym.ENV_IDS
+    shapings: [{name: none}, {name: pts-lcs, modes: [paper, potential]}]   # or "all"
+    learners:                         # steps: one budget, or {env id: budget} (those ids only)
+      - {name: qlearning, steps: 80, kwargs: {n_consecutive: 3}}
+      - {name: ppo, steps: {lfd_gym/SitUpJoint-v0: 4096}}
+    seeds: 5                          # or an explicit list [0, 1, 2]
+    evaluation: {episodes: 10, seed: 1000000, points: 5}
+    reference: {n_demos: 10, demo_seed: 0}
+
+Everything is validated before anything runs; :func:`load_config` turns pydantic's errors into
+one :class:`ConfigError` whose lines name the key (``learners.0.name``) and the allowed values.
+Written with pydantic (a schema library) rather than hand-written checks, as the issue asks.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+__all__ = [
+    "LEARNERS",
+    "MODES",
+    "BenchConfig",
+    "Cell",
+    "ConfigError",
+    "cell_hash",
+    "expand",
+    "load_config",
+]
+
+#: Learners of the grid: name -> one-line description (``lfd-bench list`` prints it).
+LEARNERS: dict[str, str] = {
+    "random": "uniform random actions (the floor of every table)",
+    "qlearning": "tabular Q-learning, Eq. (1) of the PTS paper (discrete ids with state_index)",
+    "ppo": "Stable-Baselines3 PPO (Box and Discrete)",
+    "a2c": "Stable-Baselines3 A2C (Box and Discrete)",
+    "sac": "Stable-Baselines3 SAC (Box only)",
+    "td3": "Stable-Baselines3 TD3 (Box only)",
+    "dqn": "Stable-Baselines3 DQN (Discrete only)",
+}
+MODES = ("paper", "potential")
+#: Keyword arguments each non-SB3 learner takes (SB3 learners: the algorithm's constructor's).
+_LEARNER_KWARGS = {
+    "random": set(),
+    "qlearning": {"n_consecutive", "alpha", "epsilon"},
+}
+#: Evaluation seeds start here by default; training seeds must stay below it.
+EVAL_SEED_BASE = 1_000_000
+
+
+class ConfigError(ValueError):
+    """A config that does not validate; the message has one line per problem."""
+
+
+def _env_ids() -> tuple[str, ...]:
+    import lfd_gym
+
+    return lfd_gym.ENV_IDS
+
+
+def _shaping_names() -> tuple[str, ...]:
+    import reward_shaping
+
+    return tuple(reward_shaping.SHAPINGS)
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class TaskSpec(_Strict):
+    """One task: a registered id and the keyword arguments of ``gym.make``."""
+
+    id: str
+    kwargs: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("id")
+    @classmethod
+    def _known(cls, v: str) -> str:
+        ids = _env_ids()
+        if v not in ids:
+            raise ValueError(f"unknown env id {v!r}; allowed: {', '.join(ids)}")
+        return v
+
+
+class ShapingSpec(_Strict):
+    """One shaping: a ``reward_shaping.SHAPINGS`` name, its modes (a grid axis) and kwargs.
+
+    ``kwargs`` go to the wrapper (``scale``, ``c``); ``c`` defaults to the task's c^E / c^T set
+    from the supported demonstrations (``baselines.experiments.subgoals.reference_and_scales``).
+    ``none`` has a single mode whatever is written.
+    """
+
+    name: str
+    modes: list[Literal["paper", "potential"]] = Field(default_factory=lambda: ["paper"])
+    kwargs: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("name")
+    @classmethod
+    def _known(cls, v: str) -> str:
+        names = _shaping_names()
+        if v not in names:
+            raise ValueError(f"unknown shaping {v!r}; allowed: {', '.join(names)}")
+        return v
+
+    @field_validator("modes")
+    @classmethod
+    def _modes(cls, v: list[str]) -> list[str]:
+        if not v or len(set(v)) != len(v):
+            raise ValueError(f"modes must be a non-empty list of distinct values of {MODES}")
+        return v
+
+
+class LearnerSpec(_Strict):
+    """One learner: a :data:`LEARNERS` name, its budget in environment steps, its kwargs.
+
+    ``steps`` is one budget for every task, or a mapping ``{env id: budget}``: the learner then
+    runs on those tasks only (a task's decisions can cost 0.001 s or 0.4 s of compute, so one
+    budget rarely fits all). ``modes``, if given, restricts the shaping modes this learner is
+    run with (``none`` always runs).
+    """
+
+    name: str
+    steps: int | dict[str, int] = Field(description="training budget in environment steps")
+    modes: list[Literal["paper", "potential"]] | None = None
+    kwargs: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("steps")
+    @classmethod
+    def _steps(cls, v: int | dict[str, int]) -> int | dict[str, int]:
+        budgets = v.values() if isinstance(v, dict) else [v]
+        if isinstance(v, dict):
+            ids = _env_ids()
+            bad = [k for k in v if k not in ids]
+            if bad:
+                raise ValueError(f"unknown env id {bad[0]!r} in steps; allowed: {', '.join(ids)}")
+            if not v:
+                raise ValueError("steps must be a positive int or a non-empty {env id: int}")
+        if any(isinstance(b, bool) or b < 1 for b in budgets):
+            raise ValueError(f"steps must be positive ints (environment steps), got {v}")
+        return v
+
+    def budget(self, task: str) -> int | None:
+        """The budget on ``task``, or None if the learner does not run there."""
+        return self.steps.get(task) if isinstance(self.steps, dict) else self.steps
+
+    @field_validator("name")
+    @classmethod
+    def _known(cls, v: str) -> str:
+        if v not in LEARNERS:
+            raise ValueError(f"unknown learner {v!r}; allowed: {', '.join(LEARNERS)}")
+        return v
+
+    @model_validator(mode="after")
+    def _kwargs(self) -> LearnerSpec:
+        if self.name in _LEARNER_KWARGS:
+            bad = sorted(set(self.kwargs) - _LEARNER_KWARGS[self.name])
+            if bad:
+                allowed = ", ".join(sorted(_LEARNER_KWARGS[self.name])) or "none"
+                raise ValueError(f"{self.name} takes no kwargs {bad}; allowed: {allowed}")
+        else:
+            from baselines.sb3 import check_kwargs
+
+            check_kwargs(self.name, self.kwargs)
+        return self
+
+
+class EvalSpec(_Strict):
+    """Evaluation: ``episodes`` deterministic episodes on seeds ``seed, seed + 1, ...`` (disjoint
+    from the training seeds), at ``points`` evenly spaced budgets plus step 0."""
+
+    episodes: int = Field(default=10, gt=0)
+    seed: int = Field(default=EVAL_SEED_BASE, ge=0)
+    points: int = Field(default=5, gt=0)
+
+
+class ReferenceSpec(_Strict):
+    """Reference demonstrations: ``n_demos`` supported episodes from ``demo_seed``."""
+
+    n_demos: int = Field(default=10, ge=2)
+    demo_seed: int = Field(default=0, ge=0)
+
+
+class BenchConfig(_Strict):
+    """A whole grid; see the module docstring for the YAML form."""
+
+    experiment: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    description: str = ""
+    output: str | None = None
+    tasks: Literal["all"] | list[TaskSpec]
+    shapings: Literal["all"] | list[ShapingSpec]
+    learners: list[LearnerSpec] = Field(min_length=1)
+    seeds: int | list[int]
+    evaluation: EvalSpec = Field(default_factory=EvalSpec)
+    reference: ReferenceSpec = Field(default_factory=ReferenceSpec)
+
+    @field_validator("tasks", mode="after")
+    @classmethod
+    def _tasks(cls, v: Any) -> list[TaskSpec]:
+        if v == "all":
+            return [TaskSpec(id=i) for i in _env_ids()]
+        if not v:
+            raise ValueError('tasks must be "all" or a non-empty list of {id, kwargs}')
+        return v
+
+    @field_validator("shapings", mode="after")
+    @classmethod
+    def _shapings(cls, v: Any) -> list[ShapingSpec]:
+        if v == "all":
+            return [ShapingSpec(name=n) for n in _shaping_names()]
+        if not v:
+            raise ValueError('shapings must be "all" or a non-empty list of {name, modes, kwargs}')
+        return v
+
+    @field_validator("seeds", mode="after")
+    @classmethod
+    def _seeds(cls, v: int | list[int]) -> list[int]:
+        if isinstance(v, int):
+            if v < 1:
+                raise ValueError(f"seeds must be a positive count or a list of ints, got {v}")
+            return list(range(v))
+        if not v or len(set(v)) != len(v) or min(v) < 0:
+            raise ValueError(f"seeds must be a non-empty list of distinct ints >= 0, got {v}")
+        return v
+
+    @model_validator(mode="after")
+    def _disjoint(self) -> BenchConfig:
+        ev = self.evaluation
+        clash = [s for s in self.seeds if ev.seed <= s < ev.seed + ev.episodes]
+        if clash or max(self.seeds) >= ev.seed:
+            raise ValueError(
+                f"seeds must all be below evaluation.seed={ev.seed} (evaluation seeds are "
+                f"disjoint from training seeds); got {sorted(self.seeds)[-3:]}"
+            )
+        for learner in self.learners:
+            budgets = learner.steps.values() if isinstance(learner.steps, dict) else [learner.steps]
+            if min(budgets) < ev.points:
+                raise ValueError(
+                    f"learner {learner.name}: steps={learner.steps} is below evaluation.points="
+                    f"{ev.points}; the learning curve needs at least one step per point"
+                )
+        return self
+
+    @property
+    def output_dir(self) -> str:
+        return self.output or os.path.join("results", self.experiment)
+
+
+def _is_union_tag(part: Any) -> bool:
+    return isinstance(part, str) and ("[" in part or part in ("int", "str", "float", "bool"))
+
+
+def _format(err: ValidationError) -> str:
+    """One line per problem: ``key.path: message``. Of the alternatives of a union (``tasks``
+    is "all" or a list) only the deepest complaint is kept: it is the one about what was meant.
+    """
+    found = []
+    for e in err.errors():
+        loc = tuple(str(p) for p in e["loc"] if not _is_union_tag(p))
+        msg = e["msg"].removeprefix("Value error, ")
+        if e["type"] == "extra_forbidden":
+            msg = "unknown key"
+        found.append((loc, msg))
+    keep = [
+        (loc, msg)
+        for loc, msg in found
+        if not any(len(o) > len(loc) and o[: len(loc)] == loc for o, _ in found)
+    ]
+    lines = [f"  {'.'.join(loc) or '<top>'}: {msg}" for loc, msg in keep]
+    return "invalid lfd-bench config:\n" + "\n".join(dict.fromkeys(lines))
+
+
+def load_config(source: str | os.PathLike | dict[str, Any]) -> BenchConfig:
+    """Read and validate a config (a YAML path or a mapping).
+
+    Raises
+    ------
+    ConfigError
+        One line per problem, naming the key and the allowed values.
+    FileNotFoundError
+        If the path does not exist.
+    """
+    if isinstance(source, dict):
+        raw = source
+    else:
+        import yaml
+
+        with open(source) as f:
+            raw = yaml.safe_load(f)
+        if not isinstance(raw, dict):
+            raise ConfigError(f"{os.fspath(source)}: a config must be a YAML mapping")
+    try:
+        return BenchConfig.model_validate(raw)
+    except ValidationError as err:
+        raise ConfigError(_format(err)) from None
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One cell of the grid, fully resolved."""
+
+    experiment: str
+    task: str
+    task_kwargs: dict[str, Any]
+    shaping: str
+    mode: str
+    shaping_kwargs: dict[str, Any]
+    learner: str
+    steps: int
+    learner_kwargs: dict[str, Any]
+    seed: int
+    eval_episodes: int
+    eval_seed: int
+    eval_points: int
+    n_demos: int
+    demo_seed: int
+    key: str = field(default="", compare=False)
+
+    def resolved(self) -> dict[str, Any]:
+        """Everything that determines the cell's result (the experiment name excluded)."""
+        d = {k: getattr(self, k) for k in self.__dataclass_fields__ if k not in ("key",)}
+        del d["experiment"]
+        return d
+
+    @property
+    def task_key(self) -> str:
+        return json.dumps([self.task, self.task_kwargs], sort_keys=True)
+
+    @property
+    def label(self) -> str:
+        mode = "" if self.shaping == "none" else f"[{self.mode}]"
+        return f"{self.task.split('/')[-1]} {self.learner} {self.shaping}{mode} seed={self.seed}"
+
+
+def cell_hash(resolved: dict[str, Any]) -> str:
+    """SHA-256 (hex, 16 chars) of the canonical JSON of a cell's resolved config."""
+    text = json.dumps(resolved, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def expand(config: BenchConfig) -> list[Cell]:
+    """Every cell of the grid, in a fixed order (task, shaping, mode, learner, seed)."""
+    cells = []
+    for task in config.tasks:
+        for shaping in config.shapings:
+            modes = ["paper"] if shaping.name == "none" else shaping.modes
+            for mode in modes:
+                for learner in config.learners:
+                    steps = learner.budget(task.id)
+                    if steps is None:
+                        continue
+                    if shaping.name != "none" and learner.modes and mode not in learner.modes:
+                        continue
+                    for seed in config.seeds:
+                        cell = Cell(
+                            experiment=config.experiment,
+                            task=task.id,
+                            task_kwargs=dict(task.kwargs),
+                            shaping=shaping.name,
+                            mode=mode,
+                            shaping_kwargs=dict(shaping.kwargs),
+                            learner=learner.name,
+                            steps=steps,
+                            learner_kwargs=dict(learner.kwargs),
+                            seed=seed,
+                            eval_episodes=config.evaluation.episodes,
+                            eval_seed=config.evaluation.seed,
+                            eval_points=config.evaluation.points,
+                            n_demos=config.reference.n_demos,
+                            demo_seed=config.reference.demo_seed,
+                        )
+                        cells.append(Cell(**{**cell.__dict__, "key": cell_hash(cell.resolved())}))
+    keys = [c.key for c in cells]
+    if len(set(keys)) != len(keys):
+        raise ConfigError("invalid lfd-bench config:\n  the grid lists the same cell twice")
+    return cells

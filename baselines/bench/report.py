@@ -1,0 +1,406 @@
+"""The report of an experiment: per task, rows learner x shaping, with rliable's statistics.
+
+Read from the store with pandas. Per task and (learner, shaping, mode):
+
+* ``success_rate``: mean over seeds of the final evaluation's success rate;
+* ``iqm`` [``iqm_low``, ``iqm_high``]: the interquartile mean of the *normalised score* over
+  seeds with its 95 % stratified bootstrap CI (rliable's percentile bootstrap, vectorised here; one
+  task per table, so the strata are that task's runs). The normalised score is the final
+  success rate in [0, 1] (0: never succeeds on the evaluation seeds, 1: always); returns are
+  reported but not normalised, since shaping and tasks change their scale;
+* ``steps_to_first_success``: median over seeds of the training steps to the first successful
+  training episode (``first_success`` seeds of ``seeds`` ever succeeded; the median is over
+  those);
+* ``auc``: mean normalised area under the success-rate learning curve (in [0, 1]);
+* ``wall_time_s``: mean wall time of a cell;
+* ``poi`` [``poi_low``, ``poi_high``]: rliable's probability of improvement of the shaping
+  over ``none`` for the same learner (P(score_shaping > score_none) + P(=)/2) with its 95 %
+  bootstrap CI, and the two-sided Mann-Whitney U p-value (scipy) of the same comparison; for
+  tabular Q-learning, the same two on the paper's learning speed (training episodes of a run,
+  fewer is better: ``poi_episodes``, ``p_episodes``).
+
+Skipped cells are listed with their reason; failed cells with the first line of their error.
+Markdown (``leaderboard.md``), CSV (``leaderboard.csv``, ``curves.csv``, ``skipped.csv``), PNGs
+(interval estimates, performance profiles, learning curves with 95 % CI bands) and
+``meta.json``. The statistics are rliable's and scipy's; only the table layout is ours.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from baselines.bench.store import Store
+from baselines.results import atomic_write_text, write_meta
+
+__all__ = ["report", "summarise"]
+
+
+def _rliable() -> tuple[Any, Any]:
+    """rliable's ``library`` and ``metrics``, made to work with arch >= 8.
+
+    rliable 1.2 passes ``random_state=`` to arch's bootstrap classes, which arch 8 removed (it
+    takes ``seed=``) and arch 7 does not import under pandas 3. When arch lacks the keyword, the
+    two rliable classes get a base class that renames it (rliable's resampling itself draws from
+    NumPy's global generator: seed that to reproduce its intervals). The report's own intervals
+    (:func:`iqm_ci`, :func:`poi_ci`) use a seeded ``np.random.Generator``.
+    """
+    try:
+        import arch.bootstrap as arch_bs
+        from rliable import library, metrics
+    except ImportError:
+        raise ImportError("the report needs rliable: pip install 'lfd-gym[bench]'") from None
+    import inspect
+
+    if "random_state" not in inspect.signature(arch_bs.IIDBootstrap.__init__).parameters:
+        for cls, base in (
+            (library.StratifiedBootstrap, arch_bs.IIDBootstrap),
+            (library.StratifiedIndependentBootstrap, arch_bs.IndependentSamplesBootstrap),
+        ):
+            if cls.__bases__ == (base,):
+                cls.__bases__ = (_renamed(base),)
+    return library, metrics
+
+
+def _renamed(base: type) -> type:
+    def __init__(self: Any, *args: Any, random_state: Any = None, **kwargs: Any) -> None:
+        base.__init__(self, *args, seed=random_state, **kwargs)
+
+    return type(f"_{base.__name__}Seed", (base,), {"__init__": __init__})
+
+
+def _condition(shaping: str, mode: str) -> str:
+    return "none" if shaping == "none" else f"{shaping} [{mode}]"
+
+
+def _flatten(df: pd.DataFrame) -> pd.DataFrame:
+    done = df[df.status == "done"].reset_index(drop=True)
+    metrics = pd.DataFrame(list(done.metrics), index=done.index)
+    keep = ["task", "learner", "shaping", "mode", "seed", "wall_time_s", "curve"]
+    out = pd.concat([done[keep], metrics], axis=1)
+    out["condition"] = [_condition(s, m) for s, m in zip(out.shaping, out["mode"], strict=True)]
+    return out
+
+
+def _boot_index(n: int, reps: int, rng: np.random.Generator) -> np.ndarray:
+    return rng.integers(0, n, size=(reps, n))
+
+
+def iqm_ci(x: np.ndarray, reps: int, seed: int = 0) -> tuple[float, float, float]:
+    """IQM of ``x`` (rliable's ``aggregate_iqm``) and its 95 % percentile bootstrap CI.
+
+    The resampling is vectorised by hand: rliable's ``get_interval_estimates`` loops over the
+    resamples in Python (0.5 s for 2000 of them), too slow for a leaderboard of hundreds of
+    groups. With one task per table, rliable's stratified bootstrap is this plain bootstrap
+    over runs; ``tests/baselines/test_bench_report.py`` checks the two agree.
+    """
+    from scipy.stats import trim_mean
+
+    _, metrics = _rliable()
+    x = np.asarray(x, dtype=float)
+    point = float(metrics.aggregate_iqm(x[:, None]))
+    boot = trim_mean(x[_boot_index(len(x), reps, np.random.default_rng(seed))], 0.25, axis=1)
+    lo, hi = np.percentile(boot, [2.5, 97.5])
+    return point, float(lo), float(hi)
+
+
+def _poi_of(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """P(X > Y) + P(X = Y) / 2 per row of ``x`` (r, n) and ``y`` (r, m), via the U statistic."""
+    from scipy.stats import rankdata
+
+    n, m = x.shape[1], y.shape[1]
+    ranks = rankdata(np.concatenate([x, y], axis=1), axis=1)
+    u = ranks[:, :n].sum(axis=1) - n * (n + 1) / 2
+    return u / (n * m)
+
+
+def poi_ci(x: np.ndarray, y: np.ndarray, reps: int, seed: int = 0) -> tuple[float, float, float]:
+    """rliable's probability of improvement of ``x`` over ``y`` and its 95 % bootstrap CI.
+
+    The point estimate is ``rliable.metrics.probability_of_improvement``; the CI resamples
+    ``x`` and ``y`` independently (rliable's ``StratifiedIndependentBootstrap``), vectorised
+    by hand for speed (rliable takes 1.8 s for 2000 resamples).
+    """
+    _, metrics = _rliable()
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    point = float(metrics.probability_of_improvement(x[:, None], y[:, None]))
+    rng = np.random.default_rng(seed)
+    bx = x[_boot_index(len(x), reps, rng)]
+    by = y[_boot_index(len(y), reps, rng)]
+    lo, hi = np.percentile(_poi_of(bx, by), [2.5, 97.5])
+    return point, float(lo), float(hi)
+
+
+def _mwu(x: np.ndarray, y: np.ndarray) -> float:
+    from scipy.stats import mannwhitneyu
+
+    if np.all(x == x[0]) and np.all(y == x[0]):
+        return 1.0
+    return float(mannwhitneyu(x, y, alternative="two-sided").pvalue)
+
+
+def summarise(runs: pd.DataFrame, reps: int = 2000, seed: int = 0) -> pd.DataFrame:
+    """The leaderboard table from the flattened done cells (see the module docstring)."""
+    rows = []
+    groups = runs.groupby(["task", "learner", "condition"], sort=True)
+    scores = {k: g.sort_values("seed") for k, g in groups}
+    for (task, learner, condition), g in scores.items():
+        s = g.success_rate.to_numpy(dtype=float)
+        iqm, iqm_low, iqm_high = iqm_ci(s, reps, seed)
+        first = g.steps_to_first_success.dropna().to_numpy(dtype=float)
+        row = {
+            "task": task,
+            "learner": learner,
+            "shaping": condition,
+            "seeds": len(g),
+            "success_rate": s.mean(),
+            "iqm": iqm,
+            "iqm_low": iqm_low,
+            "iqm_high": iqm_high,
+            "return": g["return"].mean(),
+            "steps_to_first_success": float(np.median(first)) if first.size else np.nan,
+            "first_success": int(first.size),
+            "auc": g.auc.mean(),
+            "train_episodes": g.train_episodes.mean(),
+            "wall_time_s": g.wall_time_s.mean(),
+        }
+        base = scores.get((task, learner, "none"))
+        if condition != "none" and base is not None:
+            b = base.success_rate.to_numpy(dtype=float)
+            row["poi"], row["poi_low"], row["poi_high"] = poi_ci(s, b, reps, seed)
+            row["p_mwu"] = _mwu(s, b)
+            if learner == "qlearning":
+                e = -g.train_episodes.to_numpy(dtype=float)  # fewer episodes is better
+                eb = -base.train_episodes.to_numpy(dtype=float)
+                row["poi_episodes"], row["poi_episodes_low"], row["poi_episodes_high"] = poi_ci(
+                    e, eb, reps, seed
+                )
+                row["p_episodes"] = _mwu(e, eb)
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _fmt(v: Any, digits: int = 2) -> str:
+    if v is None or (isinstance(v, float) and np.isnan(v)):
+        return "—"
+    if isinstance(v, float):
+        return f"{v:.{digits}f}"
+    return str(v)
+
+
+def markdown(table: pd.DataFrame, skipped: pd.DataFrame, failed: pd.DataFrame, title: str) -> str:
+    """The Markdown leaderboard."""
+    lines = [f"# {title}", ""]
+    lines += [
+        "Score = final success rate on the evaluation seeds (deterministic policy, unshaped "
+        "task). IQM with its 95% stratified bootstrap CI (rliable). P(improve) = rliable's "
+        "probability of improvement of the shaping over `none` for the same learner [95% CI], "
+        "p = two-sided Mann-Whitney U. Steps to first success: median over the seeds that "
+        "succeeded in training (k/n). AUC: normalised area under the success curve.",
+        "",
+    ]
+    for task, t in table.groupby("task", sort=False):
+        lines += [f"## {task}", ""]
+        lines.append(
+            "| learner | shaping | seeds | success | IQM [95% CI] | return | steps to first "
+            "success | AUC | wall s | P(improve) over none [95% CI] | p |"
+        )
+        lines.append("|---|---|---|---|---|---|---|---|---|---|---|")
+        for _, r in t.sort_values(["learner", "shaping"]).iterrows():
+            poi = "—"
+            if not pd.isna(r.get("poi", np.nan)):
+                poi = f"{r.poi:.2f} [{r.poi_low:.2f}, {r.poi_high:.2f}]"
+            lines.append(
+                f"| {r.learner} | {r.shaping} | {r.seeds} | {r.success_rate:.2f} | "
+                f"{r.iqm:.2f} [{r.iqm_low:.2f}, {r.iqm_high:.2f}] | {_fmt(r['return'])} | "
+                f"{_fmt(r.steps_to_first_success, 0)} ({r.first_success}/{r.seeds}) | "
+                f"{r.auc:.2f} | {r.wall_time_s:.1f} | {poi} | {_fmt(r.get('p_mwu'), 3)} |"
+            )
+        q = t[t.learner == "qlearning"]
+        if "poi_episodes" in t and q.poi_episodes.notna().any():
+            lines += ["", "Tabular Q-learning, the paper's learning speed (training episodes "
+                      "of a run; the run stops after its n_consecutive successes):", "",
+                      "| shaping | mean episodes | P(fewer episodes than none) [95% CI] | p |",
+                      "|---|---|---|---|"]  # fmt: skip
+            for _, r in q.iterrows():
+                poi = "—"
+                if not pd.isna(r.get("poi_episodes", np.nan)):
+                    poi = (f"{r.poi_episodes:.2f} [{r.poi_episodes_low:.2f}, "
+                           f"{r.poi_episodes_high:.2f}]")  # fmt: skip
+                lines.append(
+                    f"| {r.shaping} | {r.train_episodes:.1f} | {poi} | "
+                    f"{_fmt(r.get('p_episodes'), 3)} |"
+                )
+        lines.append("")
+    if len(skipped):
+        lines += ["## Skipped cells", "", "| task | learner | shaping | cells | reason |",
+                  "|---|---|---|---|---|"]  # fmt: skip
+        for (task, learner, shaping, reason), g in skipped.groupby(
+            ["task", "learner", "condition", "reason"], sort=True
+        ):
+            lines.append(f"| {task} | {learner} | {shaping} | {len(g)} | {reason} |")
+        lines.append("")
+    if len(failed):
+        lines += ["## Failed cells", "", "| task | learner | shaping | seed | error |",
+                  "|---|---|---|---|---|"]  # fmt: skip
+        for _, r in failed.iterrows():
+            err = str(r.traceback).strip().splitlines()[-1] if r.traceback else ""
+            lines.append(f"| {r.task} | {r.learner} | {r.condition} | {r.seed} | {err} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _profiles(
+    scores: dict[str, np.ndarray], taus: np.ndarray, reps: int
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Score-distribution performance profiles (fraction of runs with score > tau) with 95 %
+    percentile bootstrap bands: rliable's ``create_performance_profile``, vectorised."""
+    rng = np.random.default_rng(0)
+    profiles, cis = {}, {}
+    for name, s in scores.items():
+        s = s[:, 0]
+        profiles[name] = (s[:, None] > taus[None, :]).mean(axis=0)
+        boot = s[_boot_index(len(s), reps, rng)]
+        frac = (boot[:, :, None] > taus[None, None, :]).mean(axis=1)
+        cis[name] = np.percentile(frac, [2.5, 97.5], axis=0)
+    return profiles, cis
+
+
+def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, reps: int) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    _rliable()
+    from rliable import plot_utils
+
+    written = []
+    for task, t in table.groupby("task", sort=False):
+        name = task.split("/")[-1]
+        labels = [f"{r.learner} / {r.shaping}" for _, r in t.iterrows()]
+        point = {lab: np.array([v]) for lab, v in zip(labels, t.iqm, strict=True)}
+        ci = {
+            lab: np.array([[lo], [hi]])
+            for lab, lo, hi in zip(labels, t.iqm_low, t.iqm_high, strict=True)
+        }
+        fig, _ = plot_utils.plot_interval_estimates(
+            point, ci, metric_names=["IQM"], algorithms=labels, xlabel="success rate"
+        )
+        path = os.path.join(out, f"{name}_intervals.png")
+        fig.savefig(path, dpi=100, bbox_inches="tight")
+        plt.close(fig)
+        written.append(path)
+
+        sub = runs[runs.task == task]
+        score_dict = {
+            f"{lrn} / {cond}": g.success_rate.to_numpy(dtype=float)[:, None]
+            for (lrn, cond), g in sub.groupby(["learner", "condition"], sort=True)
+        }
+        taus = np.linspace(0.0, 1.0, 21)
+        profiles, profile_cis = _profiles(score_dict, taus, min(reps, 1000))
+        fig, ax = plt.subplots(figsize=(7, 4))
+        plot_utils.plot_performance_profiles(
+            profiles, taus, performance_profile_cis=profile_cis, ax=ax,
+            xlabel=r"success rate $\tau$", ylabel=r"fraction of seeds with score $> \tau$",
+        )  # fmt: skip
+        ax.legend(list(score_dict), fontsize=7, loc="upper right")
+        ax.set_title(task)
+        path = os.path.join(out, f"{name}_profiles.png")
+        fig.savefig(path, dpi=100, bbox_inches="tight")
+        plt.close(fig)
+        written.append(path)
+
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for (lrn, cond), g in sub.groupby(["learner", "condition"], sort=True):
+            curves = [np.array(c) for c in g.curve]
+            n = min(len(c) for c in curves)
+            steps = curves[0][:n, 0]
+            ys = np.stack([c[:n, 1] for c in curves])
+            mean = ys.mean(axis=0)
+            rng = np.random.default_rng(0)
+            boot = ys[rng.integers(0, len(ys), size=(min(reps, 1000), len(ys)))].mean(axis=1)
+            lo, hi = np.percentile(boot, [2.5, 97.5], axis=0)
+            (line,) = ax.plot(steps, mean, lw=1.2, label=f"{lrn} / {cond}")
+            ax.fill_between(steps, lo, hi, color=line.get_color(), alpha=0.15)
+        ax.set_xlabel("training environment steps")
+        ax.set_ylabel("evaluation success rate (95% CI)")
+        ax.set_title(task)
+        ax.legend(fontsize=7)
+        path = os.path.join(out, f"{name}_curves.png")
+        fig.savefig(path, dpi=100, bbox_inches="tight")
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def report(
+    store: Store,
+    experiment: str,
+    out: str | None = None,
+    *,
+    reps: int = 2000,
+    plots: bool = True,
+    command: str | None = None,
+) -> tuple[pd.DataFrame, str]:
+    """Write the report of ``experiment`` to ``out``; return (table, Markdown).
+
+    ``out`` defaults to the experiment config's ``output`` (``results/<experiment>``).
+    """
+    t0 = time.perf_counter()
+    df = store.frame(experiment)
+    if df.empty:
+        raise ValueError(
+            f"experiment {experiment!r} has no cells in {store.path}; "
+            f"stored experiments: {', '.join(store.experiments().experiment) or 'none'}"
+        )
+    config = store.experiment_config(experiment) or {}
+    out = out or config.get("output") or os.path.join("results", experiment)
+    os.makedirs(out, exist_ok=True)
+    df["condition"] = [_condition(s, m) for s, m in zip(df.shaping, df["mode"], strict=True)]
+    runs = _flatten(df)
+    table = summarise(runs, reps=reps) if len(runs) else pd.DataFrame()
+    skipped = df[df.status == "skipped"]
+    failed = df[df.status == "failed"]
+    title = f"lfd-bench: {experiment}"
+    text = markdown(table, skipped, failed, title) if len(table) else f"# {title}\n\nno results\n"
+    atomic_write_text(os.path.join(out, "leaderboard.md"), text)
+    atomic_write_text(os.path.join(out, "leaderboard.csv"), table.to_csv(index=False))
+    atomic_write_text(
+        os.path.join(out, "skipped.csv"),
+        skipped[["task", "learner", "condition", "seed", "reason"]].to_csv(index=False),
+    )
+    curve_rows = [
+        (r.task, r.learner, r.condition, r.seed, s, sr, ret)
+        for r in runs.itertuples()
+        for s, sr, ret in r.curve
+    ]
+    curves = pd.DataFrame(
+        curve_rows,
+        columns=["task", "learner", "shaping", "seed", "step", "success_rate", "return"],
+    )
+    atomic_write_text(os.path.join(out, "curves.csv"), curves.to_csv(index=False))
+    pngs = _plots(runs, table, out, reps) if plots and len(table) else []
+    revisions = sorted({str(r) for r in df.git_revision.dropna().unique()})
+    write_meta(
+        out,
+        command=command,
+        seeds=sorted(int(s) for s in df.seed.unique()),
+        wall_time_s=time.perf_counter() - t0,
+        extra={
+            "experiment": experiment,
+            "store": os.path.abspath(store.path),
+            "cells": {k: int(v) for k, v in df.status.value_counts().items()},
+            "cell_wall_time_s_total": round(float(df.wall_time_s.fillna(0).sum()), 1),
+            "cell_git_revisions": revisions,
+            "bootstrap_reps": reps,
+            "normalised_score": "final evaluation success rate in [0, 1]",
+            "config": config,
+            "figures": [os.path.basename(p) for p in pngs],
+        },
+    )
+    return table, text

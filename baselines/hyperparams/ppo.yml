@@ -1,0 +1,58 @@
+# PPO hyperparameters for the lfd-gym tasks, in rl-zoo3's format:
+#   python -m rl_zoo3.train --algo ppo --env lfd_gym/SitUpJoint-v0 --gym-packages lfd_gym \
+#       --conf-file baselines/hyperparams/ppo.yml
+# lfd-bench reads the same entries (baselines.sb3.make_model) and replaces `env_wrapper` by the
+# cell's shaping; `n_timesteps` is rl-zoo3's budget only (lfd-bench uses the config's `steps`).
+# Nothing here was tuned: every setting is an rl-zoo3 2.x default for a similar task, named in the
+# comment above the anchor; deviations are listed line by line.
+#
+# Continuous (Box) joint-torque tasks: rl-zoo3's PPO entry for HalfCheetah-v4 (a MuJoCo
+# locomotion task with a Box action space in [-1, 1]), copied as is except `n_timesteps`.
+continuous: &continuous
+  policy: 'MlpPolicy'
+  n_timesteps: !!float 1e5       # zoo: 1e6; our tasks' episodes are 24-200 decisions long
+  n_envs: 1                      # zoo
+  normalize: true                # zoo (VecNormalize of observations and rewards)
+  batch_size: 64                 # zoo
+  n_steps: 512                   # zoo
+  gamma: 0.98                    # zoo
+  learning_rate: !!float 2.0633e-05  # zoo
+  ent_coef: 0.000401762          # zoo
+  clip_range: 0.1                # zoo
+  n_epochs: 20                   # zoo
+  gae_lambda: 0.92               # zoo
+  max_grad_norm: 0.8             # zoo
+  vf_coef: 0.58096               # zoo
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"  # zoo
+  monitor_kwargs: "dict(info_keywords=('is_success',))"   # ours: log info['is_success']
+  env_wrapper:                   # ours: edit `shaping` (none, pts-lcs, euclidean, time-warping)
+    - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.98}
+    - lfd_gym.wrappers.PadSensorTrace
+
+# Discrete keyframe tasks (2-4 decisions an episode, each ~0.4 s of simulated motion):
+# rl-zoo3's PPO entry for CartPole-v1 (its small Discrete task).
+discrete: &discrete
+  policy: 'MlpPolicy'
+  n_timesteps: !!float 2e4       # zoo: 1e5
+  n_envs: 1                      # zoo: 8; one env so that a rollout costs 64 keyframe decisions
+  n_steps: 64                    # zoo: 32 with 8 envs (256 a rollout); 64 with one env
+  batch_size: 64                 # zoo: 256 (cannot exceed the rollout)
+  gae_lambda: 0.8                # zoo
+  gamma: 0.98                    # zoo
+  n_epochs: 20                   # zoo
+  ent_coef: 0.0                  # zoo
+  learning_rate: lin_0.001       # zoo
+  clip_range: lin_0.2            # zoo
+  monitor_kwargs: "dict(info_keywords=('is_success',))"
+  env_wrapper:
+    - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.98}
+    - lfd_gym.wrappers.PadSensorTrace
+
+lfd_gym/SitUp-v0: *discrete
+lfd_gym/Walk-v0: *discrete
+lfd_gym/SitUpJoint-v0: *continuous
+lfd_gym/WalkJoint-v0: *continuous
+lfd_gym/AppleReach-v0:
+  <<: *continuous
+  env_wrapper:                   # no teacher, hence no demonstrations: no shaping wrapper
+    - lfd_gym.wrappers.PadSensorTrace

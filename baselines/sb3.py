@@ -1,0 +1,262 @@
+"""Stable-Baselines3 agents on the lfd-gym tasks, from hyperparameters in rl-zoo3's format.
+
+``baselines/hyperparams/<algo>.yml`` holds one entry per env id in rl-zoo3's format (``policy``,
+``n_timesteps``, ``n_envs``, ``normalize``, ``env_wrapper``, ``monitor_kwargs``, the algorithm's
+own arguments), so that::
+
+    python -m rl_zoo3.train --algo ppo --env lfd_gym/SitUpJoint-v0 --gym-packages lfd_gym \\
+        --conf-file baselines/hyperparams/ppo.yml
+
+trains. :class:`DemoShaping` is the ``env_wrapper`` entry: it wraps the env in a
+``reward_shaping`` wrapper whose reference is built from the task's supported demonstrations
+(:func:`baselines.bench.reference.cached_reference`). :func:`train` is what ``lfd-bench`` runs
+per cell: the same hyperparameters, the cell's shaping, its budget and seed. Nothing here
+re-implements SB3: it only reads the yml the way rl-zoo3 does (``normalize``, ``noise_type``,
+``policy_kwargs`` strings, ``lin_`` schedules) so that rl-zoo3 is not needed at run time.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib
+import inspect
+import os
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+__all__ = [
+    "ALGOS",
+    "DemoShaping",
+    "action_space_reason",
+    "check_kwargs",
+    "load_hyperparams",
+    "make_model",
+]
+
+#: SB3 learners of the grid and the action spaces they support.
+ALGOS: dict[str, tuple[str, tuple[str, ...]]] = {
+    "ppo": ("PPO", ("Box", "Discrete")),
+    "a2c": ("A2C", ("Box", "Discrete")),
+    "sac": ("SAC", ("Box",)),
+    "td3": ("TD3", ("Box",)),
+    "dqn": ("DQN", ("Discrete",)),
+}
+HYPERPARAMS_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "hyperparams")
+#: Keys of an rl-zoo3 entry that are not the algorithm's constructor arguments.
+_ZOO_KEYS = (
+    "n_timesteps", "policy", "n_envs", "normalize", "env_wrapper", "monitor_kwargs",
+    "noise_type", "noise_std", "frame_stack", "callback", "vec_env_wrapper", "env_kwargs",
+)  # fmt: skip
+
+
+def _algo_class(algo: str) -> type:
+    if algo not in ALGOS:
+        raise ValueError(f"unknown SB3 algorithm {algo!r}; allowed: {', '.join(ALGOS)}")
+    sb3 = importlib.import_module("stable_baselines3")
+    return getattr(sb3, ALGOS[algo][0])
+
+
+def check_kwargs(algo: str, kwargs: dict[str, Any]) -> None:
+    """Raise ``ValueError`` naming the keys of ``kwargs`` that ``algo``'s constructor lacks."""
+    params = set(inspect.signature(_algo_class(algo).__init__).parameters) - {"self", "env"}
+    bad = sorted(set(kwargs) - params - {"n_envs", "normalize"})
+    if bad:
+        raise ValueError(
+            f"{algo} takes no kwargs {bad}; allowed: n_envs, normalize, {', '.join(sorted(params))}"
+        )
+
+
+def action_space_reason(algo: str, space: gym.Space) -> str | None:
+    """Why ``algo`` does not apply to an action space, or None if it does."""
+    kind = type(space).__name__
+    if kind not in ALGOS[algo][1]:
+        return f"{algo.upper()} needs a {' or '.join(ALGOS[algo][1])} action space, not {kind}"
+    return None
+
+
+@functools.lru_cache(maxsize=32)
+def _read_yml(path: str) -> dict[str, Any]:
+    import yaml
+
+    with open(path) as f:
+        return yaml.safe_load(f)
+
+
+def load_hyperparams(algo: str, env_id: str, path: str | None = None) -> dict[str, Any]:
+    """The rl-zoo3 entry of ``env_id`` in ``baselines/hyperparams/<algo>.yml`` (a copy).
+
+    Raises
+    ------
+    KeyError
+        If the file has no entry for ``env_id`` (the message lists the ids it has).
+    """
+    path = path or os.path.join(HYPERPARAMS_DIR, f"{algo}.yml")
+    table = _read_yml(path)
+    if env_id not in table:
+        raise KeyError(
+            f"{path} has no entry for {env_id!r}; it has {', '.join(table)}. Add one in "
+            "rl-zoo3's format, saying where each setting came from"
+        )
+    return dict(table[env_id])
+
+
+def _schedule(value: Any) -> Any:
+    """rl-zoo3's ``lin_<x>`` strings: a linear schedule from x to 0."""
+    if isinstance(value, str) and value.startswith("lin_"):
+        start = float(value[4:])
+        return lambda progress: progress * start
+    return value
+
+
+def _policy_kwargs(value: Any) -> Any:
+    if isinstance(value, str):  # rl-zoo3 evaluates these strings too
+        import torch.nn as nn
+
+        return eval(value, {"nn": nn, "dict": dict})
+    return value
+
+
+class DemoShaping(gym.Wrapper, gym.utils.RecordConstructorArgs):
+    """A ``reward_shaping`` wrapper whose reference is the task's supported-demo medoid.
+
+    For rl-zoo3's ``env_wrapper`` (which can pass only plain kwargs): the reference and c^E, c^T
+    come from :func:`baselines.bench.reference.cached_reference` (built once per process).
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        An lfd-gym task (``env.spec.id`` names it).
+    shaping : str
+        A ``reward_shaping.SHAPINGS`` name.
+    mode : {"paper", "potential"}
+        The shaping's mode.
+    gamma : float
+        The learner's discount (the potential mode needs it).
+    n_demos, demo_seed : int
+        The supported demonstrations the reference is chosen from.
+    reference, scales : optional
+        Pass them to skip the demonstrations (``lfd-bench`` does, from its cache).
+    """
+
+    def __init__(
+        self,
+        env: gym.Env,
+        shaping: str = "none",
+        mode: str = "paper",
+        gamma: float = 0.99,
+        n_demos: int = 10,
+        demo_seed: int = 0,
+        reference: np.ndarray | None = None,
+        scales: dict[str, float] | None = None,
+        **shaping_kwargs: Any,
+    ) -> None:
+        import reward_shaping
+
+        gym.utils.RecordConstructorArgs.__init__(
+            self, shaping=shaping, mode=mode, gamma=gamma, n_demos=n_demos, demo_seed=demo_seed
+        )
+        if shaping != "none" and reference is None:
+            from baselines.bench.reference import cached_reference
+
+            built = cached_reference(env.spec.id, n_demos, demo_seed)
+            if built["reference"] is None:
+                raise ValueError(built["reason"])
+            reference, scales = built["reference"], built["scales"]
+        kwargs = dict(shaping_kwargs)
+        if shaping in ("euclidean", "time-warping") and "c" not in kwargs and scales:
+            kwargs["c"] = scales["c_euclidean" if shaping == "euclidean" else "c_time_warping"]
+        shaped = reward_shaping.make(
+            shaping,
+            env,
+            reference=None if shaping == "none" else reference,
+            mode=mode,
+            gamma=gamma,
+            **kwargs,
+        )
+        super().__init__(shaped)
+
+
+def make_model(
+    algo: str,
+    env_id: str,
+    *,
+    seed: int,
+    env_kwargs: dict[str, Any] | None = None,
+    wrap: Callable[[gym.Env, float], gym.Env] | None = None,
+    overrides: dict[str, Any] | None = None,
+    tensorboard_log: str | None = None,
+    hyperparams_path: str | None = None,
+) -> Any:
+    """An SB3 model on a seeded ``DummyVecEnv`` of ``env_id``, hyperparameters from the yml.
+
+    Parameters
+    ----------
+    algo : str
+        A key of :data:`ALGOS`.
+    env_id : str
+        The task.
+    seed : int
+        Seeds the model (``set_random_seed``) and the VecEnv (sub-env i resets first with
+        ``seed + i``; later resets continue each sub-env's own generator).
+    env_kwargs : dict, optional
+        ``gym.make`` kwargs.
+    wrap : callable ``(env, gamma) -> env``, optional
+        Applied to every sub-env before ``Monitor`` (the cell's shaping), with the model's gamma.
+    overrides : dict, optional
+        Replace yml entries (``n_steps``, ``learning_starts``, ``n_envs``, ``normalize``, ...).
+    tensorboard_log : str, optional
+        Handed to SB3's logger.
+
+    Returns
+    -------
+    stable_baselines3 model
+        ``model.get_vec_normalize_env()`` is the ``VecNormalize`` when ``normalize`` is set.
+    """
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.noise import NormalActionNoise
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    import lfd_gym  # noqa: F401
+
+    hp = load_hyperparams(algo, env_id, hyperparams_path)
+    hp.update(overrides or {})
+    for key in ("n_timesteps", "env_wrapper", "frame_stack", "callback", "vec_env_wrapper"):
+        hp.pop(key, None)
+    policy = hp.pop("policy", "MlpPolicy")
+    n_envs = int(hp.pop("n_envs", 1))
+    normalize = hp.pop("normalize", False)
+    monitor_kwargs = hp.pop("monitor_kwargs", None) or {"info_keywords": ("is_success",)}
+    if isinstance(monitor_kwargs, str):
+        monitor_kwargs = eval(monitor_kwargs, {"dict": dict})
+    noise_type, noise_std = hp.pop("noise_type", None), hp.pop("noise_std", 0.1)
+    for key in ("learning_rate", "clip_range"):
+        if key in hp:
+            hp[key] = _schedule(hp[key])
+    if "policy_kwargs" in hp:
+        hp["policy_kwargs"] = _policy_kwargs(hp["policy_kwargs"])
+    gamma = float(hp.get("gamma", 0.99))
+    kwargs = dict(env_kwargs or {})
+
+    def make_one() -> gym.Env:
+        env = gym.make(env_id, **kwargs)
+        if wrap is not None:
+            env = wrap(env, gamma)
+        return Monitor(env, **monitor_kwargs)
+
+    venv = DummyVecEnv([make_one] * n_envs)
+    venv.seed(seed)
+    if normalize:
+        norm = {} if normalize is True else normalize
+        if isinstance(norm, str):
+            norm = eval(norm, {"dict": dict})
+        venv = VecNormalize(venv, gamma=gamma, **norm)
+    if noise_type == "normal":
+        n = venv.action_space.shape[0]
+        hp["action_noise"] = NormalActionNoise(np.zeros(n), noise_std * np.ones(n))
+    elif noise_type is not None:
+        raise ValueError(f"noise_type {noise_type!r} is not supported; use 'normal'")
+    cls = _algo_class(algo)
+    return cls(policy, venv, seed=seed, verbose=0, tensorboard_log=tensorboard_log, **hp)

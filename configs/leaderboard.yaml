@@ -1,0 +1,46 @@
+# The lfd-gym leaderboard: every registered id x every shaping x the learners that apply x 5 seeds.
+#   lfd-bench run configs/leaderboard.yaml --workers 2      # writes results/leaderboard/
+# Sized for about 2 hours on 2 idle cores (estimate from the per-cell wall times of
+# configs/quick.yaml; see results/leaderboard/README.md). Cells that do not apply (DQN on a Box
+# action space, Q-learning without state_index, shaping on a task without a teacher) are listed
+# as skipped with their reason. Headline modes: the paper's learner (tabular Q) runs both the
+# paper's form of the sub-goal reward and the potential-based one; the SB3 learners run the
+# potential-based form only (policy-invariant, the form deep-RL users should start from).
+experiment: leaderboard
+description: every id x every shaping x applicable learners x 5 seeds
+output: results/leaderboard
+tasks: all
+shapings:
+  - name: none
+  - name: pts-lcs
+    modes: [paper, potential]
+  - name: euclidean
+    modes: [paper, potential]
+  - name: time-warping
+    modes: [paper, potential]
+learners:
+  - name: qlearning          # the paper's protocol: stop after 3 consecutive successes
+    steps: {lfd_gym/SitUp-v0: 80, lfd_gym/Walk-v0: 4000}   # 40 and 1000 episodes (the paper's)
+    kwargs: {n_consecutive: 3}
+  - name: ppo
+    modes: [potential]
+    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800, lfd_gym/SitUpJoint-v0: 20000,
+            lfd_gym/WalkJoint-v0: 20000, lfd_gym/AppleReach-v0: 20000}
+  - name: a2c
+    modes: [potential]
+    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800, lfd_gym/SitUpJoint-v0: 20000,
+            lfd_gym/WalkJoint-v0: 20000, lfd_gym/AppleReach-v0: 20000}
+  - name: dqn
+    modes: [potential]
+    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800}
+  - name: sac
+    modes: [potential]
+    steps: {lfd_gym/SitUpJoint-v0: 5000, lfd_gym/WalkJoint-v0: 5000,
+            lfd_gym/AppleReach-v0: 5000}
+  - name: td3
+    modes: [potential]
+    steps: {lfd_gym/SitUpJoint-v0: 5000, lfd_gym/WalkJoint-v0: 5000,
+            lfd_gym/AppleReach-v0: 5000}
+seeds: 5
+evaluation: {episodes: 10, points: 5}
+reference: {n_demos: 10, demo_seed: 0}

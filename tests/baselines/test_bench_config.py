@@ -1,0 +1,97 @@
+"""lfd-bench config schema: the whole config is checked first, errors name the key."""
+
+from __future__ import annotations
+
+import pytest
+
+import lfd_gym
+import reward_shaping
+from baselines.bench.config import ConfigError, cell_hash, expand, load_config
+
+
+def _base(**over):
+    cfg = {
+        "experiment": "t",
+        "tasks": [{"id": "lfd_gym/SitUpJoint-v0"}],
+        "shapings": [{"name": "none"}, {"name": "euclidean", "modes": ["paper", "potential"]}],
+        "learners": [{"name": "random", "steps": 20}],
+        "seeds": 2,
+    }
+    cfg.update(over)
+    return cfg
+
+
+def test_expand_counts_and_hashes():
+    cells = expand(load_config(_base()))
+    # none has one mode; euclidean two -> 3 conditions x 1 learner x 2 seeds
+    assert len(cells) == 6
+    assert len({c.key for c in cells}) == 6
+    assert {(c.shaping, c.mode) for c in cells} == {
+        ("none", "paper"),
+        ("euclidean", "paper"),
+        ("euclidean", "potential"),
+    }
+    # the hash is of the resolved cell, not of the experiment name
+    other = expand(load_config(_base(experiment="u")))
+    assert [c.key for c in cells] == [c.key for c in other]
+    assert cell_hash({"a": 1, "b": 2}) == cell_hash({"b": 2, "a": 1})
+
+
+def test_all_expands_to_every_registered_id_and_shaping():
+    cfg = load_config(_base(tasks="all", shapings="all"))
+    assert [t.id for t in cfg.tasks] == list(lfd_gym.ENV_IDS)
+    assert [s.name for s in cfg.shapings] == list(reward_shaping.SHAPINGS)
+
+
+@pytest.mark.parametrize(
+    ("over", "where", "allowed"),
+    [
+        ({"tasks": [{"id": "lfd_gym/Nope-v0"}]}, "tasks.0.id", "lfd_gym/SitUp-v0"),
+        ({"shapings": [{"name": "magic"}]}, "shapings.0.name", "pts-lcs"),
+        ({"shapings": [{"name": "pts-lcs", "modes": ["exact"]}]}, "shapings.0.modes.0", "paper"),
+        ({"learners": [{"name": "ddpg", "steps": 10}]}, "learners.0.name", "qlearning"),
+        ({"learners": [{"name": "ppo", "steps": 0}]}, "learners.0.steps", "positive ints"),
+        (
+            {"learners": [{"name": "ppo", "steps": {"lfd_gym/X-v0": 5}}]},
+            "learners.0.steps",
+            "unknown env id",
+        ),
+        (
+            {"learners": [{"name": "ppo", "steps": 10, "kwargs": {"n_stepz": 4}}]},
+            "learners.0",
+            "n_steps",
+        ),
+        (
+            {"learners": [{"name": "qlearning", "steps": 10, "kwargs": {"gama": 1}}]},
+            "learners.0",
+            "n_consecutive",
+        ),
+        ({"seeds": [0, 0]}, "seeds", "distinct"),
+        ({"seeds": 0}, "seeds", "positive"),
+        ({"seeds": [5, 1_000_001]}, "<top>", "below evaluation.seed"),
+        ({"budget": 3}, "budget", "unknown key"),
+        ({"experiment": "a b"}, "experiment", "pattern"),
+    ],
+)
+def test_errors_name_the_key_and_allowed_values(over, where, allowed):
+    with pytest.raises(ConfigError) as info:
+        load_config(_base(**over))
+    msg = str(info.value)
+    line = next((ln for ln in msg.splitlines() if ln.strip().startswith(f"{where}:")), None)
+    assert line is not None, msg
+    assert allowed in line, msg
+
+
+def test_every_problem_is_reported_at_once():
+    with pytest.raises(ConfigError) as info:
+        load_config(_base(tasks=[{"id": "x"}], learners=[{"name": "y", "steps": 1}]))
+    assert "tasks.0.id" in str(info.value) and "learners.0.name" in str(info.value)
+
+
+def test_shipped_configs_validate():
+    quick = expand(load_config("configs/quick.yaml"))
+    board = load_config("configs/leaderboard.yaml")
+    assert len(quick) > 0
+    assert [t.id for t in board.tasks] == list(lfd_gym.ENV_IDS)
+    assert {s.name for s in board.shapings} == set(reward_shaping.SHAPINGS)
+    assert len(board.seeds) >= 5

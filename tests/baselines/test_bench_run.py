@@ -1,0 +1,142 @@
+"""A tiny grid end to end: the same results with 1 and 2 workers and on a local Ray instance,
+skipped cells with reasons, the report and the CLI."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+from baselines.bench.cli import main
+from baselines.bench.config import load_config
+from baselines.bench.report import report
+from baselines.bench.runner import run
+from baselines.bench.store import Store
+
+TINY = {
+    "experiment": "tiny",
+    "tasks": [{"id": "lfd_gym/SitUpJoint-v0"}, {"id": "lfd_gym/AppleReach-v0"}],
+    "shapings": [{"name": "none"}, {"name": "euclidean", "modes": ["potential"]}],
+    "learners": [
+        {"name": "random", "steps": 30},
+        {"name": "ppo", "steps": 64,
+         "kwargs": {"n_steps": 32, "batch_size": 32, "n_epochs": 1, "normalize": False}},
+        {"name": "dqn", "steps": 10},
+    ],
+    "seeds": 2,
+    "evaluation": {"episodes": 1, "points": 2},
+    "reference": {"n_demos": 3},
+}  # fmt: skip
+
+
+def _results(store: Store) -> dict:
+    df = store.frame("tiny")
+    return {
+        r.key: (r.status, r.reason, json.dumps(r.metrics, sort_keys=True), json.dumps(r.curve))
+        for r in df.itertuples()
+    }
+
+
+@pytest.fixture(scope="module")
+def one_worker(tmp_path_factory):
+    path = tmp_path_factory.mktemp("one") / "s.sqlite"
+    with Store(path) as store:
+        summary = run(load_config(TINY), store, workers=1, quiet=True)
+        return summary, _results(store), path
+
+
+def test_grid_runs_and_skips_with_reasons(one_worker):
+    summary, results, _ = one_worker
+    # 2 tasks x 2 conditions x 3 learners x 2 seeds
+    assert summary["total"] == 24
+    assert summary["failed"] == 0
+    reasons = {r[1] for r in results.values() if r[0] == "skipped"}
+    assert "DQN needs a Discrete action space, not Box" in reasons
+    assert any("AppleReach-v0 has no teacher" in r for r in reasons)
+    # SitUpJoint: random and ppo, both conditions; AppleReach: random and ppo, none only
+    assert summary["done"] == 2 * 2 * 2 + 2 * 2
+    for status, _, metrics, curve in results.values():
+        if status == "done":
+            m, c = json.loads(metrics), json.loads(curve)
+            assert [p[0] for p in c] == [0, 32, 64] or [p[0] for p in c] == [0, 15, 30]
+            assert 0.0 <= m["success_rate"] <= 1.0 and 0.0 <= m["auc"] <= 1.0
+
+
+@pytest.mark.slow
+def test_two_workers_give_the_same_results(one_worker, tmp_path):
+    _, results, _ = one_worker
+    with Store(tmp_path / "s.sqlite") as store:
+        run(load_config(TINY), store, workers=2, quiet=True)
+        assert _results(store) == results
+
+
+@pytest.mark.slow
+def test_ray_backend_gives_the_same_results(one_worker, tmp_path):
+    ray = pytest.importorskip("ray")
+    _, results, _ = one_worker
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        with Store(tmp_path / "s.sqlite") as store:
+            run(load_config(TINY), store, backend="ray", quiet=True)
+            assert _results(store) == results
+    finally:
+        ray.shutdown()
+
+
+def test_shaping_changes_training_not_evaluation_seeds(one_worker):
+    _, results, path = one_worker
+    with Store(path) as store:
+        df = store.frame("tiny")
+    ppo = df[(df.learner == "ppo") & (df.task == "lfd_gym/SitUpJoint-v0") & (df.seed == 0)]
+    by = {r.shaping: r for r in ppo.itertuples()}
+    # evaluation at step 0 (untrained policy, same seed, same eval seeds) is identical ...
+    assert by["none"].curve[0] == by["euclidean"].curve[0]
+    # ... and the shaped reward changes what PPO learns
+    assert by["none"].curve[-1] != by["euclidean"].curve[-1]
+
+
+def test_report_and_cli(one_worker, tmp_path, capsys):
+    _, _, path = one_worker
+    with Store(path) as store:
+        table, text = report(store, "tiny", str(tmp_path / "out"), reps=200)
+    assert set(table.task) == {"lfd_gym/SitUpJoint-v0", "lfd_gym/AppleReach-v0"}
+    row = table[(table.learner == "ppo") & (table.shaping == "euclidean [potential]")].iloc[0]
+    assert 0.0 <= row.poi_low <= row.poi <= row.poi_high <= 1.0
+    assert "## Skipped cells" in text and "DQN needs a Discrete" in text
+    for name in ("leaderboard.md", "leaderboard.csv", "curves.csv", "skipped.csv", "meta.json",
+                 "SitUpJoint-v0_intervals.png", "SitUpJoint-v0_profiles.png",
+                 "SitUpJoint-v0_curves.png"):  # fmt: skip
+        assert os.path.getsize(tmp_path / "out" / name) > 0, name
+    meta = json.loads((tmp_path / "out" / "meta.json").read_text())
+    assert meta["cells"] == {"done": 12, "skipped": 12}
+    assert main(["report", "tiny", "--store", str(path), "--out", str(tmp_path / "o2"),
+                 "--reps", "100", "--no-plots"]) == 0  # fmt: skip
+    assert "lfd_gym/SitUpJoint-v0" in capsys.readouterr().out
+    assert main(["report", "nope", "--store", str(path)]) == 2
+    assert "stored experiments: tiny" in capsys.readouterr().err
+    assert main(["list", "--store", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "lfd_gym/WalkJoint-v0" in out and "situp-table4" in out and "tiny: 12 done" in out
+
+
+def test_cli_rejects_a_bad_config(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("experiment: x\ntasks: all\nshapings: all\nlearners: [{name: ppo}]\nseeds: 1\n")
+    assert main(["run", str(bad), "--store", str(tmp_path / "s.sqlite")]) == 2
+    err = capsys.readouterr().err
+    assert "learners.0.steps: Field required" in err
+    assert not (tmp_path / "s.sqlite").exists()  # nothing ran
+
+
+def test_auc_and_first_success_are_consistent(one_worker):
+    _, results, _ = one_worker
+    for status, _, metrics, curve in results.values():
+        if status != "done":
+            continue
+        m, c = json.loads(metrics), np.array(json.loads(curve))
+        expected = np.trapezoid(c[:, 1], c[:, 0] / c[-1, 0])
+        assert m["auc"] == pytest.approx(expected)
+        if m["steps_to_first_success"] is not None:
+            assert 0 < m["steps_to_first_success"] <= m["train_steps"]

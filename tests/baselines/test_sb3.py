@@ -1,0 +1,105 @@
+"""SB3 agents: every shaping inside an SB3 VecEnv keeps per-env state; the rl-zoo3 ymls load
+and rl-zoo3 trains with them."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+import lfd_gym
+import reward_shaping
+from baselines.bench.reference import build_reference
+from baselines.sb3 import ALGOS, DemoShaping, check_kwargs, load_hyperparams, make_model
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+TASK = "lfd_gym/SitUpJoint-v0"
+
+
+@pytest.fixture(scope="module")
+def ref():
+    built = build_reference(TASK, 3, 0)
+    assert built["reason"] is None
+    assert built["reference"].shape[1] == len(gym.make(TASK).unwrapped.sensor_names)
+    assert built["scales"]["c_euclidean"] > 0 and built["scales"]["c_time_warping"] > 0
+    return built
+
+
+def _make(shaping, mode, ref):
+    return lambda: DemoShaping(
+        gym.make(TASK), shaping, mode=mode, gamma=0.9,
+        reference=ref["reference"], scales=ref["scales"],
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("mode", ["paper", "potential"])
+@pytest.mark.parametrize("shaping", list(reward_shaping.SHAPINGS))
+def test_every_shaping_keeps_per_env_state_in_a_vecenv(shaping, mode, ref):
+    """Two sub-envs driven by different actions get exactly the shaping each would get alone."""
+    venv = DummyVecEnv([_make(shaping, mode, ref)] * 2)
+    venv.seed(3)
+    venv.reset()
+    singles = [_make(shaping, mode, ref)() for _ in range(2)]
+    for i, env in enumerate(singles):
+        env.reset(seed=3 + i)
+    rng = np.random.default_rng(0)
+    n = venv.action_space.shape[0]
+    seen = np.zeros(2)
+    for _ in range(30):
+        actions = rng.uniform(-1, 1, size=(2, n)).astype(np.float32)
+        _, rewards, dones, infos = venv.step(actions)
+        for i, env in enumerate(singles):
+            _, r, term, trunc, info = env.step(actions[i])
+            assert rewards[i] == pytest.approx(r, abs=1e-5)
+            assert infos[i]["subgoal"] == pytest.approx(info["subgoal"])
+            assert infos[i]["shaping"] == pytest.approx(info["shaping"])
+            seen[i] += abs(info["shaping"])
+            if term or trunc:
+                assert dones[i]
+                env.reset()
+    if shaping != "none":
+        assert (seen > 0).all()  # the shaping did something in both sub-envs
+        assert seen[0] != seen[1]  # and not the same thing: no state shared between them
+
+
+def test_every_registered_task_has_hyperparameters():
+    for task in lfd_gym.ENV_IDS:
+        kind = type(gym.make(task).action_space).__name__
+        for algo, (_, spaces) in ALGOS.items():
+            if kind in spaces:
+                hp = load_hyperparams(algo, task)
+                assert hp["policy"] == "MlpPolicy"
+                assert "is_success" in hp["monitor_kwargs"]
+    with pytest.raises(KeyError, match="has no entry for 'lfd_gym/Nope-v0'"):
+        load_hyperparams("ppo", "lfd_gym/Nope-v0")
+    with pytest.raises(ValueError, match="takes no kwargs \\['n_stepz'\\]"):
+        check_kwargs("ppo", {"n_stepz": 3})
+
+
+def test_model_reads_the_zoo_entries(ref):
+    model = make_model("td3", TASK, seed=0, overrides={"learning_starts": 10})
+    assert model.learning_starts == 10
+    assert model.action_noise is not None  # noise_type: normal
+    assert model.policy.net_arch == [400, 300]  # policy_kwargs string
+    ppo = make_model("ppo", TASK, seed=0)
+    assert ppo.get_vec_normalize_env() is not None  # normalize: true
+    assert ppo.n_steps == 512 and ppo.gamma == 0.98
+
+
+@pytest.mark.slow
+def test_rl_zoo3_trains_with_our_yml(tmp_path):
+    pytest.importorskip("rl_zoo3")
+    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", TASK,
+           "--gym-packages", "lfd_gym", "--conf-file", "baselines/hyperparams/ppo.yml",
+           "-n", "64", "--log-folder", str(tmp_path), "--seed", "0",
+           "--eval-freq", "-1", "-params", "n_steps:64", "batch_size:32", "n_epochs:1"]  # fmt: skip
+    env = {**os.environ, "PYTHONPATH": REPO}
+    out = subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-3000:]
+    saved = [f for _, _, files in os.walk(tmp_path) for f in files if f.endswith(".zip")]
+    assert saved, os.listdir(tmp_path)
