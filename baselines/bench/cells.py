@@ -7,7 +7,8 @@ same env id and kwargs, so returns are comparable across shapings) on the fixed 
 learner stays random, seeded), at step 0 and at ``eval_points`` evenly spaced budgets. The row
 holds that learning curve, the final success rate and return, the training episodes and
 environment steps to the first successful training episode, the normalised area under the
-success curve (trapezoid over the budget, in [0, 1]) and the wall time.
+success curve (trapezoid over the budget, in [0, 1]), the wall time and the CPU time of the
+cell's process (which a loaded machine does not inflate).
 
 Seeding is per cell: everything random derives from ``cell.seed`` (learner, training resets),
 so a cell gives the same result in any worker, with any number of workers, on either backend.
@@ -252,7 +253,7 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
         "config": cell.resolved(),
         "git_revision": payload.get("git_revision"),
     }
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         import torch
 
@@ -284,6 +285,7 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
                 "train_episodes": track.episodes,
                 "episodes_to_first_success": None if first is None else first[0],
                 "steps_to_first_success": None if first is None else first[1],
+                "cpu_time_s": time.process_time() - c0,
                 **extra,
             },
             curve=[[int(s), float(sr), float(r)] for s, sr, r in curve],

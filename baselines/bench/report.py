@@ -12,7 +12,7 @@ Read from the store with pandas. Per task and (learner, shaping, mode):
   training episode (``first_success`` seeds of ``seeds`` ever succeeded; the median is over
   those);
 * ``auc``: mean normalised area under the success-rate learning curve (in [0, 1]);
-* ``wall_time_s``: mean wall time of a cell;
+* ``wall_time_s``, ``cpu_time_s``: mean wall and CPU time of a cell;
 * ``poi`` [``poi_low``, ``poi_high``]: rliable's probability of improvement of the shaping
   over ``none`` for the same learner (P(score_shaping > score_none) + P(=)/2) with its 95 %
   bootstrap CI, and the two-sided Mann-Whitney U p-value (scipy) of the same comparison; for
@@ -167,6 +167,7 @@ def summarise(runs: pd.DataFrame, reps: int = 2000, seed: int = 0) -> pd.DataFra
             "auc": g.auc.mean(),
             "train_episodes": g.train_episodes.mean(),
             "wall_time_s": g.wall_time_s.mean(),
+            "cpu_time_s": g.cpu_time_s.mean() if "cpu_time_s" in g else np.nan,
         }
         base = scores.get((task, learner, "none"))
         if condition != "none" and base is not None:
@@ -210,7 +211,8 @@ def markdown(table: pd.DataFrame, skipped: pd.DataFrame, failed: pd.DataFrame, t
             "success | AUC | wall s | P(improve) over none [95% CI] | p |"
         )
         lines.append("|---|---|---|---|---|---|---|---|---|---|---|")
-        for _, r in t.sort_values(["learner", "shaping"]).iterrows():
+        t = t.assign(_base=t.shaping != "none").sort_values(["learner", "_base", "shaping"])
+        for _, r in t.iterrows():
             poi = "—"
             if not pd.isna(r.get("poi", np.nan)):
                 poi = f"{r.poi:.2f} [{r.poi_low:.2f}, {r.poi_high:.2f}]"

@@ -32,11 +32,13 @@ TINY = {
 
 
 def _results(store: Store) -> dict:
+    """Everything a cell computed, except its timings."""
     df = store.frame("tiny")
-    return {
-        r.key: (r.status, r.reason, json.dumps(r.metrics, sort_keys=True), json.dumps(r.curve))
-        for r in df.itertuples()
-    }
+    out = {}
+    for r in df.itertuples():
+        metrics = {k: v for k, v in (r.metrics or {}).items() if k != "cpu_time_s"}
+        out[r.key] = (r.status, r.reason, json.dumps(metrics, sort_keys=True), json.dumps(r.curve))
+    return out
 
 
 @pytest.fixture(scope="module")
@@ -140,3 +142,28 @@ def test_auc_and_first_success_are_consistent(one_worker):
         assert m["auc"] == pytest.approx(expected)
         if m["steps_to_first_success"] is not None:
             assert 0 < m["steps_to_first_success"] <= m["train_steps"]
+
+
+@pytest.mark.slow
+def test_qlearning_cells_reproduce_the_table4_runs(tmp_path):
+    """A tabular-Q cell is the paper experiment's run: same reference, scales and seeds give the
+    episodes of ``results/situp_table4/runs.csv`` (written by ``baselines.experiments``)."""
+    import pandas as pd
+
+    runs = pd.read_csv(
+        os.path.join(os.path.dirname(__file__), "../../results/situp_table4/runs.csv")
+    )
+    config = {
+        "experiment": "t4",
+        "tasks": [{"id": "lfd_gym/SitUp-v0"}],
+        "shapings": [{"name": "none"}, {"name": "pts-lcs"}, {"name": "euclidean"}],
+        "learners": [{"name": "qlearning", "steps": 80, "kwargs": {"n_consecutive": 3}}],
+        "seeds": [0, 3],
+        "evaluation": {"episodes": 1, "points": 1},
+    }
+    with Store(tmp_path / "s.sqlite") as store:
+        run(load_config(config), store, workers=1, quiet=True)
+        df = store.frame("t4")
+    ours = {(r.shaping, r.seed): r.metrics["train_episodes"] for r in df.itertuples()}
+    theirs = runs.set_index(["condition", "seed"]).episodes
+    assert ours == {k: int(theirs[k]) for k in ours}
