@@ -66,21 +66,22 @@ def main() -> None:
     shutil.rmtree(args.out, ignore_errors=True)
     os.makedirs(args.out)
     rng = np.random.default_rng(0)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     with Store(os.path.join(args.out, "store.sqlite")) as store:
         for row in synthetic_rows(args.cells, rng):
             store.write(row)
-        t_write = time.perf_counter() - t0
-        t1 = time.perf_counter()
+        t_write, c_write = time.perf_counter() - t0, time.process_time() - c0
+        t1, c1 = time.perf_counter(), time.process_time()
         table, _ = report(store, "synthetic", os.path.join(args.out, "report"),
                           command="python benchmarks/store.py")  # fmt: skip
-        t_report = time.perf_counter() - t1
+        t_report, c_report = time.perf_counter() - t1, time.process_time() - c1
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20  # KiB -> GiB
     size = os.path.getsize(os.path.join(args.out, "store.sqlite")) / 2**20
     print(f"cells: {args.cells}  groups in the table: {len(table)}")
-    print(f"write (one transaction per cell): {t_write:.1f} s ({args.cells / t_write:.0f} cells/s)")
-    print(f"report (tables, CIs, PNGs): {t_report:.1f} s")
-    print(f"total: {t_write + t_report:.1f} s (target < 60 s)")
+    print(f"write (one transaction per cell): {t_write:.1f} s wall, {c_write:.1f} s CPU")
+    print(f"report (tables, CIs, PNGs): {t_report:.1f} s wall, {c_report:.1f} s CPU")
+    print(f"total: {t_write + t_report:.1f} s wall, {c_write + c_report:.1f} s CPU (target < 60 s)")
+    print(f"load average at the end: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cpus")
     print(f"peak RSS: {peak:.2f} GiB (target < 2 GiB); store file {size:.0f} MiB")
 
 

@@ -21,7 +21,8 @@ Read from the store with pandas. Per task and (learner, shaping, mode):
 
 Skipped cells are listed with their reason; failed cells with the first line of their error.
 Markdown (``leaderboard.md``), CSV (``leaderboard.csv``, ``curves.csv``, ``skipped.csv``), PNGs
-(interval estimates, performance profiles, learning curves with 95 % CI bands) and
+(interval estimates, performance profiles with bootstrap bands, learning curves with
+normal-approximation 95 % CI bands of the mean success rate) and
 ``meta.json``. The statistics are rliable's and scipy's; only the table layout is ours.
 """
 
@@ -86,52 +87,73 @@ def _flatten(df: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
-def _boot_index(n: int, reps: int, rng: np.random.Generator) -> np.ndarray:
-    return rng.integers(0, n, size=(reps, n))
+def _boot_counts(x: np.ndarray, reps: int, rng: np.random.Generator) -> tuple:
+    """Bootstrap resamples of ``x`` as counts over its sorted unique values.
+
+    Returns ``(values, counts)``: ``values`` shape (u,), ``counts`` shape (reps, u), each row
+    summing to ``len(x)``. Scores have few distinct values (success rates are multiples of
+    1 / eval_episodes), so every statistic below costs O(reps x u) instead of O(reps x n log n).
+    """
+    values, freq = np.unique(x, return_counts=True)
+    # n draws with replacement = one multinomial draw of n over the distinct values
+    return values, rng.multinomial(len(x), freq / len(x), size=reps)
 
 
-def iqm_ci(x: np.ndarray, reps: int, seed: int = 0) -> tuple[float, float, float]:
+def _iqm_from_counts(values: np.ndarray, counts: np.ndarray, n: int) -> np.ndarray:
+    """``scipy.stats.trim_mean(sample, 0.25)`` of each resample given as counts (rliable's IQM:
+    ``int(0.25 n)`` values cut from each end)."""
+    lo = int(0.25 * n)
+    hi = n - lo
+    end = np.cumsum(counts, axis=1)
+    start = end - counts
+    inside = np.clip(np.minimum(end, hi) - np.maximum(start, lo), 0, None)
+    return inside @ values / (hi - lo)
+
+
+def iqm_ci(
+    x: np.ndarray, reps: int, seed: int = 0, boot: tuple | None = None
+) -> tuple[float, float, float]:
     """IQM of ``x`` (rliable's ``aggregate_iqm``) and its 95 % percentile bootstrap CI.
 
-    The resampling is vectorised by hand: rliable's ``get_interval_estimates`` loops over the
-    resamples in Python (0.5 s for 2000 of them), too slow for a leaderboard of hundreds of
-    groups. With one task per table, rliable's stratified bootstrap is this plain bootstrap
-    over runs; ``tests/baselines/test_bench_report.py`` checks the two agree.
+    The resampling is vectorised by hand (:func:`_boot_counts`): rliable's
+    ``get_interval_estimates`` loops over the resamples in Python (0.5 s for 2000 of them), too
+    slow for a leaderboard of hundreds of groups. With one task per table, rliable's stratified
+    bootstrap is this plain bootstrap over runs; ``tests/baselines/test_bench_report.py``
+    checks that the two agree.
     """
-    from scipy.stats import trim_mean
-
     _, metrics = _rliable()
     x = np.asarray(x, dtype=float)
     point = float(metrics.aggregate_iqm(x[:, None]))
-    boot = trim_mean(x[_boot_index(len(x), reps, np.random.default_rng(seed))], 0.25, axis=1)
-    lo, hi = np.percentile(boot, [2.5, 97.5])
+    values, counts = boot or _boot_counts(x, reps, np.random.default_rng(seed))
+    lo, hi = np.percentile(_iqm_from_counts(values, counts, len(x)), [2.5, 97.5])
     return point, float(lo), float(hi)
 
 
-def _poi_of(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """P(X > Y) + P(X = Y) / 2 per row of ``x`` (r, n) and ``y`` (r, m), via the U statistic."""
-    from scipy.stats import rankdata
-
-    n, m = x.shape[1], y.shape[1]
-    ranks = rankdata(np.concatenate([x, y], axis=1), axis=1)
-    u = ranks[:, :n].sum(axis=1) - n * (n + 1) / 2
-    return u / (n * m)
-
-
-def poi_ci(x: np.ndarray, y: np.ndarray, reps: int, seed: int = 0) -> tuple[float, float, float]:
+def poi_ci(
+    x: np.ndarray,
+    y: np.ndarray,
+    reps: int,
+    seed: int = 0,
+    boots: tuple[tuple, tuple] | None = None,
+) -> tuple[float, float, float]:
     """rliable's probability of improvement of ``x`` over ``y`` and its 95 % bootstrap CI.
 
-    The point estimate is ``rliable.metrics.probability_of_improvement``; the CI resamples
-    ``x`` and ``y`` independently (rliable's ``StratifiedIndependentBootstrap``), vectorised
-    by hand for speed (rliable takes 1.8 s for 2000 resamples).
+    The point estimate is ``rliable.metrics.probability_of_improvement`` (P(X > Y) + P(X = Y) / 2
+    over all pairs); the CI resamples ``x`` and ``y`` independently (rliable's
+    ``StratifiedIndependentBootstrap``), vectorised by hand over the distinct values (rliable
+    takes 1.8 s for 2000 resamples): with counts ``a``, ``b`` of the resamples over the values,
+    PoI = a K b / (n m) with ``K[i, j] = [x_i > y_j] + [x_i = y_j] / 2``.
     """
     _, metrics = _rliable()
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     point = float(metrics.probability_of_improvement(x[:, None], y[:, None]))
-    rng = np.random.default_rng(seed)
-    bx = x[_boot_index(len(x), reps, rng)]
-    by = y[_boot_index(len(y), reps, rng)]
-    lo, hi = np.percentile(_poi_of(bx, by), [2.5, 97.5])
+    if boots is None:
+        rng = np.random.default_rng(seed)
+        boots = (_boot_counts(x, reps, rng), _boot_counts(y, reps, rng))
+    (vx, a), (vy, b) = boots
+    k = (vx[:, None] > vy[None, :]) + 0.5 * (vx[:, None] == vy[None, :])
+    boot = ((a @ k) * b).sum(axis=1) / (len(x) * len(y))
+    lo, hi = np.percentile(boot, [2.5, 97.5])
     return point, float(lo), float(hi)
 
 
@@ -145,12 +167,24 @@ def _mwu(x: np.ndarray, y: np.ndarray) -> float:
 
 def summarise(runs: pd.DataFrame, reps: int = 2000, seed: int = 0) -> pd.DataFrame:
     """The leaderboard table from the flattened done cells (see the module docstring)."""
+    return _summarise(runs, reps, seed)[0]
+
+
+def _summarise(runs: pd.DataFrame, reps: int, seed: int) -> tuple[pd.DataFrame, dict]:
+    """The table, and each group's bootstrap resamples of its scores (one set per group, drawn
+    from its own seeded generator and shared by its IQM, PoI and performance-profile CIs)."""
     rows = []
     groups = runs.groupby(["task", "learner", "condition"], sort=True)
     scores = {k: g.sort_values("seed") for k, g in groups}
+    boots = {
+        k: _boot_counts(
+            g.success_rate.to_numpy(dtype=float), reps, np.random.default_rng([seed, i])
+        )
+        for i, (k, g) in enumerate(scores.items())
+    }
     for (task, learner, condition), g in scores.items():
         s = g.success_rate.to_numpy(dtype=float)
-        iqm, iqm_low, iqm_high = iqm_ci(s, reps, seed)
+        iqm, iqm_low, iqm_high = iqm_ci(s, reps, boot=boots[task, learner, condition])
         first = g.steps_to_first_success.dropna().to_numpy(dtype=float)
         row = {
             "task": task,
@@ -172,7 +206,9 @@ def summarise(runs: pd.DataFrame, reps: int = 2000, seed: int = 0) -> pd.DataFra
         base = scores.get((task, learner, "none"))
         if condition != "none" and base is not None:
             b = base.success_rate.to_numpy(dtype=float)
-            row["poi"], row["poi_low"], row["poi_high"] = poi_ci(s, b, reps, seed)
+            row["poi"], row["poi_low"], row["poi_high"] = poi_ci(
+                s, b, reps, boots=(boots[task, learner, condition], boots[task, learner, "none"])
+            )
             row["p_mwu"] = _mwu(s, b)
             if learner == "qlearning":
                 e = -g.train_episodes.to_numpy(dtype=float)  # fewer episodes is better
@@ -182,7 +218,7 @@ def summarise(runs: pd.DataFrame, reps: int = 2000, seed: int = 0) -> pd.DataFra
                 )
                 row["p_episodes"] = _mwu(e, eb)
         rows.append(row)
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows), boots
 
 
 def _fmt(v: Any, digits: int = 2) -> str:
@@ -257,22 +293,21 @@ def markdown(table: pd.DataFrame, skipped: pd.DataFrame, failed: pd.DataFrame, t
 
 
 def _profiles(
-    scores: dict[str, np.ndarray], taus: np.ndarray, reps: int
+    scores: dict[str, np.ndarray], taus: np.ndarray, boots: dict[str, tuple]
 ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Score-distribution performance profiles (fraction of runs with score > tau) with 95 %
     percentile bootstrap bands: rliable's ``create_performance_profile``, vectorised."""
-    rng = np.random.default_rng(0)
     profiles, cis = {}, {}
     for name, s in scores.items():
         s = s[:, 0]
         profiles[name] = (s[:, None] > taus[None, :]).mean(axis=0)
-        boot = s[_boot_index(len(s), reps, rng)]
-        frac = (boot[:, :, None] > taus[None, None, :]).mean(axis=1)
+        values, counts = boots[name]
+        frac = counts @ (values[:, None] > taus[None, :]) / len(s)
         cis[name] = np.percentile(frac, [2.5, 97.5], axis=0)
     return profiles, cis
 
 
-def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, reps: int) -> list[str]:
+def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, boots: dict) -> list[str]:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -304,7 +339,11 @@ def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, reps: int) -> list
             for (lrn, cond), g in sub.groupby(["learner", "condition"], sort=True)
         }
         taus = np.linspace(0.0, 1.0, 21)
-        profiles, profile_cis = _profiles(score_dict, taus, min(reps, 1000))
+        group_boots = {
+            f"{lrn} / {cond}": boots[task, lrn, cond]
+            for (lrn, cond) in sub.groupby(["learner", "condition"], sort=True).groups
+        }
+        profiles, profile_cis = _profiles(score_dict, taus, group_boots)
         fig, ax = plt.subplots(figsize=(7, 4))
         plot_utils.plot_performance_profiles(
             profiles, taus, performance_profile_cis=profile_cis, ax=ax,
@@ -324,9 +363,8 @@ def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, reps: int) -> list
             steps = curves[0][:n, 0]
             ys = np.stack([c[:n, 1] for c in curves])
             mean = ys.mean(axis=0)
-            rng = np.random.default_rng(0)
-            boot = ys[rng.integers(0, len(ys), size=(min(reps, 1000), len(ys)))].mean(axis=1)
-            lo, hi = np.percentile(boot, [2.5, 97.5], axis=0)
+            half = 1.96 * ys.std(axis=0, ddof=1) / np.sqrt(len(ys)) if len(ys) > 1 else 0.0
+            lo, hi = mean - half, mean + half  # normal-approximation 95 % CI of the mean
             (line,) = ax.plot(steps, mean, lw=1.2, label=f"{lrn} / {cond}")
             ax.fill_between(steps, lo, hi, color=line.get_color(), alpha=0.15)
         ax.set_xlabel("training environment steps")
@@ -354,7 +392,11 @@ def report(
     ``out`` defaults to the experiment config's ``output`` (``results/<experiment>``).
     """
     t0 = time.perf_counter()
-    df = store.frame(experiment)
+    df = store.frame(
+        experiment,
+        "key, status, task, shaping, mode, learner, seed, metrics, curve, reason, traceback,"
+        " git_revision, wall_time_s",
+    )
     if df.empty:
         raise ValueError(
             f"experiment {experiment!r} has no cells in {store.path}; "
@@ -365,7 +407,7 @@ def report(
     os.makedirs(out, exist_ok=True)
     df["condition"] = [_condition(s, m) for s, m in zip(df.shaping, df["mode"], strict=True)]
     runs = _flatten(df)
-    table = summarise(runs, reps=reps) if len(runs) else pd.DataFrame()
+    table, boots = _summarise(runs, reps, 0) if len(runs) else (pd.DataFrame(), {})
     skipped = df[df.status == "skipped"]
     failed = df[df.status == "failed"]
     title = f"lfd-bench: {experiment}"
@@ -386,7 +428,7 @@ def report(
         columns=["task", "learner", "shaping", "seed", "step", "success_rate", "return"],
     )
     atomic_write_text(os.path.join(out, "curves.csv"), curves.to_csv(index=False))
-    pngs = _plots(runs, table, out, reps) if plots and len(table) else []
+    pngs = _plots(runs, table, out, boots) if plots and len(table) else []
     revisions = sorted({str(r) for r in df.git_revision.dropna().unique()})
     write_meta(
         out,
