@@ -144,6 +144,13 @@ def run(
     """
     if backend not in ("local", "ray"):
         raise ValueError(f"backend must be 'local' or 'ray', got {backend!r}")
+    if tensorboard is not None:
+        try:
+            import tensorboard as _tb  # noqa: F401
+        except ImportError:
+            raise ImportError(
+                "--tensorboard needs TensorBoard: pip install 'lfd-gym[tensorboard]'"
+            ) from None
     workers = workers or os.cpu_count() or 1
     if workers < 1:
         raise ValueError(f"workers must be a positive int, got {workers}")
