@@ -24,23 +24,23 @@ learners:
     kwargs: {n_consecutive: 3}
   - name: ppo
     modes: [potential]
-    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800, lfd_gym/SitUpJoint-v0: 20000,
-            lfd_gym/WalkJoint-v0: 20000, lfd_gym/AppleReach-v0: 20000}
+    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800, lfd_gym/SitUpJoint-v0: 15000,
+            lfd_gym/WalkJoint-v0: 15000, lfd_gym/AppleReach-v0: 15000}
   - name: a2c
     modes: [potential]
-    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800, lfd_gym/SitUpJoint-v0: 20000,
-            lfd_gym/WalkJoint-v0: 20000, lfd_gym/AppleReach-v0: 20000}
+    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800, lfd_gym/SitUpJoint-v0: 15000,
+            lfd_gym/WalkJoint-v0: 15000, lfd_gym/AppleReach-v0: 15000}
   - name: dqn
     modes: [potential]
     steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800}
   - name: sac
     modes: [potential]
-    steps: {lfd_gym/SitUpJoint-v0: 5000, lfd_gym/WalkJoint-v0: 5000,
-            lfd_gym/AppleReach-v0: 5000}
+    steps: {lfd_gym/SitUpJoint-v0: 3000, lfd_gym/WalkJoint-v0: 3000,
+            lfd_gym/AppleReach-v0: 3000}
   - name: td3
     modes: [potential]
-    steps: {lfd_gym/SitUpJoint-v0: 5000, lfd_gym/WalkJoint-v0: 5000,
-            lfd_gym/AppleReach-v0: 5000}
+    steps: {lfd_gym/SitUpJoint-v0: 3000, lfd_gym/WalkJoint-v0: 3000,
+            lfd_gym/AppleReach-v0: 3000}
 seeds: 5
 evaluation: {episodes: 10, points: 5}
 reference: {n_demos: 10, demo_seed: 0}

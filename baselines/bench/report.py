@@ -244,7 +244,7 @@ def markdown(table: pd.DataFrame, skipped: pd.DataFrame, failed: pd.DataFrame, t
         lines += [f"## {task}", ""]
         lines.append(
             "| learner | shaping | seeds | success | IQM [95% CI] | return | steps to first "
-            "success | AUC | wall s | P(improve) over none [95% CI] | p |"
+            "success | AUC | wall s (CPU s) | P(improve) over none [95% CI] | p |"
         )
         lines.append("|---|---|---|---|---|---|---|---|---|---|---|")
         t = t.assign(_base=t.shaping != "none").sort_values(["learner", "_base", "shaping"])
@@ -256,7 +256,8 @@ def markdown(table: pd.DataFrame, skipped: pd.DataFrame, failed: pd.DataFrame, t
                 f"| {r.learner} | {r.shaping} | {r.seeds} | {r.success_rate:.2f} | "
                 f"{r.iqm:.2f} [{r.iqm_low:.2f}, {r.iqm_high:.2f}] | {_fmt(r['return'])} | "
                 f"{_fmt(r.steps_to_first_success, 0)} ({r.first_success}/{r.seeds}) | "
-                f"{r.auc:.2f} | {r.wall_time_s:.1f} | {poi} | {_fmt(r.get('p_mwu'), 3)} |"
+                f"{r.auc:.2f} | {r.wall_time_s:.1f} ({_fmt(r.cpu_time_s, 1)}) | {poi} | "
+                f"{_fmt(r.get('p_mwu'), 3)} |"
             )
         q = t[t.learner == "qlearning"]
         if "poi_episodes" in t and q.poi_episodes.notna().any():
