@@ -1,7 +1,7 @@
 # The lfd-gym leaderboard: every registered id x every shaping x the learners that apply x 5 seeds.
 #   lfd-bench run configs/leaderboard.yaml --workers 2      # writes results/leaderboard/
-# Sized for about 2 hours on 2 idle cores (estimate from the per-cell wall times of
-# configs/quick.yaml; see results/leaderboard/README.md). Cells that do not apply (DQN on a Box
+# Sized for about 1.6-1.9 hours on 2 idle cores: an estimate from CPU step rates measured for each
+# learner (see results/leaderboard/README.md), not a timed run. Cells that do not apply (DQN on a Box
 # action space, Q-learning without state_index, shaping on a task without a teacher) are listed
 # as skipped with their reason. Headline modes: the paper's learner (tabular Q) runs both the
 # paper's form of the sub-goal reward and the potential-based one; the SB3 learners run the
@@ -20,7 +20,10 @@ shapings:
     modes: [paper, potential]
 learners:
   - name: qlearning          # the paper's protocol: stop after 3 consecutive successes
-    steps: {lfd_gym/SitUp-v0: 80, lfd_gym/Walk-v0: 4000}   # 40 and 1000 episodes (the paper's)
+    # 40 and 1000 episodes (the paper's); the joint-torque and apple ids are listed so that the
+    # report says why Q-learning does not apply there (Box actions)
+    steps: {lfd_gym/SitUp-v0: 80, lfd_gym/Walk-v0: 4000, lfd_gym/SitUpJoint-v0: 80,
+            lfd_gym/WalkJoint-v0: 80, lfd_gym/AppleReach-v0: 80}
     kwargs: {n_consecutive: 3}
   - name: ppo
     modes: [potential]
@@ -30,17 +33,18 @@ learners:
     modes: [potential]
     steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800, lfd_gym/SitUpJoint-v0: 15000,
             lfd_gym/WalkJoint-v0: 15000, lfd_gym/AppleReach-v0: 15000}
-  - name: dqn
+  - name: dqn                # the Box ids are listed so that the report says why DQN is skipped
     modes: [potential]
-    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800}
-  - name: sac
+    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800, lfd_gym/SitUpJoint-v0: 3000,
+            lfd_gym/WalkJoint-v0: 3000, lfd_gym/AppleReach-v0: 3000}
+  - name: sac                # the keyframe ids are listed so that the report says why SAC is skipped
     modes: [potential]
     steps: {lfd_gym/SitUpJoint-v0: 3000, lfd_gym/WalkJoint-v0: 3000,
-            lfd_gym/AppleReach-v0: 3000}
+            lfd_gym/AppleReach-v0: 3000, lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800}
   - name: td3
     modes: [potential]
     steps: {lfd_gym/SitUpJoint-v0: 3000, lfd_gym/WalkJoint-v0: 3000,
-            lfd_gym/AppleReach-v0: 3000}
+            lfd_gym/AppleReach-v0: 3000, lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800}
 seeds: 5
 evaluation: {episodes: 10, points: 5}
 reference: {n_demos: 10, demo_seed: 0}
