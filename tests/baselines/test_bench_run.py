@@ -167,3 +167,16 @@ def test_qlearning_cells_reproduce_the_table4_runs(tmp_path):
     ours = {(r.shaping, r.seed): r.metrics["train_episodes"] for r in df.itertuples()}
     theirs = runs.set_index(["condition", "seed"]).episodes
     assert ours == {k: int(theirs[k]) for k in ours}
+
+
+def test_reproduce_calls_the_experiments_main(monkeypatch):
+    import sys
+
+    from baselines.experiments import apple, situp_table4
+
+    seen = {}
+    monkeypatch.setattr(situp_table4, "main", lambda: seen.update(t4=list(sys.argv[1:])))
+    monkeypatch.setattr(apple, "main", lambda argv=None: seen.update(apple=list(argv)))
+    assert main(["reproduce", "situp-table4", "--runs", "10"]) == 0
+    assert main(["reproduce", "apple-table1", "--seeds", "0", "1"]) == 0
+    assert seen == {"t4": ["--runs", "10"], "apple": ["table1", "--seeds", "0", "1"]}
