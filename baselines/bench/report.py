@@ -350,7 +350,7 @@ def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, boots: dict) -> li
             profiles, taus, performance_profile_cis=profile_cis, ax=ax,
             xlabel=r"success rate $\tau$", ylabel=r"fraction of seeds with score $> \tau$",
         )  # fmt: skip
-        ax.legend(list(score_dict), fontsize=7, loc="upper right")
+        ax.legend(ax.get_lines(), list(score_dict), fontsize=7, loc="lower left")
         ax.set_title(task)
         path = os.path.join(out, f"{name}_profiles.png")
         fig.savefig(path, dpi=100, bbox_inches="tight")
@@ -365,7 +365,8 @@ def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, boots: dict) -> li
             ys = np.stack([c[:n, 1] for c in curves])
             mean = ys.mean(axis=0)
             half = 1.96 * ys.std(axis=0, ddof=1) / np.sqrt(len(ys)) if len(ys) > 1 else 0.0
-            lo, hi = mean - half, mean + half  # normal-approximation 95 % CI of the mean
+            # normal-approximation 95 % CI of the mean, within the possible range [0, 1]
+            lo, hi = np.clip(mean - half, 0, 1), np.clip(mean + half, 0, 1)
             (line,) = ax.plot(steps, mean, lw=1.2, label=f"{lrn} / {cond}")
             ax.fill_between(steps, lo, hi, color=line.get_color(), alpha=0.15)
         ax.set_xlabel("training environment steps")
