@@ -326,9 +326,12 @@ def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, boots: dict) -> li
             lab: np.array([[lo], [hi]])
             for lab, lo, hi in zip(labels, t.iqm_low, t.iqm_high, strict=True)
         }
-        fig, _ = plot_utils.plot_interval_estimates(
-            point, ci, metric_names=["IQM"], algorithms=labels, xlabel="success rate"
-        )
+        fig, axes = plot_utils.plot_interval_estimates(
+            point, ci, metric_names=["IQM"], algorithms=labels, xlabel="success rate",
+            xlabel_y_coordinate=-0.5 if len(labels) < 6 else -0.1,
+        )  # fmt: skip
+        for ax in np.atleast_1d(axes):
+            ax.set_xlim(-0.02, 1.02)  # scores are success rates
         path = os.path.join(out, f"{name}_intervals.png")
         fig.savefig(path, dpi=100, bbox_inches="tight")
         plt.close(fig)
