@@ -180,3 +180,20 @@ def test_reproduce_calls_the_experiments_main(monkeypatch):
     assert main(["reproduce", "situp-table4", "--runs", "10"]) == 0
     assert main(["reproduce", "apple-table1", "--seeds", "0", "1"]) == 0
     assert seen == {"t4": ["--runs", "10"], "apple": ["table1", "--seeds", "0", "1"]}
+
+
+def test_tensorboard_directory_gets_sb3_logs(tmp_path):
+    pytest.importorskip("tensorboard")
+    config = {
+        **TINY,
+        "experiment": "tb",
+        "tasks": [{"id": "lfd_gym/SitUpJoint-v0"}],
+        "shapings": [{"name": "none"}],
+        "learners": [TINY["learners"][1]],
+        "seeds": 1,
+    }
+    with Store(tmp_path / "s.sqlite") as store:
+        summary = run(load_config(config), store, workers=1, quiet=True, tensorboard=str(tmp_path))
+    assert summary["done"] == 1
+    events = [f for _, _, files in os.walk(tmp_path) for f in files if "tfevents" in f]
+    assert events
