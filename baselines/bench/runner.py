@@ -69,12 +69,15 @@ def _local(payloads: list[dict[str, Any]], workers: int) -> Iterator[dict[str, A
         return
     import multiprocessing as mp
 
-    with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"))
+    try:
         pending = {pool.submit(run_cell, p) for p in payloads}
         while pending:
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
             for fut in finished:
                 yield fut.result()
+    finally:  # on Ctrl-C, do not run the queued cells whose results nobody would store
+        pool.shutdown(wait=False, cancel_futures=True)
 
 
 def _ray(payloads: list[dict[str, Any]], address: str | None, workers: int) -> Iterator[dict]:
