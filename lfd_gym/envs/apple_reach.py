@@ -27,7 +27,8 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.mujoco import MujocoEnv
 
-from lfd_gym.envs.child_humanoid import _INSTABILITY_WARNINGS, _WARNING_SLICE, ASSET_DIR
+from lfd_gym.envs.child_humanoid import ASSET_DIR
+from lfd_gym.envs.physics import WARNING_SLICE, check_box_action, instability_error
 from lfd_gym.envs.sampling import sample_clock
 
 #: The arm's axes, in actuator order (S-L-U-R-B-T, as on the Motoman UP6).
@@ -59,6 +60,7 @@ _FINGER_SPEED = 0.1  # m/s, finger speed at |gripper command| = 1
 _DROPPED_DISTANCE = 0.10  # m, a detached apple this far from the grasp site is lost
 _SPEED_LIMITS = np.radians([140.0, 160.0, 170.0, 335.0, 340.0, 500.0])  # rad/s, UP6 axis speeds
 _INV_SPEED_LIMITS = 1.0 / _SPEED_LIMITS
+_INV_SPEED_LIMITS_LIST = _INV_SPEED_LIMITS.tolist()
 
 # Contact codes of geoms (bit flags); a contact's code is the OR of its two geoms'.
 _APPLE, _LEFT, _RIGHT, _PALM, _TREE = 1, 2, 4, 8, 16
@@ -330,9 +332,16 @@ class AppleReachEnv(MujocoEnv):
         if list(self._arm_dof) != list(range(6)):
             raise RuntimeError("apple_reach.xml: the arm's joints must be the first six dofs")
         self._jac = np.zeros((6, m.nv))
+        self._ik_y = np.empty(6)
         # Views of MjData arrays of fixed size, read in the hot loop.
-        self._sensordata = self.data.sensordata
-        self._warning_counts = self.data.warning.number[_WARNING_SLICE]
+        d = self.data
+        self._sensordata = d.sensordata
+        self._warning_counts = d.warning.number[WARNING_SLICE]
+        self._qpos_arm, self._qvel_arm = d.qpos[:6], d.qvel[:6]
+        self._grasp_xpos = d.site_xpos[self._grasp_site]
+        self._grasp_xmat = d.site_xmat[self._grasp_site].reshape(3, 3)
+        self._apple_xpos = d.xpos[self._apple_body]
+        self._apple_xmat = d.xmat[self._apple_body].reshape(3, 3)
         self._obs = np.zeros(35)
         self._ik_reg = self.ik_damping**2 * np.eye(6)
         self._twist_scale = np.repeat([self.max_linear_speed, self.max_angular_speed], 3)
@@ -395,12 +404,11 @@ class AppleReachEnv(MujocoEnv):
 
     def grasp_errors(self) -> tuple[float, float]:
         """``(distance, angle)``: grasp site to apple centre (m), gripper up axis to stem (rad)."""
-        d = self.data
-        ax, ay, az = d.xpos[self._apple_body].tolist()
-        gx, gy, gz = d.site_xpos[self._grasp_site].tolist()
-        R = d.site_xmat[self._grasp_site]  # row-major 3 x 3: the up axis is column 0
-        A = d.xmat[self._apple_body]  # the stem is column 2
-        cos = float(R[0] * A[2] + R[3] * A[5] + R[6] * A[8])
+        ax, ay, az = self._apple_xpos.tolist()
+        gx, gy, gz = self._grasp_xpos.tolist()
+        R = self._grasp_xmat.ravel().tolist()  # row-major 3 x 3: the up axis is column 0
+        A = self._apple_xmat.ravel().tolist()  # the stem is column 2
+        cos = R[0] * A[2] + R[3] * A[5] + R[6] * A[8]
         dist = math.sqrt((ax - gx) ** 2 + (ay - gy) ** 2 + (az - gz) ** 2)
         return dist, math.acos(min(1.0, max(-1.0, cos)))
 
@@ -433,10 +441,10 @@ class AppleReachEnv(MujocoEnv):
         A = J @ J.T
         A += self._ik_reg
         mujoco.mju_cholFactor(A, 0.0)
-        y = np.empty(6)
+        y = self._ik_y
         mujoco.mju_cholSolve(y, A, np.ascontiguousarray(twist, dtype=np.float64))
         qdot = J.T @ y
-        excess = float((np.abs(qdot) * _INV_SPEED_LIMITS).max())
+        excess = max(abs(q) * s for q, s in zip(qdot.tolist(), _INV_SPEED_LIMITS_LIST, strict=True))
         return qdot / excess if excess > 1.0 else qdot
 
     # ------------------------------------------------------------------ physics loop
@@ -488,11 +496,7 @@ class AppleReachEnv(MujocoEnv):
             m.geom_rgba[self._stub_geom, 3] = 1.0
 
     def _physics_error(self) -> str | None:
-        counts = self._warning_counts
-        if not counts.any():
-            return None
-        w = _INSTABILITY_WARNINGS[int(np.flatnonzero(counts)[0])]
-        return f"MuJoCo {mujoco.mjtWarning(w).name} (t={self.data.time:.4f} s after the reset)"
+        return instability_error(self._warning_counts, self.data.time)
 
     def _check_action(self, action: object) -> np.ndarray:
         """Return ``action`` as float64; ``ValueError`` naming the space unless it is in it.
@@ -500,15 +504,7 @@ class AppleReachEnv(MujocoEnv):
         Finite numbers of shape (7,) within [-1, 1] (NaN fails the bound test); nothing is
         clipped.
         """
-        arr = np.asarray(action)
-        if arr.shape == (7,) and arr.dtype.kind in "iuf":
-            lo, hi = float(arr.min()), float(arr.max())
-            if lo >= -1.0 and hi <= 1.0:
-                return arr.astype(np.float64)
-        space = self.action_space
-        if arr.shape != space.shape:
-            raise ValueError(f"action of shape {arr.shape} does not match the action space {space}")
-        raise ValueError(f"action {action!r} is not an element of the action space {space}")
+        return check_box_action(action, self.action_space)
 
     # ------------------------------------------------------------------ episode
     def reset(
@@ -609,18 +605,18 @@ class AppleReachEnv(MujocoEnv):
 
     def _get_obs(self, flags: np.ndarray | None = None) -> np.ndarray:
         d, o = self.data, self._obs
-        R = d.site_xmat[self._grasp_site].reshape(3, 3)
-        p = d.site_xpos[self._grasp_site]
-        o[0:6] = d.qpos[:6]
-        o[6:12] = d.qvel[:6]
+        R, p = self._grasp_xmat, self._grasp_xpos  # views of MjData (set in __init__)
+        o[0:6] = self._qpos_arm
+        o[6:12] = self._qvel_arm
         o[12:15] = p
         o[15:18] = R[:, 2]
         o[18:21] = R[:, 0]
         fq, fv = self._finger_qpos, self._finger_dof
-        o[21] = d.qpos[fq[0]] + d.qpos[fq[1]]
-        o[22] = d.qvel[fv[0]] + d.qvel[fv[1]]
-        o[23:26] = (d.xpos[self._apple_body] - p) @ R
-        o[26:29] = d.xmat[self._apple_body].reshape(3, 3)[:, 2] @ R
+        qpos, qvel = d.qpos, d.qvel
+        o[21] = qpos[fq[0]] + qpos[fq[1]]
+        o[22] = qvel[fv[0]] + qvel[fv[1]]
+        o[23:26] = (self._apple_xpos - p) @ R
+        o[26:29] = self._apple_xmat[:, 2] @ R
         o[29:33] = self.contact_flags() if flags is None else flags
         o[33] = float(self.stem_attached)
         o[34] = float(self.stem_intact)

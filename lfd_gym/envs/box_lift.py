@@ -33,7 +33,8 @@ from gymnasium import spaces
 from gymnasium.envs.mujoco import MujocoEnv
 
 from lfd_gym.box_teacher import DEMONSTRATIONS, BoxLiftTeacher, TeachingScene
-from lfd_gym.envs.child_humanoid import _INSTABILITY_WARNINGS, _WARNING_SLICE, ASSET_DIR
+from lfd_gym.envs.child_humanoid import ASSET_DIR
+from lfd_gym.envs.physics import WARNING_SLICE, check_box_action, instability_error
 from lfd_gym.envs.sampling import sample_clock
 
 SIDES: tuple[str, ...] = ("right", "left")
@@ -528,7 +529,7 @@ class BoxLiftEnv(MujocoEnv):
         self._ref_block = np.zeros((6, 6))
         self._ref_block[:3, :3], self._ref_block[3:, 3:] = self._ref_mat[0].T, self._ref_mat[1].T
         self._sensordata = self.data.sensordata
-        self._warning_counts = self.data.warning.number[_WARNING_SLICE]
+        self._warning_counts = self.data.warning.number[WARNING_SLICE]
         self._obs = np.zeros(121)
 
     def _home_posture(self) -> dict[str, np.ndarray]:
@@ -727,23 +728,11 @@ class BoxLiftEnv(MujocoEnv):
         return raw[:, :-1], error
 
     def _physics_error(self) -> str | None:
-        counts = self._warning_counts
-        if not counts.any():
-            return None
-        w = _INSTABILITY_WARNINGS[int(np.flatnonzero(counts)[0])]
-        return f"MuJoCo {mujoco.mjtWarning(w).name} (t={self.data.time:.4f} s after the reset)"
+        return instability_error(self._warning_counts, self.data.time)
 
     def _check_action(self, action: object) -> np.ndarray:
         """Return ``action`` as float64; ``ValueError`` naming the space unless it is in it."""
-        arr = np.asarray(action)
-        if arr.shape == (10,) and arr.dtype.kind in "iuf":
-            lo, hi = float(arr.min()), float(arr.max())
-            if lo >= -1.0 and hi <= 1.0:
-                return arr.astype(np.float64)
-        space = self.action_space
-        if arr.shape != space.shape:
-            raise ValueError(f"action of shape {arr.shape} does not match the action space {space}")
-        raise ValueError(f"action {action!r} is not an element of the action space {space}")
+        return check_box_action(action, self.action_space)
 
     # ------------------------------------------------------------------ teaching
     def teaching_scene(self) -> TeachingScene:

@@ -46,6 +46,7 @@ from gymnasium import Env, spaces
 from gymnasium.envs.mujoco import MujocoEnv
 from gymnasium.spaces import Space
 
+from lfd_gym.envs.physics import WARNING_SLICE, instability_error
 from lfd_gym.envs.sampling import sample_clock
 
 ASSET_DIR = os.path.join(os.path.dirname(os.path.dirname(__file__)), "assets")
@@ -59,15 +60,6 @@ JOINT_NAMES: tuple[str, ...] = (
     "l_hip_pitch", "l_hip_roll", "l_hip_yaw", "l_knee", "l_ankle_pitch", "l_ankle_roll",
     "r_hip_pitch", "r_hip_roll", "r_hip_yaw", "r_knee", "r_ankle_pitch", "r_ankle_roll",
 )  # fmt: skip
-
-_INSTABILITY_WARNINGS = (
-    mujoco.mjtWarning.mjWARN_BADQPOS,
-    mujoco.mjtWarning.mjWARN_BADQVEL,
-    mujoco.mjtWarning.mjWARN_BADQACC,
-    mujoco.mjtWarning.mjWARN_BADCTRL,
-)
-# They are contiguous in mjtWarning, so one slice of ``data.warning.number`` holds them all.
-_WARNING_SLICE = slice(int(_INSTABILITY_WARNINGS[0]), int(_INSTABILITY_WARNINGS[-1]) + 1)
 
 
 def check_flag(name: str, value: object) -> bool:
@@ -277,7 +269,7 @@ class ChildHumanoidEnv(MujocoEnv):
         d = self.data
         self._qpos, self._qvel, self._sensordata = d.qpos, d.qvel, d.sensordata
         self._xpos, self._xquat, self._ctrl = d.xpos, d.xquat, d.ctrl
-        self._warnings = d.warning.number[_WARNING_SLICE]
+        self._warnings = d.warning.number[WARNING_SLICE]
         self._sample_buffers: dict[int, np.ndarray] = {}
         self._action_bounds: tuple[Space, list[float], list[float]] | None = None
         self._ctrl_ref = np.zeros(m.nu)
@@ -514,11 +506,7 @@ class ChildHumanoidEnv(MujocoEnv):
 
     def _physics_error(self) -> str | None:
         """Name the MuJoCo instability warning raised since the last reset, if any."""
-        counts = self._warnings.tolist()
-        if not any(counts):
-            return None
-        w = _INSTABILITY_WARNINGS[next(i for i, c in enumerate(counts) if c)]
-        return f"MuJoCo {mujoco.mjtWarning(w).name} (t={self.data.time:.4f} s after the reset)"
+        return instability_error(self._warnings, self.data.time)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
