@@ -18,6 +18,8 @@ shapings:
     modes: [paper, potential]
   - name: time-warping
     modes: [paper, potential]
+  - name: phase-likelihood   # STARHMM phase progress (issue 11); not in the size estimate above
+    modes: [paper, potential]
 learners:
   - name: qlearning          # the paper's protocol: stop after 3 consecutive successes
     # 40 and 1000 episodes (the paper's); the joint-torque and apple ids are listed so that the
