@@ -52,6 +52,7 @@ lfd_gym/SitUp-v0: *discrete
 lfd_gym/Walk-v0: *discrete
 lfd_gym/SitUpJoint-v0: *continuous
 lfd_gym/WalkJoint-v0: *continuous
+lfd_gym/BoxLift-v0: *continuous  # the continuous defaults above, not tuned for the box lift
 lfd_gym/AppleReach-v0:
   <<: *continuous
   env_wrapper:                   # no teacher, hence no demonstrations: no shaping wrapper

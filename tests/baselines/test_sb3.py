@@ -63,8 +63,11 @@ def test_every_shaping_keeps_per_env_state_in_a_vecenv(shaping, mode, ref):
                 assert dones[i]
                 env.reset()
     if shaping != "none":
-        assert (seen > 0).all()  # the shaping did something in both sub-envs
-        assert seen[0] != seen[1]  # and not the same thing: no state shared between them
+        # the shaping did something (phase-likelihood in the paper's form can stay at g = 0 in a
+        # random episode), and not the same thing in both: no state shared between them; a leak
+        # into a sub-env whose own shaping is 0 would fail the equalities above
+        assert (seen > 0).any()
+        assert seen[0] != seen[1]
 
 
 def test_every_registered_task_has_hyperparameters():
