@@ -8,7 +8,7 @@
 #   lfd-bench run configs/situp_table4_10.yaml
 experiment: situp_table4_10
 description: Table IV of the PTS paper, 10 runs per reward
-output: results/leaderboard/situp_table4_10
+output: results/bench_situp_table4_10
 tasks:
   - id: lfd_gym/SitUp-v0
 shapings:

@@ -8,7 +8,7 @@
 #   lfd-bench run configs/situp_table4_100.yaml
 experiment: situp_table4_100
 description: Table IV of the PTS paper, 100 runs per reward
-output: results/leaderboard/situp_table4_100
+output: results/bench_situp_table4_100
 tasks:
   - id: lfd_gym/SitUp-v0
 shapings:
