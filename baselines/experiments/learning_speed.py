@@ -228,6 +228,32 @@ def simulate_floor(protocol: Protocol, sequence: str, p: float, n_runs: int, wor
         return np.array(list(progress(results, total=n_runs, desc="oracle", quiet=quiet)))
 
 
+def add_protocol_arguments(parser: Any, *, oracle_runs: int, floor_seeds: int) -> None:
+    """The command-line arguments every learning-speed experiment shares: the convergence
+    reading, the oracle floor's simulated runs and reset seeds, ``--quiet``."""
+    from baselines.qlearning import CONVERGENCE
+
+    parser.add_argument(
+        "--convergence",
+        choices=CONVERGENCE,
+        default="exploring",
+        help="what the successes in a row are: learning or greedy episodes",
+    )
+    parser.add_argument(
+        "--oracle-runs",
+        type=int,
+        default=oracle_runs,
+        help="runs of the oracle floor simulated through the env (0: formula)",
+    )
+    parser.add_argument(
+        "--floor-seeds",
+        type=int,
+        default=floor_seeds,
+        help="reset seeds of the floor's exact success probability",
+    )
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")  # fmt: skip
+
+
 def floor_with_simulation(
     protocol: Protocol, n_seeds: int, oracle_runs: int, workers: int, quiet: bool = False
 ) -> dict[str, Any]:

@@ -31,6 +31,7 @@ import pandas as pd
 
 from baselines.experiments.learning_speed import (
     Protocol,
+    add_protocol_arguments,
     floor_note,
     floor_with_simulation,
     markdown_table,
@@ -38,7 +39,6 @@ from baselines.experiments.learning_speed import (
     summarise,
 )
 from baselines.experiments.situp_subgoals import ENV_ID, reference_and_scales
-from baselines.qlearning import CONVERGENCE
 from baselines.results import atomic_write_text, write_meta
 
 #: Table IV of the paper: average episodes, successful runs (of 10), runs under 14 episodes.
@@ -92,25 +92,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--runs", type=int, default=50)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--demo-seed", type=int, default=0)
-    parser.add_argument(
-        "--convergence",
-        choices=CONVERGENCE,
-        default="exploring",
-        help="what the 3 successes in a row are: learning or greedy episodes",
-    )
-    parser.add_argument(
-        "--oracle-runs",
-        type=int,
-        default=500,
-        help="runs of the oracle floor simulated through the env (0: formula)",
-    )
-    parser.add_argument(
-        "--floor-seeds",
-        type=int,
-        default=50,
-        help="reset seeds of the floor's exact success probability",
-    )
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_protocol_arguments(parser, oracle_runs=500, floor_seeds=50)
     args = parser.parse_args(argv)  # fmt: skip
     t0 = time.perf_counter()
     protocol = replace(PROTOCOL, convergence=args.convergence)

@@ -33,13 +33,13 @@ import pandas as pd
 from baselines.experiments import subgoals
 from baselines.experiments.learning_speed import (
     Protocol,
+    add_protocol_arguments,
     floor_note,
     floor_with_simulation,
     markdown_table,
     run_all,
     summarise,
 )
-from baselines.qlearning import CONVERGENCE
 from baselines.results import atomic_write_text, write_meta
 from lfd_gym.envs.walk import WALK_PTS_CONFIG
 
@@ -112,7 +112,6 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--runs", type=int, default=20)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--demo-seed", type=int, default=0)
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--states", nargs="+", choices=tuple(STATES), default=list(STATES))
     parser.add_argument(
         "--mode",
@@ -120,20 +119,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         default="paper",
         help="sub-goal reward form (reward_shaping mode)",
     )
-    parser.add_argument(
-        "--convergence",
-        choices=CONVERGENCE,
-        default="exploring",
-        help="what the 3 successes in a row are: learning or greedy episodes",
-    )
-    parser.add_argument(
-        "--oracle-runs",
-        type=int,
-        default=100,
-        help="runs of the oracle floor simulated through the env (0: formula)",
-    )
-    parser.add_argument("--floor-seeds", type=int, default=20,
-                        help="reset seeds of the floor's exact success probability")  # fmt: skip
+    add_protocol_arguments(parser, oracle_runs=100, floor_seeds=20)
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     supported, ref_index, scales = subgoals.reference_and_scales(
