@@ -1,11 +1,13 @@
 # The lfd-gym leaderboard: every registered id x every shaping x the learners that apply x 5 seeds.
 #   lfd-bench run configs/leaderboard.yaml --workers 2      # writes results/leaderboard/
-# Sized for about 1.6-1.9 hours on 2 idle cores: an estimate from CPU step rates measured for each
-# learner (see results/leaderboard/README.md), not a timed run. Cells that do not apply (DQN on a Box
-# action space, Q-learning without state_index, shaping on a task without a teacher) are listed
-# as skipped with their reason. Headline modes: the paper's learner (tabular Q) runs both the
-# paper's form of the sub-goal reward and the potential-based one; the SB3 learners run the
-# potential-based form only (policy-invariant, the form deep-RL users should start from).
+# Sized to finish in under 2 hours on 2 cores (the timed run is in configs/README.md). Cells that
+# do not apply (DQN on a Box action space, Q-learning without state_index, shaping on a task
+# without a teacher) are listed as skipped with their reason. A2C and TD3 are learners of the
+# grid (lfd-bench list, tests, configs of your own) but not of this one: within the 2-hour budget
+# PPO stands for the on-policy and SAC for the off-policy deep learners. Headline modes: the
+# paper's learner (tabular Q) runs both the paper's form of the sub-goal reward and the
+# potential-based one; the SB3 learners run the potential-based form only (policy-invariant,
+# the form deep-RL users should start from).
 experiment: leaderboard
 description: every id x every shaping x applicable learners x 5 seeds
 output: results/leaderboard
@@ -18,35 +20,28 @@ shapings:
     modes: [paper, potential]
   - name: time-warping
     modes: [paper, potential]
-  - name: phase-likelihood   # STARHMM phase progress (issue 11); not in the size estimate above
+  - name: phase-likelihood   # STARHMM phase progress
     modes: [paper, potential]
 learners:
   - name: qlearning          # the paper's protocol: stop after 3 consecutive successes
-    # 40 and 1000 episodes (the paper's); the joint-torque and apple ids are listed so that the
-    # report says why Q-learning does not apply there (Box actions)
+    # 40 and 1000 episodes (the paper's); the joint-torque, apple and box ids are listed so that
+    # the report says why Q-learning does not apply there (Box actions)
     steps: {lfd_gym/SitUp-v0: 80, lfd_gym/Walk-v0: 4000, lfd_gym/SitUpJoint-v0: 80,
-            lfd_gym/WalkJoint-v0: 80, lfd_gym/AppleReach-v0: 80}
+            lfd_gym/WalkJoint-v0: 80, lfd_gym/AppleReach-v0: 80, lfd_gym/BoxLift-v0: 80}
     kwargs: {n_consecutive: 3}
   - name: ppo
     modes: [potential]
-    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800, lfd_gym/SitUpJoint-v0: 15000,
-            lfd_gym/WalkJoint-v0: 15000, lfd_gym/AppleReach-v0: 15000}
-  - name: a2c
-    modes: [potential]
-    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800, lfd_gym/SitUpJoint-v0: 15000,
-            lfd_gym/WalkJoint-v0: 15000, lfd_gym/AppleReach-v0: 15000}
+    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800, lfd_gym/SitUpJoint-v0: 10000,
+            lfd_gym/WalkJoint-v0: 10000, lfd_gym/AppleReach-v0: 10000, lfd_gym/BoxLift-v0: 4000}
   - name: dqn                # the Box ids are listed so that the report says why DQN is skipped
     modes: [potential]
-    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800, lfd_gym/SitUpJoint-v0: 3000,
-            lfd_gym/WalkJoint-v0: 3000, lfd_gym/AppleReach-v0: 3000}
-  - name: sac                # the keyframe ids are listed so that the report says why SAC is skipped
-    modes: [potential]
-    steps: {lfd_gym/SitUpJoint-v0: 3000, lfd_gym/WalkJoint-v0: 3000,
-            lfd_gym/AppleReach-v0: 3000, lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800}
-  - name: td3
-    modes: [potential]
-    steps: {lfd_gym/SitUpJoint-v0: 3000, lfd_gym/WalkJoint-v0: 3000,
-            lfd_gym/AppleReach-v0: 3000, lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800}
+    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800, lfd_gym/SitUpJoint-v0: 2000,
+            lfd_gym/WalkJoint-v0: 2000, lfd_gym/AppleReach-v0: 2000, lfd_gym/BoxLift-v0: 1500}
+  - name: sac                # learning_starts 1000 (sac.yml): the rest of the budget trains;
+    modes: [potential]       # the keyframe ids are listed so that the report says why SAC is skipped
+    steps: {lfd_gym/SitUpJoint-v0: 2000, lfd_gym/WalkJoint-v0: 2000,
+            lfd_gym/AppleReach-v0: 2000, lfd_gym/BoxLift-v0: 1500, lfd_gym/SitUp-v0: 400,
+            lfd_gym/Walk-v0: 800}
 seeds: 5
-evaluation: {episodes: 10, points: 5}
+evaluation: {episodes: 10, points: 4}
 reference: {n_demos: 10, demo_seed: 0}

@@ -31,6 +31,7 @@ from baselines.results import atomic_write_text, write_meta
 from lfd_gym.demos import DemoSet, collect
 from reward_shaping import dtw_channel_sum, euclidean_index, g_pts, select_reference
 from reward_shaping.pts import PTSConfig, phase_transfer_sequence
+from reward_shaping.reference import as_pts_config
 
 #: The sub-goal indices a table may hold, in display order, with their column titles.
 INDICES = {"g_pts": "g_pts", "g_euclidean": "g_E", "g_time_warping": "g_T", "g_phase": "g_phase"}
@@ -45,14 +46,16 @@ def euclidean_distance(current: np.ndarray, reference: np.ndarray) -> float:
 
 
 def reference_and_scales(
-    env_id: str, pts_rows: Sequence[tuple[int, int, str]], n_supported: int, seed: int
+    env_id: str, pts_rows: Sequence[tuple[int, int, str]] | None, n_supported: int, seed: int
 ) -> tuple[DemoSet, int, dict[str, float]]:
     """Supported demonstrations, the medoid reference's index, and the scales c^E and c^T.
 
     c = 1 / median distance of the non-reference supported demonstrations to the reference, so
-    the median supported demonstration scores g = 0.5 (the paper gives no value).
+    the median supported demonstration scores g = 0.5 (the paper gives no value). ``pts_rows``
+    None (a task without Table I rows, such as the box lift) uses the PTS module's default
+    windows, as the shaping wrappers do.
     """
-    config = PTSConfig.from_rows(pts_rows)
+    config = as_pts_config(pts_rows)
     supported = collect(env_id, n_supported, seed, supported=True)
     ref_index = select_reference(supported, config=config)
     reference = supported[ref_index].sensor_trace
