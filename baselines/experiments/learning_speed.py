@@ -6,12 +6,16 @@ results of Section IV-A2): tabular Q-learning (Eq. (1), alpha 0.25, lambda 0.9, 
 (converged) or ``max_episodes`` (failed, counted as ``max_episodes``); learning speed = episodes
 per run. Sub-goal rewards of Eqs. (2)-(4) in the paper's form (``mode="paper"``) from the medoid
 of supported demonstrations, with c^E and c^T set once from them
-(``subgoals.reference_and_scales``). Every condition of a task uses the same reference, scales,
-environment and learner seeds (run i: ``QLearning(seed=i)``); nothing is tuned per condition.
+(``subgoals.reference_and_scales``); the phase-likelihood reward (the multi-phase paper's
+STARHMM, Section III-B, as a progress value: ``reward_shaping.PhaseLikelihoodShaping``) from a
+phase model fitted on the same supported demonstrations (``subgoals.phase_traces``). Every
+condition of a task uses the same demonstrations, reference, scales, environment and learner
+seeds (run i: ``QLearning(seed=i)``); nothing is tuned per condition.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
@@ -57,12 +61,19 @@ class Protocol:
 
 
 def make_env(
-    protocol: Protocol, condition: str, reference: np.ndarray, scales: dict[str, float]
+    protocol: Protocol,
+    condition: str,
+    reference: np.ndarray,
+    scales: dict[str, float],
+    demos: list[np.ndarray] | None = None,
 ) -> Any:
     """The unsupported task wrapped in the sub-goal reward ``condition`` (a ``SHAPINGS`` name).
 
-    The wrapper's discount is the learner's (``baselines.qlearning.GAMMA``): the potential form
-    is policy-invariant only then (the paper form does not use it).
+    ``reference`` (the medoid's sensor trace) is the reference of the PTS, Euclidean and
+    time-warping rewards; ``demos`` (the supported demonstrations' whole-episode traces,
+    ``subgoals.phase_traces``) is what the ``"phase-likelihood"`` condition fits its STARHMM on,
+    required for it. The wrapper's discount is the learner's (``baselines.qlearning.GAMMA``):
+    the potential form is policy-invariant only then (the paper form does not use it).
     """
     import gymnasium as gym
 
@@ -74,6 +85,13 @@ def make_env(
         kwargs["c"] = scales["c_euclidean"]
     elif condition == "time-warping":
         kwargs["c"] = scales["c_time_warping"]
+    elif condition == "phase-likelihood":
+        if not demos:
+            raise ValueError(
+                "demos must be the supported demonstrations' traces (a non-empty list of "
+                f"(T, C) arrays, subgoals.phase_traces) for 'phase-likelihood', got {demos!r}"
+            )
+        reference = demos
     return reward_shaping.make(
         condition,
         gym.make(protocol.env_id, **protocol.env_kwargs),
@@ -84,10 +102,13 @@ def make_env(
     )
 
 
-def one_run(args: tuple[Protocol, str, int, np.ndarray, dict[str, float]]) -> dict[str, Any]:
-    """One Q-learning run of ``condition`` (a ``reward_shaping.SHAPINGS`` name) with ``seed``."""
-    protocol, condition, seed, reference, scales = args
-    env = make_env(protocol, condition, reference, scales)
+def one_run(args: tuple[Protocol, str, int, np.ndarray, dict[str, float], Any]) -> dict[str, Any]:
+    """One Q-learning run of ``condition`` (a ``reward_shaping.SHAPINGS`` name) with ``seed``.
+
+    ``args``: protocol, condition, seed, reference, scales, demos (see :func:`make_env`).
+    """
+    protocol, condition, seed, reference, scales, demos = args
+    env = make_env(protocol, condition, reference, scales, demos)
     learner = QLearning(env.unwrapped.n_states, env.action_space.n, seed=seed, gamma=GAMMA)
     result = learner.run(
         env,
@@ -114,13 +135,15 @@ def run_all(
     scales: dict[str, float],
     workers: int,
     quiet: bool = False,
+    demos: list[np.ndarray] | None = None,
 ) -> pd.DataFrame:
     """``n_runs`` runs (seeds 0 .. n_runs - 1) of every condition, in ``workers`` processes.
 
-    A progress bar with ETA counts the runs (``lfd_gym.progress``: none with ``quiet``, in CI or
-    without a terminal).
+    ``demos``: the phase-likelihood condition's fitting traces (:func:`make_env`); each worker
+    fits the STARHMM once (the wrapper caches fits per process). A progress bar with ETA counts
+    the runs (``lfd_gym.progress``: none with ``quiet``, in CI or without a terminal).
     """
-    jobs = [(protocol, c, s, reference, scales) for c in conditions for s in range(n_runs)]
+    jobs = [(protocol, c, s, reference, scales, demos) for c in conditions for s in range(n_runs)]
     desc = " ".join([protocol.env_id.split("/")[-1], *map(str, protocol.env_kwargs)])
     with ProcessPoolExecutor(max_workers=workers) as pool:
         results = pool.map(one_run, jobs, chunksize=2)
@@ -228,16 +251,38 @@ def simulate_floor(protocol: Protocol, sequence: str, p: float, n_runs: int, wor
         return np.array(list(progress(results, total=n_runs, desc="oracle", quiet=quiet)))
 
 
-def add_protocol_arguments(parser: Any, *, oracle_runs: int, floor_seeds: int) -> None:
-    """The command-line arguments every learning-speed experiment shares: the convergence
-    reading, the oracle floor's simulated runs and reset seeds, ``--quiet``."""
+def add_protocol_arguments(
+    parser: Any, *, oracle_runs: int, floor_seeds: int, conditions: tuple[str, ...]
+) -> None:
+    """The command-line arguments every learning-speed experiment shares: the sub-goal reward
+    form, the convergence reading, the rewards run (``conditions``, all by default), the
+    supported demonstrations, the oracle floor's simulated runs and reset seeds, ``--quiet``."""
     from baselines.qlearning import CONVERGENCE
 
+    parser.add_argument(
+        "--mode",
+        choices=("paper", "potential"),
+        default="paper",
+        help="sub-goal reward form (reward_shaping mode)",
+    )
     parser.add_argument(
         "--convergence",
         choices=CONVERGENCE,
         default="exploring",
         help="what the successes in a row are: learning or greedy episodes",
+    )
+    parser.add_argument(
+        "--conditions",
+        nargs="+",
+        choices=conditions,
+        default=list(conditions),
+        help="the rewards to run (none, the baseline of every comparison, always runs)",
+    )
+    parser.add_argument(
+        "--supported",
+        type=int,
+        default=10,
+        help="supported demonstrations (the medoid reference, c^E, c^T, the phase model)",
     )
     parser.add_argument(
         "--oracle-runs",
@@ -252,6 +297,21 @@ def add_protocol_arguments(parser: Any, *, oracle_runs: int, floor_seeds: int) -
         help="reset seeds of the floor's exact success probability",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")  # fmt: skip
+
+
+def chosen_conditions(requested: Sequence[str], conditions: tuple[str, ...]) -> tuple[str, ...]:
+    """``requested`` in the order of ``conditions``, with ``"none"`` (the baseline) always in.
+
+    Raises
+    ------
+    ValueError
+        If a requested name is not one of ``conditions``.
+    """
+    bad = [c for c in requested if c not in conditions]
+    if bad:
+        raise ValueError(f"conditions must be names of {conditions}, got {bad}")
+    wanted = {"none", *requested}
+    return tuple(c for c in conditions if c in wanted)
 
 
 def floor_with_simulation(

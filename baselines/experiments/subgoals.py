@@ -67,6 +67,19 @@ def reference_and_scales(
     return supported, ref_index, scales
 
 
+def phase_demos(supported: DemoSet) -> list[Any]:
+    """The demonstrations a phase model is fitted on: the successful supported ones (all of
+    them if none succeeded), as ``reward_shaping.PhaseLikelihoodShaping`` chooses them."""
+    return [d for d in supported if d.success] or list(supported)
+
+
+def phase_traces(supported: DemoSet) -> list[np.ndarray]:
+    """Whole-episode sensor traces (``full_trace``: from ``reset``, as the wrapper's filter sees
+    them) of :func:`phase_demos`: the ``reference`` of the phase-likelihood reward in the
+    learning experiments and in ``lfd-bench``, so that both fit the same STARHMM."""
+    return [np.asarray(d.full_trace, dtype=np.float64) for d in phase_demos(supported)]
+
+
 def phase_subgoals(
     groups: Sequence[tuple[str, DemoSet]],
     supported: DemoSet,
@@ -102,7 +115,7 @@ def phase_subgoals(
         filtered = model.online().update(demo.full_trace)[1][-1]
         return float(np.clip(filtered @ values, 0.0, 1.0))
 
-    chosen = [d for d in supported if d.success] or list(supported)
+    chosen = phase_demos(supported)
     everyone = fit(chosen)
     out = {}
     for group, ds in groups:
@@ -231,21 +244,25 @@ def markdown(
 
 
 def plot(table: pd.DataFrame, path: str, title: str) -> None:
-    """g_E and g_T against g_pts per motion (the layout of Figs. 8 and 12)."""
+    """g_E, g_T (and g_phase, if scored) against g_pts per motion (the layout of Figs. 8 and 12)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(9, 4), sharex=True)
-    for ax, col, name in zip(
-        axes, ["g_euclidean", "g_time_warping"], ["Euclidean", "time warping"], strict=True
-    ):
+    panels = [
+        ("g_euclidean", "Euclidean index (Eq. 5)"),
+        ("g_time_warping", "time warping index (Eq. 6)"),
+    ]
+    if "g_phase" in table:
+        panels.append(("g_phase", "phase progress g_phase (STARHMM)"))
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.5 * len(panels), 4), sharex=True)
+    for ax, (col, name) in zip(axes, panels, strict=True):
         for group, marker in _MARKERS.items():
             sub = table[table.group == group]
             ax.scatter(sub.g_pts, sub[col], marker=marker, label=group)
         ax.set_xlabel("phase transfer sequence g_pts (Eq. 7)")
-        ax.set_ylabel(f"{name} index (Eq. {5 if col == 'g_euclidean' else 6})")
+        ax.set_ylabel(name)
         ax.set_xlim(-0.05, 1.05)
         ax.set_ylim(-0.05, 1.05)
     axes[0].legend(loc="lower left", fontsize=8)

@@ -8,7 +8,10 @@ goal open loop (found by trying all 81 on ``--seed + 1``), ``--unsupported`` wal
 them and over seeds, and ``--noisy`` walks of the same sequences with N(0, 10 deg) noise on every
 joint command (the paper's failure generator). Each motion is grouped by its outcome
 ("unsupported" when it reached the goal, "unsupported-fail" when not). Segments run from 0.1 s
-before the motion to 0.1 s after the third step, as in the paper.
+before the motion to 0.1 s after the third step, as in the paper. A fifth index, g_phase (the
+phase-likelihood shaping's value: expected progress along the phases of a STARHMM fitted to the
+supported walks that reached the goal, scored on whole episodes, leave one out for the supported
+ones; ``subgoals.phase_subgoals``), is scored too.
 
 Usage: ``python -m baselines.experiments.walk_subgoals [--out results/walk_subgoals]``
 """
@@ -58,7 +61,10 @@ def analyse(
         kwargs = {"command_noise_deg": NOISE_DEG} if noisy else {}
         ds = collect(ENV_ID, 1, seed + 2 + i, policy=list(seq), **kwargs)
         groups.append(("unsupported" if ds[0].success else "unsupported-fail", ds))
-    table = subgoals.score_motions(groups, reference, config, scales, skip=("supported", ref_index))
+    g_phase = subgoals.phase_subgoals(groups, supported, seed)
+    table = subgoals.score_motions(
+        groups, reference, config, scales, skip=("supported", ref_index), g_phase=g_phase
+    )
     table["noisy"] = [False] * (len(supported) - 1) + [
         i >= n_unsupported for i in range(n_unsupported + n_noisy)
     ]
