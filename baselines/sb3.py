@@ -138,7 +138,11 @@ class DemoShaping(gym.Wrapper, gym.utils.RecordConstructorArgs):
     n_demos, demo_seed : int
         The supported demonstrations the reference is chosen from.
     reference, scales : optional
-        Pass them to skip the demonstrations (``lfd-bench`` does, from its cache).
+        Pass them to skip the demonstrations (``lfd-bench`` does, from its cache). For
+        ``"phase-likelihood"`` the default reference is not the medoid but the supported
+        demonstrations' whole episodes
+        (:func:`baselines.bench.reference.cached_phase_traces`): the STARHMM is fitted on all of
+        them; a ``reference`` given (traces, demonstrations or a fitted STARHMM) replaces them.
     """
 
     def __init__(
@@ -158,7 +162,11 @@ class DemoShaping(gym.Wrapper, gym.utils.RecordConstructorArgs):
         gym.utils.RecordConstructorArgs.__init__(
             self, shaping=shaping, mode=mode, gamma=gamma, n_demos=n_demos, demo_seed=demo_seed
         )
-        if shaping != "none" and reference is None:
+        if shaping == "phase-likelihood" and reference is None:
+            from baselines.bench.reference import cached_phase_traces
+
+            reference = cached_phase_traces(env.spec.id, n_demos, demo_seed)
+        elif shaping != "none" and reference is None:
             from baselines.bench.reference import cached_reference
 
             built = cached_reference(env.spec.id, n_demos, demo_seed)

@@ -5,6 +5,8 @@
 # give the episodes of python -m baselines.experiments.situp_table4 (tests/baselines/
 # test_bench_run.py checks it); the report adds, per reward, the probability that it needs fewer
 # episodes than none (rliable) and the Mann-Whitney U p-value: the paper's claim as a number.
+# The fifth row, phase-likelihood (ours, issue 11), fits a STARHMM on the same supported
+# demonstrations (their whole episodes), g = expected progress along the demonstrated phases.
 #   lfd-bench run configs/situp_table4_100.yaml
 experiment: situp_table4_100
 description: Table IV of the PTS paper, 100 runs per reward
@@ -16,6 +18,7 @@ shapings:
   - name: pts-lcs
   - name: euclidean
   - name: time-warping
+  - name: phase-likelihood
 learners:
   - name: qlearning
     steps: 80

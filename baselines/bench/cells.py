@@ -68,14 +68,20 @@ def evaluate(env: gym.Env, policy: Policy, seeds: list[int]) -> tuple[float, flo
 
 
 def _shaped(cell: Cell, env: gym.Env, ref: dict[str, Any] | None, gamma: float) -> gym.Env:
+    """``env`` in the cell's shaping: the task's cached medoid reference and scales, except for
+    ``phase-likelihood``, which fits its STARHMM on the cell's supported demonstrations
+    (``n_demos`` from ``demo_seed``, as ``baselines.experiments.learning_speed`` does)."""
     from baselines.sb3 import DemoShaping
 
+    medoid = ref is not None and cell.shaping != "phase-likelihood"
     return DemoShaping(
         env,
         cell.shaping,
         mode=cell.mode,
         gamma=gamma,
-        reference=None if ref is None else ref["reference"],
+        n_demos=cell.n_demos,
+        demo_seed=cell.demo_seed,
+        reference=ref["reference"] if medoid else None,
         scales=None if ref is None else ref["scales"],
         **cell.shaping_kwargs,
     )
@@ -100,17 +106,23 @@ def _run_qlearning(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) ->
 
     kw = dict(cell.learner_kwargs)
     n_consecutive = int(kw.pop("n_consecutive", 3))
+    convergence = kw.pop("convergence", "exploring")
     env = _shaped(cell, gym.make(cell.task, **cell.task_kwargs), ref, GAMMA)
     learner = QLearning(env.unwrapped.n_states, int(env.action_space.n), seed=cell.seed, **kw)
     greedy: Policy = lambda obs, info: int(np.argmax(learner.q[int(info["state_index"])]))  # noqa: E731
     marks = checkpoints(cell.steps, cell.eval_points)
     curve = [(0, *evaluate(eval_env, greedy, seeds))]
     track, streak, converged, k = _Tracker(), 0, False, 1
-    # the same episode seeds as QLearning.run (prefix of one SeedSequence stream)
+    # the same episode seeds as QLearning.run (prefix of one SeedSequence stream), and with
+    # convergence="greedy" the same evaluation seeds: one greedy episode after each learning
+    # episode on the shaped env, not counted in the budget, whose successes make the streak
     ep_seeds = np.random.SeedSequence(cell.seed).generate_state(cell.steps)
+    eval_seeds = np.random.SeedSequence([cell.seed, 1]).generate_state(cell.steps)
     while track.steps < cell.steps and not converged:
         _, ok = learner.episode(_Counting(env, track), seed=int(ep_seeds[track.episodes]))
         track.episode_end(ok)
+        if convergence == "greedy":
+            ok = learner.episode(env, seed=int(eval_seeds[track.episodes - 1]), learn=False)[1]
         streak = streak + 1 if ok else 0
         converged = streak >= n_consecutive  # the paper's protocol: the run is over
         while k < len(marks) and (track.steps >= marks[k] or converged):

@@ -7,7 +7,7 @@ A config is a YAML mapping::
     tasks: [{id: lfd_gym/SitUp-v0}]   # or "all": every id in lfd_gym.ENV_IDS
     shapings: [{name: none}, {name: pts-lcs, modes: [paper, potential]}]   # or "all"
     learners:                         # steps: one budget, or {env id: budget} (those ids only)
-      - {name: qlearning, steps: 80, kwargs: {n_consecutive: 3}}
+      - {name: qlearning, steps: 80, kwargs: {n_consecutive: 3, convergence: greedy}}
       - {name: ppo, steps: {lfd_gym/SitUpJoint-v0: 4096}}
     seeds: 5                          # or an explicit list [0, 1, 2]
     evaluation: {episodes: 10, seed: 1000000, points: 5}
@@ -53,7 +53,7 @@ MODES = ("paper", "potential")
 #: Keyword arguments each non-SB3 learner takes (SB3 learners: the algorithm's constructor's).
 _LEARNER_KWARGS = {
     "random": set(),
-    "qlearning": {"n_consecutive", "alpha", "epsilon"},
+    "qlearning": {"n_consecutive", "alpha", "epsilon", "convergence"},
 }
 #: Evaluation seeds start here by default; training seeds must stay below it.
 EVAL_SEED_BASE = 1_000_000
@@ -169,6 +169,15 @@ class LearnerSpec(_Strict):
             if bad:
                 allowed = ", ".join(sorted(_LEARNER_KWARGS[self.name])) or "none"
                 raise ValueError(f"{self.name} takes no kwargs {bad}; allowed: {allowed}")
+            from baselines.qlearning import CONVERGENCE
+
+            convergence = self.kwargs.get("convergence", "exploring")
+            if self.name == "qlearning" and convergence not in CONVERGENCE:
+                raise ValueError(
+                    f"qlearning kwargs convergence must be one of {', '.join(CONVERGENCE)} "
+                    "(QLearning.run: the successes of the learning episodes, or of a greedy "
+                    f"evaluation episode after each), got {convergence!r}"
+                )
         else:
             from baselines.sb3 import check_kwargs
 

@@ -66,6 +66,11 @@ def test_all_expands_to_every_registered_id_and_shaping():
             "learners.0",
             "n_consecutive",
         ),
+        (
+            {"learners": [{"name": "qlearning", "steps": 10, "kwargs": {"convergence": "eval"}}]},
+            "learners.0",
+            "exploring, greedy",
+        ),
         ({"seeds": [0, 0]}, "seeds", "distinct"),
         ({"seeds": 0}, "seeds", "positive"),
         ({"seeds": [5, 1_000_001]}, "<top>", "below evaluation.seed"),
@@ -95,3 +100,13 @@ def test_shipped_configs_validate():
     assert [t.id for t in board.tasks] == list(lfd_gym.ENV_IDS)
     assert {s.name for s in board.shapings} == set(reward_shaping.SHAPINGS)
     assert len(board.seeds) >= 5
+
+
+def test_table4_configs_hold_the_fifth_row_and_the_greedy_reading():
+    for name, n in (("10", 10), ("100", 100), ("greedy_100", 100)):
+        config = load_config(f"configs/situp_table4_{name}.yaml")
+        cells = expand(config)
+        assert [s.name for s in config.shapings][-1] == "phase-likelihood"
+        assert len(cells) == 5 * n and {c.mode for c in cells} == {"paper"}
+        greedy = {c.learner_kwargs.get("convergence", "exploring") for c in cells}
+        assert greedy == {"greedy" if name.startswith("greedy") else "exploring"}

@@ -197,3 +197,47 @@ def test_tensorboard_directory_gets_sb3_logs(tmp_path):
     assert summary["done"] == 1
     events = [f for _, _, files in os.walk(tmp_path) for f in files if "tfevents" in f]
     assert events
+
+
+@pytest.mark.slow
+def test_greedy_cells_reproduce_qlearning_run_greedy(tmp_path):
+    """``kwargs: {convergence: greedy}``: a tabular-Q cell is ``QLearning.run(convergence=
+    "greedy")`` on the experiments' shaped env (same reference, scales, phase model, seeds)."""
+    from baselines.bench.reference import build_reference, cached_phase_traces
+    from baselines.experiments.learning_speed import Protocol, make_env
+    from baselines.qlearning import GAMMA, QLearning
+
+    task, seeds = "lfd_gym/SitUp-v0", [0, 3]
+    shapings = ["none", "pts-lcs", "phase-likelihood"]
+    config = {
+        "experiment": "greedy",
+        "tasks": [{"id": task}],
+        "shapings": [{"name": s} for s in shapings],
+        "learners": [{"name": "qlearning", "steps": 80,
+                      "kwargs": {"n_consecutive": 3, "convergence": "greedy"}}],
+        "seeds": seeds,
+        "evaluation": {"episodes": 1, "points": 1},
+    }  # fmt: skip
+    with Store(tmp_path / "s.sqlite") as store:
+        summary = run(load_config(config), store, workers=1, quiet=True)
+        df = store.frame("greedy")
+    assert summary["done"] == len(shapings) * len(seeds)
+    ours = {(r.shaping, r.seed): (r.metrics["train_episodes"], r.metrics["converged"])
+            for r in df.itertuples()}  # fmt: skip
+    ref = build_reference(task, 10, 0)
+    protocol = Protocol(task, 3, 40, 14, convergence="greedy")
+    demos = cached_phase_traces(task, 10, 0)
+    theirs, exploring = {}, {}
+    for shaping in shapings:
+        for seed in seeds:
+            for reading, out in (("greedy", theirs), ("exploring", exploring)):
+                if reading == "exploring" and shaping != "none":
+                    continue
+                env = make_env(protocol, shaping, ref["reference"], ref["scales"], demos)
+                learner = QLearning(env.unwrapped.n_states, 3, seed=seed, gamma=GAMMA)
+                result = learner.run(env, n_consecutive=3, max_episodes=40, convergence=reading)
+                out[(shaping, seed)] = (result.episodes, result.converged)
+                env.close()
+    assert ours == theirs
+    # the stopping rule is the greedy one, not the exploring one
+    assert {k: v for k, v in ours.items() if k in exploring} != exploring

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from baselines.experiments.learning_speed import bootstrap_ci, summarise, verdict
-from baselines.experiments.subgoals import separation
+from baselines.experiments.subgoals import INDICES, separation
 
 
 def _table(groups: dict[str, list[float]]) -> pd.DataFrame:
@@ -48,6 +48,7 @@ def test_summary_counts_runs_and_verdicts_follow_the_ci():
     assert bootstrap_ci(np.array([3.0, 3.0])) == (3.0, 3.0)
 
 
+@pytest.mark.slow  # fits STARHMMs for g_phase
 def test_walk_subgoal_groups_follow_outcomes_and_leave_out_the_reference():
     from baselines.experiments import walk_subgoals
 
@@ -56,7 +57,7 @@ def test_walk_subgoal_groups_follow_outcomes_and_leave_out_the_reference():
     unsupported = table[table.group != "supported"]
     assert len(unsupported) == 4 and unsupported.noisy.sum() == 2
     assert (unsupported.success == (unsupported.group == "unsupported")).all()
-    assert table[["g_pts", "g_euclidean", "g_time_warping"]].stack().between(0, 1).all()
+    assert table[list(INDICES)].stack().between(0, 1).all()  # g_phase included
     assert calib["successful_open_loop_sequences"] and calib["c_euclidean"] > 0
     assert len(calib["reference_pts"]) > 5
 

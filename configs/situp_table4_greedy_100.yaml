@@ -1,0 +1,32 @@
+# The sit-up Table IV of the phase transfer sequence paper as an lfd-bench grid, at 100 runs, with
+# convergence judged by greedy evaluation (issue 14): after each learning episode one greedy
+# episode (epsilon 0, no update, its own reset seeds; not counted in the budget) is run, and a run
+# converges once 3 of those succeed in a row (QLearning.run(convergence="greedy")); otherwise as
+# situp_table4_100.yaml: tabular Q-learning (Eq. (1), alpha 0.25, lambda 0.9, epsilon 0.5) on
+# SitUp-v0, a run stops at convergence or after 40 learning episodes (80 keyframe decisions),
+# sub-goal rewards in the paper's form from the medoid of 10 supported demonstrations (demo seed
+# 0). The same seeds give the episodes of python -m baselines.experiments.situp_table4
+# --convergence greedy (tests/baselines/test_bench_run.py checks it); the report adds, per
+# reward, the probability that it needs fewer episodes than none (rliable) and the Mann-Whitney U
+# p-value.
+# The fifth row, phase-likelihood (ours, issue 11), fits a STARHMM on the same supported
+# demonstrations (their whole episodes), g = expected progress along the demonstrated phases.
+#   lfd-bench run configs/situp_table4_greedy_100.yaml --workers 1
+experiment: situp_table4_greedy_100
+description: Table IV of the PTS paper, 100 runs per reward, convergence judged by greedy evaluation episodes
+output: results/bench_situp_table4_greedy_100
+tasks:
+  - id: lfd_gym/SitUp-v0
+shapings:
+  - name: none
+  - name: pts-lcs
+  - name: euclidean
+  - name: time-warping
+  - name: phase-likelihood
+learners:
+  - name: qlearning
+    steps: 80
+    kwargs: {n_consecutive: 3, convergence: greedy}
+seeds: 100
+evaluation: {episodes: 1, points: 1}
+reference: {n_demos: 10, demo_seed: 0}
