@@ -1,9 +1,14 @@
 """Demonstrations: collect, segment, save and load sensor traces of taught (or learned) motions.
 
-``collect(env_id, n_episodes, seed, **env_kwargs)`` runs episodes of a task (by default in the
-condition given by ``env_kwargs``, e.g. ``supported=True`` for the teacher's demonstrations) and
-records, per episode, the whole sensor trace, the actions, observations and rewards, and the
-success flag. Each ``Demo`` also stores the motion segment of the paper (Section IV-A: "from
+``collect(env_or_id, n_episodes, seed, policy=None, sensors=None, **env_kwargs)`` runs episodes
+of a task (by default in the condition given by ``env_kwargs``, e.g. ``supported=True`` for the
+teacher's demonstrations) and records, per episode, the whole sensor trace, the actions,
+observations and rewards, and the success flag. The demonstrator is the task's teacher, or any
+policy: a scripted controller ``policy(obs) -> action``, an SB3 model's ``predict`` (which
+returns ``(action, state)``), or an open-loop action sequence; the env may be any Gymnasium
+MuJoCo id (``"Hopper-v5"``), which ``lfd_gym.wrappers.SensorTrace`` gives the sensor trace.
+
+Each ``Demo`` also stores the motion segment of the paper (Section IV-A: "from
 0.1 s before the interaction to 0.1 s after"), computed by the task's ``motion_segment``;
 ``Demo.sensor_trace`` is that segment.
 
@@ -17,6 +22,7 @@ would pull in jax).
 
 from __future__ import annotations
 
+import inspect
 import json
 import os
 import tempfile
@@ -30,10 +36,11 @@ import numpy as np
 
 from lfd_gym._optional import optional_import
 from lfd_gym.progress import progress
+from lfd_gym.wrappers import SensorTrace, make_traced
 
 SCHEMA_VERSION = 1
 
-Policy = Callable[[np.ndarray, dict], Any]
+Policy = Callable[..., Any]
 
 
 class DemoFileError(ValueError):
@@ -97,7 +104,9 @@ class Demo:
 class DemoSet:
     """Demonstrations of one task under one set of env kwargs.
 
-    Iterating yields ``Demo`` objects; ``len`` is the number of episodes.
+    Iterating yields ``Demo`` objects; ``len`` is the number of episodes. ``sensors`` are the
+    ``SensorTrace`` specs of a Gymnasium MuJoCo env (None for an lfd-gym task, which records its
+    own sensors).
     """
 
     env_id: str
@@ -106,6 +115,7 @@ class DemoSet:
     sensor_dt: float
     demos: list[Demo] = field(default_factory=list)
     seed: int | None = None
+    sensors: tuple[str, ...] | None = None
 
     def __len__(self) -> int:
         return len(self.demos)
@@ -153,6 +163,7 @@ class DemoSet:
             "sensor_names": list(self.sensor_names),
             "sensor_dt": self.sensor_dt,
             "seed": self.seed,
+            "sensors": None if self.sensors is None else list(self.sensors),
             "demos": [
                 {
                     "segment": list(map(int, d.segment)),
@@ -263,6 +274,7 @@ class DemoSet:
             sensor_dt=float(meta["sensor_dt"]),
             demos=demos,
             seed=meta["seed"],
+            sensors=None if meta.get("sensors") is None else tuple(meta["sensors"]),
         )
 
     # ------------------------------------------------------------------ minari
@@ -306,7 +318,7 @@ class DemoSet:
         kwargs.setdefault("author", "lfd-gym")
         kwargs.setdefault("algorithm_name", "lfd_gym.demos.collect")
         kwargs.setdefault("code_permalink", "lfd_gym/demos.py")
-        env = gym.make(self.env_id, **self.env_kwargs)
+        env = make_traced(self.env_id, self.sensors, **self.env_kwargs)
         try:
             return minari.create_dataset_from_buffers(
                 dataset_id,
@@ -371,17 +383,45 @@ def _import_minari() -> Any:
     return optional_import("minari", extra="minari", feature="Minari support")
 
 
-def _as_policy(policy: Policy | Sequence[Any] | None, env: gym.Env) -> Policy:
+def _takes_info(policy: Callable[..., Any]) -> bool:
+    """Whether ``policy`` has two required positional parameters: ``policy(obs, info)``."""
+    try:
+        params = inspect.signature(policy).parameters.values()
+    except (TypeError, ValueError):  # builtins without a signature: call with obs only
+        return False
+    positional = [
+        p
+        for p in params
+        if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD) and p.default is p.empty
+    ]
+    return len(positional) >= 2
+
+
+def _as_policy(policy: Policy | Sequence[Any] | None, env: gym.Env) -> Callable[..., Any]:
+    """``policy(obs, info) -> action`` from what :func:`collect` accepts."""
     if policy is None:
         unwrapped = env.unwrapped
         if not hasattr(unwrapped, "teaching_action"):
             raise ValueError(
                 f"policy is required for {env.spec.id if env.spec else env}: it has no "
-                "teaching_action()"
+                "teaching_action() (pass policy=model.predict, a controller obs -> action, or "
+                "a sequence of actions)"
             )
         return lambda obs, info: unwrapped.teaching_action()
     if callable(policy):
-        return policy
+        with_info = _takes_info(policy)
+
+        def closed_loop(obs: np.ndarray, info: dict) -> Any:
+            out = policy(obs, info) if with_info else policy(obs)
+            # SB3's predict returns (action, recurrent state); an action is never a tuple
+            return out[0] if isinstance(out, tuple) and len(out) == 2 else out
+
+        return closed_loop
+    if isinstance(policy, str) or not isinstance(policy, Sequence | np.ndarray):
+        raise ValueError(
+            f"policy must be None, a callable obs -> action (or (action, state), as SB3's "
+            f"predict), or a sequence of actions; got {type(policy).__name__}"
+        )
     actions = list(policy)
 
     def open_loop(obs: np.ndarray, info: dict) -> Any:
@@ -394,28 +434,39 @@ def _as_policy(policy: Policy | Sequence[Any] | None, env: gym.Env) -> Policy:
 
 
 def collect(
-    env_id: str,
+    env_or_id: str | gym.Env,
     n_episodes: int,
     seed: int,
     policy: Policy | Sequence[Any] | None = None,
     *,
+    sensors: Sequence[str] | None = None,
     show_progress: bool = False,
     **env_kwargs: Any,
 ) -> DemoSet:
-    """Run ``n_episodes`` of ``env_id`` and record them as demonstrations.
+    """Run ``n_episodes`` of a task and record them as demonstrations.
 
     Parameters
     ----------
-    env_id : str
-        A registered id, e.g. ``"lfd_gym/SitUp-v0"``.
+    env_or_id : str or gymnasium.Env
+        A registered id: an lfd-gym task (``"lfd_gym/SitUp-v0"``) or any Gymnasium MuJoCo id
+        (``"Hopper-v5"``, wrapped in ``lfd_gym.wrappers.SensorTrace``); or an env already made
+        (it is used as it is, wrapped in ``SensorTrace`` if it lacks ``sensor_names``, and not
+        closed).
     n_episodes : int
         Number of episodes (>= 1).
     seed : int
         Seeds the episodes: episode i resets with the i-th seed of
         ``np.random.SeedSequence(seed)``.
     policy : callable, sequence or None
-        ``policy(obs, info) -> action``; a sequence of actions played open loop; or None for
-        the task's ``teaching_action()`` (what the robot does while the teacher moves it).
+        The demonstrator: ``policy(obs) -> action``; ``policy(obs) -> (action, state)``
+        (SB3's ``model.predict``; pass ``functools.partial(model.predict, deterministic=True)``
+        for the deterministic policy, and normalise ``obs`` yourself if the model was trained
+        under ``VecNormalize``); ``policy(obs, info) -> action`` (a callable with two required
+        positional parameters, e.g. a controller reading the info); a sequence of actions
+        played open loop; or None for the task's ``teaching_action()`` (what the robot does
+        while the teacher moves it).
+    sensors : sequence of str, optional
+        ``SensorTrace`` specs for a Gymnasium MuJoCo id (default: its ``DEFAULT_SENSORS``).
     show_progress : bool
         A progress bar over the episodes (on a terminal only, never in CI; ``lfd_gym.progress``).
     **env_kwargs
@@ -429,13 +480,31 @@ def collect(
         raise ValueError(f"n_episodes must be a positive integer, got {n_episodes!r}")
     if not isinstance(seed, int | np.integer):
         raise ValueError(f"seed must be an integer, got {seed!r}")
-    env = gym.make(env_id, **env_kwargs)
+    own = isinstance(env_or_id, str)
+    if own:
+        env = make_traced(env_or_id, sensors, **env_kwargs)
+    elif isinstance(env_or_id, gym.Env):
+        if env_kwargs:
+            raise ValueError(
+                f"env_kwargs {sorted(env_kwargs)} apply to an env id, not to an env already made"
+            )
+        env = env_or_id
+        if not hasattr(env.unwrapped, "sensor_names"):
+            env = SensorTrace(env, sensors)
+        elif sensors is not None:
+            raise ValueError("sensors: the env already records its sensors (sensor_names)")
+    else:
+        raise ValueError(
+            f"env_or_id must be a registered id (str) or a gymnasium.Env, got {env_or_id!r}"
+        )
+    env_id = env_or_id if own else (env.spec.id if env.spec is not None else type(env).__name__)
     try:
         act = _as_policy(policy, env)
         seeds = np.random.SeedSequence(int(seed)).generate_state(n_episodes)
         episodes = progress(seeds, desc=env_id, unit="episode", quiet=not show_progress)
         demos = [_record_episode(env, act, int(s)) for s in episodes]
         unwrapped = env.unwrapped
+        traced = _find_sensor_trace(env)
         return DemoSet(
             env_id=env_id,
             env_kwargs=dict(env_kwargs),
@@ -443,9 +512,20 @@ def collect(
             sensor_dt=float(unwrapped.sensor_dt),
             demos=demos,
             seed=int(seed),
+            sensors=None if traced is None else tuple(traced.sensors),
         )
     finally:
-        env.close()
+        if own:
+            env.close()
+
+
+def _find_sensor_trace(env: gym.Env) -> Any:
+    """The ``SensorTrace`` among ``env``'s wrappers, or None."""
+    while isinstance(env, gym.Wrapper):
+        if isinstance(env, SensorTrace):
+            return env
+        env = env.env
+    return None
 
 
 def _record_episode(env: gym.Env, policy: Policy, seed: int) -> Demo:
