@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from typing import ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -19,7 +20,7 @@ _PENDULUM = os.path.join(os.path.dirname(__file__), "assets", "sensor_pendulum.x
 class _Pendulum(MujocoEnv):
     """A user's own MujocoEnv with MJCF sensors (frame skip 3)."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 67}
+    metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": 67}
 
     def __init__(self) -> None:
         space = gym.spaces.Box(-np.inf, np.inf, (2,), np.float64)
