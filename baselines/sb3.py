@@ -189,6 +189,7 @@ def make_model(
     overrides: dict[str, Any] | None = None,
     tensorboard_log: str | None = None,
     hyperparams_path: str | None = None,
+    sensors: Any = None,
 ) -> Any:
     """An SB3 model on a seeded ``DummyVecEnv`` of ``env_id``, hyperparameters from the yml.
 
@@ -209,6 +210,9 @@ def make_model(
         Replace yml entries (``n_steps``, ``learning_starts``, ``n_envs``, ``normalize``, ...).
     tensorboard_log : str, optional
         Handed to SB3's logger.
+    sensors : list of str, optional
+        ``SensorTrace`` specs of a Gymnasium MuJoCo id (which is wrapped in ``SensorTrace``
+        always: ``lfd_gym.wrappers.make_traced``).
 
     Returns
     -------
@@ -220,6 +224,7 @@ def make_model(
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     import lfd_gym  # noqa: F401
+    from lfd_gym.wrappers import make_traced
 
     hp = load_hyperparams(algo, env_id, hyperparams_path)
     hp.update(overrides or {})
@@ -241,7 +246,7 @@ def make_model(
     kwargs = dict(env_kwargs or {})
 
     def make_one() -> gym.Env:
-        env = gym.make(env_id, **kwargs)
+        env = make_traced(env_id, sensors, **kwargs)
         if wrap is not None:
             env = wrap(env, gamma)
         return Monitor(env, **monitor_kwargs)

@@ -26,6 +26,7 @@ import gymnasium as gym
 import numpy as np
 
 from baselines.bench.config import Cell
+from lfd_gym.wrappers import make_traced
 
 __all__ = ["applicability", "run_cell"]
 
@@ -100,7 +101,7 @@ def _run_qlearning(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) ->
 
     kw = dict(cell.learner_kwargs)
     n_consecutive = int(kw.pop("n_consecutive", 3))
-    env = _shaped(cell, gym.make(cell.task, **cell.task_kwargs), ref, GAMMA)
+    env = _shaped(cell, make_traced(cell.task, cell.sensors, **cell.task_kwargs), ref, GAMMA)
     learner = QLearning(env.unwrapped.n_states, int(env.action_space.n), seed=cell.seed, **kw)
     greedy: Policy = lambda obs, info: int(np.argmax(learner.q[int(info["state_index"])]))  # noqa: E731
     marks = checkpoints(cell.steps, cell.eval_points)
@@ -136,7 +137,7 @@ class _Counting(gym.Wrapper):
 
 
 def _run_random(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> tuple:
-    env = _shaped(cell, gym.make(cell.task, **cell.task_kwargs), ref, 0.99)
+    env = _shaped(cell, make_traced(cell.task, cell.sensors, **cell.task_kwargs), ref, 0.99)
     env.action_space.seed(cell.seed)
     eval_space = eval_env.action_space
     eval_space.seed(cell.seed + 1)
@@ -171,6 +172,7 @@ def _run_sb3(
         cell.task,
         seed=cell.seed,
         env_kwargs=cell.task_kwargs,
+        sensors=cell.sensors,
         wrap=lambda env, gamma: _shaped(cell, env, ref, gamma),
         overrides=cell.learner_kwargs,
         tensorboard_log=tensorboard,
@@ -208,6 +210,19 @@ def _run_sb3(
         callback.k += 1
     model.get_env().close()
     return curve, track, {}
+
+
+def _score_bounds(cell: Cell, ref: dict[str, Any] | None) -> dict[str, Any]:
+    """For a Gymnasium MuJoCo task (no success test), the returns of its normalised score's 0
+    and 1 (``baselines.bench.reference.build_foreign_reference``) and the policy behind the 1."""
+    if not cell.foreign or ref is None:
+        return {}
+    info = ref["info"]
+    return {
+        "score_random": info["score_random"],
+        "score_teacher": info["score_teacher"],
+        "reference_policy": info["policy"],
+    }
 
 
 def versions() -> dict[str, str]:
@@ -262,7 +277,7 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
 
         ref = payload.get("reference")
         seeds = [cell.eval_seed + i for i in range(cell.eval_episodes)]
-        eval_env = gym.make(cell.task, **cell.task_kwargs)
+        eval_env = make_traced(cell.task, cell.sensors, **cell.task_kwargs)
         if cell.learner == "qlearning":
             curve, track, extra = _run_qlearning(cell, ref, eval_env, seeds)
         elif cell.learner == "random":
@@ -287,6 +302,7 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
                 "steps_to_first_success": None if first is None else first[1],
                 "cpu_time_s": time.process_time() - c0,
                 **extra,
+                **_score_bounds(cell, ref),
             },
             curve=[[int(s), float(sr), float(r)] for s, sr, r in curve],
         )

@@ -5,13 +5,17 @@ A config is a YAML mapping::
     experiment: quick                 # name in the store and of the report
     output: results/quick             # where ``report`` writes (default results/<experiment>)
     tasks: [{id: lfd_gym/SitUp-v0}]   # or "all": every id in lfd_gym.ENV_IDS
+      # a Gymnasium MuJoCo id, wrapped in lfd_gym.wrappers.SensorTrace (optional sensor specs),
+      # with the policy whose demonstrations give its reference (it has no teacher):
+      # - {id: Hopper-v5, sensors: [qpos:thigh_joint, ...],
+      #    reference: {policy: {learner: ppo, steps: 50000, seed: 0}, n_demos: 10, demo_seed: 0}}
     shapings: [{name: none}, {name: pts-lcs, modes: [paper, potential]}]   # or "all"
     learners:                         # steps: one budget, or {env id: budget} (those ids only)
       - {name: qlearning, steps: 80, kwargs: {n_consecutive: 3}}
       - {name: ppo, steps: {lfd_gym/SitUpJoint-v0: 4096}}
     seeds: 5                          # or an explicit list [0, 1, 2]
     evaluation: {episodes: 10, seed: 1000000, points: 5}
-    reference: {n_demos: 10, demo_seed: 0}
+    reference: {n_demos: 10, demo_seed: 0}   # a task's own `reference` replaces it
 
 Everything is validated before anything runs; :func:`load_config` turns pydantic's errors into
 one :class:`ConfigError` whose lines name the key (``learners.0.name``) and the allowed values.
@@ -36,6 +40,7 @@ __all__ = [
     "ConfigError",
     "cell_hash",
     "expand",
+    "is_foreign",
     "load_config",
 ]
 
@@ -69,6 +74,37 @@ def _env_ids() -> tuple[str, ...]:
     return lfd_gym.ENV_IDS
 
 
+_FOREIGN_FORM = "a registered Gymnasium id whose env is a MujocoEnv (e.g. Hopper-v5)"
+
+
+def is_foreign(task: str) -> bool:
+    """Whether ``task`` is not an lfd-gym id (a Gymnasium MuJoCo id, run under SensorTrace)."""
+    return task not in _env_ids()
+
+
+def _check_task_id(v: str) -> str:
+    """``v`` if it is an lfd-gym id or a Gymnasium MuJoCo id, else ``ValueError`` saying so."""
+    if v in _env_ids():
+        return v
+    allowed = f"allowed: {', '.join(_env_ids())}, or {_FOREIGN_FORM}"
+    import gymnasium as gym
+    from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
+    from gymnasium.envs.registration import load_env_creator
+
+    try:
+        spec = gym.spec(v)
+    except gym.error.Error:
+        raise ValueError(f"unknown env id {v!r}; {allowed}") from None
+    creator = (
+        load_env_creator(spec.entry_point)
+        if isinstance(spec.entry_point, str)
+        else spec.entry_point
+    )
+    if not (isinstance(creator, type) and issubclass(creator, MujocoEnv)):
+        raise ValueError(f"env id {v!r} is registered but not a MujocoEnv; {allowed}")
+    return v
+
+
 def _shaping_names() -> tuple[str, ...]:
     import reward_shaping
 
@@ -79,19 +115,53 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+class PolicySpec(_Strict):
+    """The demonstrating policy of a Gymnasium MuJoCo task: an SB3 learner trained without
+    shaping for ``steps`` environment steps from ``seed`` (hyperparameters from
+    ``baselines/hyperparams/<learner>.yml``), trained once and cached beside the store."""
+
+    learner: Literal["ppo", "a2c", "sac", "td3"]
+    steps: int = Field(gt=0, description="training budget in environment steps")
+    seed: int = Field(default=0, ge=0)
+
+
+class ReferenceSpec(_Strict):
+    """Reference demonstrations: ``n_demos`` episodes from ``demo_seed``, of the task's teacher
+    (``supported=True``) or, for a Gymnasium MuJoCo task, of ``policy`` (deterministic)."""
+
+    n_demos: int = Field(default=10, ge=2)
+    demo_seed: int = Field(default=0, ge=0)
+    policy: PolicySpec | None = None
+
+
 class TaskSpec(_Strict):
-    """One task: a registered id and the keyword arguments of ``gym.make``."""
+    """One task: a registered id, the keyword arguments of ``gym.make``, and for a Gymnasium
+    MuJoCo id its ``SensorTrace`` specs (``sensors``, default ``DEFAULT_SENSORS``) and its
+    ``reference`` (replacing the config's; a Gymnasium id needs ``reference.policy`` here or
+    there)."""
 
     id: str
     kwargs: dict[str, Any] = Field(default_factory=dict)
+    sensors: list[str] | None = None
+    reference: ReferenceSpec | None = None
 
     @field_validator("id")
     @classmethod
     def _known(cls, v: str) -> str:
-        ids = _env_ids()
-        if v not in ids:
-            raise ValueError(f"unknown env id {v!r}; allowed: {', '.join(ids)}")
-        return v
+        return _check_task_id(v)
+
+    @model_validator(mode="after")
+    def _sensors(self) -> TaskSpec:
+        if self.sensors is not None:
+            if not is_foreign(self.id):
+                raise ValueError(
+                    f"sensors: {self.id} records its own sensors; sensors are for a Gymnasium "
+                    "MuJoCo id only"
+                )
+            from lfd_gym.wrappers import make_traced
+
+            make_traced(self.id, self.sensors, **self.kwargs).close()  # ValueError names the spec
+        return self
 
 
 class ShapingSpec(_Strict):
@@ -141,10 +211,11 @@ class LearnerSpec(_Strict):
     def _steps(cls, v: int | dict[str, int]) -> int | dict[str, int]:
         budgets = v.values() if isinstance(v, dict) else [v]
         if isinstance(v, dict):
-            ids = _env_ids()
-            bad = [k for k in v if k not in ids]
-            if bad:
-                raise ValueError(f"unknown env id {bad[0]!r} in steps; allowed: {', '.join(ids)}")
+            for k in v:
+                try:
+                    _check_task_id(k)
+                except ValueError as err:
+                    raise ValueError(f"in steps: {err}") from None
             if not v:
                 raise ValueError("steps must be a positive int or a non-empty {env id: int}")
         if any(isinstance(b, bool) or b < 1 for b in budgets):
@@ -183,13 +254,6 @@ class EvalSpec(_Strict):
     episodes: int = Field(default=10, gt=0)
     seed: int = Field(default=EVAL_SEED_BASE, ge=0)
     points: int = Field(default=5, gt=0)
-
-
-class ReferenceSpec(_Strict):
-    """Reference demonstrations: ``n_demos`` supported episodes from ``demo_seed``."""
-
-    n_demos: int = Field(default=10, ge=2)
-    demo_seed: int = Field(default=0, ge=0)
 
 
 class BenchConfig(_Strict):
@@ -233,6 +297,23 @@ class BenchConfig(_Strict):
         if not v or len(set(v)) != len(v) or min(v) < 0:
             raise ValueError(f"seeds must be a non-empty list of distinct ints >= 0, got {v}")
         return v
+
+    @model_validator(mode="after")
+    def _foreign_references(self) -> BenchConfig:
+        for i, task in enumerate(self.tasks):
+            ref = task.reference or self.reference
+            if is_foreign(task.id) and ref.policy is None:
+                raise ValueError(
+                    f"tasks.{i}.reference.policy: {task.id} has no teacher; give the policy "
+                    "whose demonstrations are its reference and its score's 1, e.g. reference: "
+                    "{policy: {learner: ppo, steps: 50000, seed: 0}, n_demos: 10, demo_seed: 0}"
+                )
+            if not is_foreign(task.id) and task.reference and task.reference.policy:
+                raise ValueError(
+                    f"tasks.{i}.reference.policy: {task.id} has a teacher; a reference policy "
+                    "is for a Gymnasium MuJoCo id only"
+                )
+        return self
 
     @model_validator(mode="after")
     def _disjoint(self) -> BenchConfig:
@@ -325,13 +406,37 @@ class Cell:
     eval_points: int
     n_demos: int
     demo_seed: int
+    sensors: tuple[str, ...] | None = None
+    reference_policy: dict[str, Any] | None = None
     key: str = field(default="", compare=False)
 
     def resolved(self) -> dict[str, Any]:
-        """Everything that determines the cell's result (the experiment name excluded)."""
+        """Everything that determines the cell's result (the experiment name excluded; the
+        Gymnasium-task fields ``sensors`` and ``reference_policy`` only when set, so that the
+        keys of lfd-gym cells are those of the stores written before they existed)."""
         d = {k: getattr(self, k) for k in self.__dataclass_fields__ if k not in ("key",)}
         del d["experiment"]
+        for k in ("sensors", "reference_policy"):
+            if d[k] is None:
+                del d[k]
         return d
+
+    @property
+    def foreign(self) -> bool:
+        """A Gymnasium MuJoCo task (no teacher, no success signal)."""
+        return self.reference_policy is not None
+
+    @property
+    def reference_key(self) -> str:
+        """The store key of the task's reference."""
+        key = f"{self.task}|n_demos={self.n_demos}|demo_seed={self.demo_seed}"
+        if self.foreign:
+            key += "|" + json.dumps(
+                {"policy": self.reference_policy, "sensors": self.sensors,
+                 "kwargs": self.task_kwargs, "eval": [self.eval_seed, self.eval_episodes]},
+                sort_keys=True,
+            )  # fmt: skip
+        return key
 
     @property
     def task_key(self) -> str:
@@ -353,6 +458,13 @@ def expand(config: BenchConfig) -> list[Cell]:
     """Every cell of the grid, in a fixed order (task, shaping, mode, learner, seed)."""
     cells = []
     for task in config.tasks:
+        ref = task.reference or config.reference
+        foreign = {}
+        if is_foreign(task.id):
+            foreign = {
+                "sensors": None if task.sensors is None else tuple(task.sensors),
+                "reference_policy": ref.policy.model_dump(),
+            }
         for shaping in config.shapings:
             modes = ["paper"] if shaping.name == "none" else shaping.modes
             for mode in modes:
@@ -377,8 +489,9 @@ def expand(config: BenchConfig) -> list[Cell]:
                             eval_episodes=config.evaluation.episodes,
                             eval_seed=config.evaluation.seed,
                             eval_points=config.evaluation.points,
-                            n_demos=config.reference.n_demos,
-                            demo_seed=config.reference.demo_seed,
+                            n_demos=ref.n_demos,
+                            demo_seed=ref.demo_seed,
+                            **foreign,
                         )
                         cells.append(Cell(**{**cell.__dict__, "key": cell_hash(cell.resolved())}))
     keys = [c.key for c in cells]

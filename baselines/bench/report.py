@@ -7,7 +7,12 @@ Read from the store with pandas. Per task and (learner, shaping, mode):
   seeds with its 95 % stratified bootstrap CI (rliable's percentile bootstrap, vectorised here; one
   task per table, so the strata are that task's runs). The normalised score is the final
   success rate in [0, 1] (0: never succeeds on the evaluation seeds, 1: always); returns are
-  reported but not normalised, since shaping and tasks change their scale;
+  reported but not normalised, since shaping and tasks change their scale. A Gymnasium MuJoCo
+  task (``Hopper-v5``, no success test) is scored instead by its final evaluation return scaled
+  between a uniform random policy (0) and the policy whose demonstrations gave its reference
+  (1), both measured on the same evaluation seeds (issue 13: "return scaled between a random
+  policy and the teacher's demonstrations"; ``baselines.bench.reference``); it can leave
+  [0, 1]. Its ``success_rate`` is "—" and its ``auc`` is the area under that score's curve;
 * ``steps_to_first_success``: median over seeds of the training steps to the first successful
   training episode (``first_success`` seeds of ``seeds`` ever succeeded; the median is over
   those);
@@ -35,6 +40,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from baselines.bench.reference import normalised_score
 from baselines.bench.store import Store
 from baselines.results import atomic_write_text, write_meta
 
@@ -84,6 +90,19 @@ def _flatten(df: pd.DataFrame) -> pd.DataFrame:
     keep = ["task", "learner", "shaping", "mode", "seed", "wall_time_s", "curve"]
     out = pd.concat([done[keep], metrics], axis=1)
     out["condition"] = [_condition(s, m) for s, m in zip(out.shaping, out["mode"], strict=True)]
+    if "score_random" not in out:
+        out["score_random"] = out["score_teacher"] = np.nan
+    foreign = out.score_random.notna().to_numpy()
+    out["score"] = out.success_rate.astype(float)
+    out["score_curve"] = [[[s, sr] for s, sr, _ in c] for c in out.curve]
+    for i in np.flatnonzero(foreign):
+        bounds = {"score_random": out.score_random[i], "score_teacher": out.score_teacher[i]}
+        curve = [[s, normalised_score(ret, bounds)] for s, _, ret in out.curve[i]]
+        steps, y = np.array(curve, dtype=float).T
+        out.at[i, "score"] = normalised_score(out["return"][i], bounds)
+        out.at[i, "score_curve"] = curve
+        out.at[i, "auc"] = float(np.trapezoid(y, steps / steps[-1]))
+        out.at[i, "success_rate"] = np.nan  # no success test
     return out
 
 
@@ -177,13 +196,11 @@ def _summarise(runs: pd.DataFrame, reps: int, seed: int) -> tuple[pd.DataFrame, 
     groups = runs.groupby(["task", "learner", "condition"], sort=True)
     scores = {k: g.sort_values("seed") for k, g in groups}
     boots = {
-        k: _boot_counts(
-            g.success_rate.to_numpy(dtype=float), reps, np.random.default_rng([seed, i])
-        )
+        k: _boot_counts(g.score.to_numpy(dtype=float), reps, np.random.default_rng([seed, i]))
         for i, (k, g) in enumerate(scores.items())
     }
     for (task, learner, condition), g in scores.items():
-        s = g.success_rate.to_numpy(dtype=float)
+        s = g.score.to_numpy(dtype=float)
         iqm, iqm_low, iqm_high = iqm_ci(s, reps, boot=boots[task, learner, condition])
         first = g.steps_to_first_success.dropna().to_numpy(dtype=float)
         row = {
@@ -191,7 +208,8 @@ def _summarise(runs: pd.DataFrame, reps: int, seed: int) -> tuple[pd.DataFrame, 
             "learner": learner,
             "shaping": condition,
             "seeds": len(g),
-            "success_rate": s.mean(),
+            "success_rate": g.success_rate.mean(),
+            "score": s.mean(),
             "iqm": iqm,
             "iqm_low": iqm_low,
             "iqm_high": iqm_high,
@@ -202,10 +220,12 @@ def _summarise(runs: pd.DataFrame, reps: int, seed: int) -> tuple[pd.DataFrame, 
             "train_episodes": g.train_episodes.mean(),
             "wall_time_s": g.wall_time_s.mean(),
             "cpu_time_s": g.cpu_time_s.mean() if "cpu_time_s" in g else np.nan,
+            "score_random": g.score_random.mean(),
+            "score_teacher": g.score_teacher.mean(),
         }
         base = scores.get((task, learner, "none"))
         if condition != "none" and base is not None:
-            b = base.success_rate.to_numpy(dtype=float)
+            b = base.score.to_numpy(dtype=float)
             row["poi"], row["poi_low"], row["poi_high"] = poi_ci(
                 s, b, reps, boots=(boots[task, learner, condition], boots[task, learner, "none"])
             )
@@ -229,8 +249,24 @@ def _fmt(v: Any, digits: int = 2) -> str:
     return str(v)
 
 
-def markdown(table: pd.DataFrame, skipped: pd.DataFrame, failed: pd.DataFrame, title: str) -> str:
-    """The Markdown leaderboard."""
+def _policy_words(policy: Any) -> str:
+    if not isinstance(policy, dict):
+        return "policy unknown"
+    return (
+        f"{policy.get('learner')} trained without shaping for {policy.get('steps')} steps, "
+        f"seed {policy.get('seed')}, deterministic"
+    )
+
+
+def markdown(
+    table: pd.DataFrame,
+    skipped: pd.DataFrame,
+    failed: pd.DataFrame,
+    title: str,
+    policies: dict[str, Any] | None = None,
+) -> str:
+    """The Markdown leaderboard (``policies``: task -> its demonstrating policy's spec)."""
+    policies = policies or {}
     lines = [f"# {title}", ""]
     lines += [
         "Score = final success rate on the evaluation seeds (deterministic policy, unshaped "
@@ -242,6 +278,16 @@ def markdown(table: pd.DataFrame, skipped: pd.DataFrame, failed: pd.DataFrame, t
     ]
     for task, t in table.groupby("task", sort=False):
         lines += [f"## {task}", ""]
+        if t.score_random.notna().any():
+            r0 = t.iloc[0]
+            lines += [
+                f"Gymnasium MuJoCo task, no success test: score = final evaluation return scaled "
+                f"between a uniform random policy (0: return {r0.score_random:.1f}) and the "
+                f"policy whose demonstrations gave the reference (1: return "
+                f"{r0.score_teacher:.1f}; {_policy_words(policies.get(task))}), both on the "
+                "evaluation seeds; AUC is the area under that score's curve.",
+                "",
+            ]
         lines.append(
             "| learner | shaping | seeds | success | IQM [95% CI] | return | steps to first "
             "success | AUC | wall s (CPU s) | P(improve) over none [95% CI] | p |"
@@ -253,7 +299,7 @@ def markdown(table: pd.DataFrame, skipped: pd.DataFrame, failed: pd.DataFrame, t
             if not pd.isna(r.get("poi", np.nan)):
                 poi = f"{r.poi:.2f} [{r.poi_low:.2f}, {r.poi_high:.2f}]"
             lines.append(
-                f"| {r.learner} | {r.shaping} | {r.seeds} | {r.success_rate:.2f} | "
+                f"| {r.learner} | {r.shaping} | {r.seeds} | {_fmt(r.success_rate)} | "
                 f"{r.iqm:.2f} [{r.iqm_low:.2f}, {r.iqm_high:.2f}] | {_fmt(r['return'])} | "
                 f"{_fmt(r.steps_to_first_success, 0)} ({r.first_success}/{r.seeds}) | "
                 f"{r.auc:.2f} | {r.wall_time_s:.1f} ({_fmt(r.cpu_time_s, 1)}) | {poi} | "
@@ -320,6 +366,8 @@ def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, boots: dict) -> li
     written = []
     for task, t in table.groupby("task", sort=False):
         name = task.split("/")[-1]
+        foreign = bool(t.score_random.notna().any())
+        metric = "normalised return" if foreign else "success rate"
         labels = [f"{r.learner} / {r.shaping}" for _, r in t.iterrows()]
         point = {lab: np.array([v]) for lab, v in zip(labels, t.iqm, strict=True)}
         ci = {
@@ -327,11 +375,12 @@ def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, boots: dict) -> li
             for lab, lo, hi in zip(labels, t.iqm_low, t.iqm_high, strict=True)
         }
         fig, axes = plot_utils.plot_interval_estimates(
-            point, ci, metric_names=["IQM"], algorithms=labels, xlabel="success rate",
+            point, ci, metric_names=["IQM"], algorithms=labels, xlabel=metric,
             xlabel_y_coordinate=-0.5 if len(labels) < 6 else -0.1,
         )  # fmt: skip
         for ax in np.atleast_1d(axes):
-            ax.set_xlim(-0.02, 1.02)  # scores are success rates
+            if not foreign:  # success rates; a normalised return may leave [0, 1]
+                ax.set_xlim(-0.02, 1.02)
         path = os.path.join(out, f"{name}_intervals.png")
         fig.savefig(path, dpi=100, bbox_inches="tight")
         plt.close(fig)
@@ -339,10 +388,12 @@ def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, boots: dict) -> li
 
         sub = runs[runs.task == task]
         score_dict = {
-            f"{lrn} / {cond}": g.success_rate.to_numpy(dtype=float)[:, None]
+            f"{lrn} / {cond}": g.score.to_numpy(dtype=float)[:, None]
             for (lrn, cond), g in sub.groupby(["learner", "condition"], sort=True)
         }
-        taus = np.linspace(0.0, 1.0, 21)
+        every = np.concatenate([v[:, 0] for v in score_dict.values()])
+        top = max(1.0, float(np.nanmax(every))) if foreign else 1.0
+        taus = np.linspace(min(0.0, float(np.nanmin(every))) if foreign else 0.0, top, 21)
         group_boots = {
             f"{lrn} / {cond}": boots[task, lrn, cond]
             for (lrn, cond) in sub.groupby(["learner", "condition"], sort=True).groups
@@ -351,7 +402,7 @@ def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, boots: dict) -> li
         fig, ax = plt.subplots(figsize=(7, 4))
         plot_utils.plot_performance_profiles(
             profiles, taus, performance_profile_cis=profile_cis, ax=ax,
-            xlabel=r"success rate $\tau$", ylabel=r"fraction of seeds with score $> \tau$",
+            xlabel=metric + r" $\tau$", ylabel=r"fraction of seeds with score $> \tau$",
         )  # fmt: skip
         ax.legend(ax.get_lines(), list(score_dict), fontsize=7, loc="lower left")
         ax.set_title(task)
@@ -362,18 +413,20 @@ def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, boots: dict) -> li
 
         fig, ax = plt.subplots(figsize=(7, 4))
         for (lrn, cond), g in sub.groupby(["learner", "condition"], sort=True):
-            curves = [np.array(c) for c in g.curve]
+            curves = [np.array(c, dtype=float) for c in g.score_curve]
             n = min(len(c) for c in curves)
             steps = curves[0][:n, 0]
             ys = np.stack([c[:n, 1] for c in curves])
             mean = ys.mean(axis=0)
             half = 1.96 * ys.std(axis=0, ddof=1) / np.sqrt(len(ys)) if len(ys) > 1 else 0.0
             # normal-approximation 95 % CI of the mean, within the possible range [0, 1]
-            lo, hi = np.clip(mean - half, 0, 1), np.clip(mean + half, 0, 1)
+            lo, hi = mean - half, mean + half
+            if not foreign:
+                lo, hi = np.clip(lo, 0, 1), np.clip(hi, 0, 1)
             (line,) = ax.plot(steps, mean, lw=1.2, label=f"{lrn} / {cond}")
             ax.fill_between(steps, lo, hi, color=line.get_color(), alpha=0.15)
         ax.set_xlabel("training environment steps")
-        ax.set_ylabel("evaluation success rate (95% CI)")
+        ax.set_ylabel(f"evaluation {metric} (95% CI)")
         ax.set_title(task)
         ax.legend(fontsize=7)
         path = os.path.join(out, f"{name}_curves.png")
@@ -416,7 +469,16 @@ def report(
     skipped = df[df.status == "skipped"]
     failed = df[df.status == "failed"]
     title = f"lfd-bench: {experiment}"
-    text = markdown(table, skipped, failed, title) if len(table) else f"# {title}\n\nno results\n"
+    policies = {
+        r.task: r.reference_policy
+        for r in runs.itertuples()
+        if isinstance(getattr(r, "reference_policy", None), dict)
+    }
+    text = (
+        markdown(table, skipped, failed, title, policies)
+        if len(table)
+        else f"# {title}\n\nno results\n"
+    )
     atomic_write_text(os.path.join(out, "leaderboard.md"), text)
     atomic_write_text(os.path.join(out, "leaderboard.csv"), table.to_csv(index=False))
     atomic_write_text(
@@ -424,13 +486,13 @@ def report(
         skipped[["task", "learner", "condition", "seed", "reason"]].to_csv(index=False),
     )
     curve_rows = [
-        (r.task, r.learner, r.condition, r.seed, s, sr, ret)
+        (r.task, r.learner, r.condition, r.seed, s, sr, ret, sc)
         for r in runs.itertuples()
-        for s, sr, ret in r.curve
+        for (s, sr, ret), (_, sc) in zip(r.curve, r.score_curve, strict=True)
     ]
     curves = pd.DataFrame(
         curve_rows,
-        columns=["task", "learner", "shaping", "seed", "step", "success_rate", "return"],
+        columns=["task", "learner", "shaping", "seed", "step", "success_rate", "return", "score"],
     )
     atomic_write_text(os.path.join(out, "curves.csv"), curves.to_csv(index=False))
     pngs = _plots(runs, table, out, boots) if plots and len(table) else []
@@ -447,7 +509,18 @@ def report(
             "cell_wall_time_s_total": round(float(df.wall_time_s.fillna(0).sum()), 1),
             "cell_git_revisions": revisions,
             "bootstrap_reps": reps,
-            "normalised_score": "final evaluation success rate in [0, 1]",
+            "normalised_score": "final evaluation success rate in [0, 1]; for a Gymnasium "
+            "MuJoCo task (no success test) the final evaluation return scaled between a "
+            "uniform random policy (0) and the demonstrating policy (1) on the evaluation seeds",
+            "score_bounds": {
+                task: {
+                    "random": float(g.score_random.iloc[0]),
+                    "teacher": float(g.score_teacher.iloc[0]),
+                    "policy": policies.get(task),
+                }
+                for task, g in runs.groupby("task")
+                if g.score_random.notna().any()
+            },
             "config": config,
             "figures": [os.path.basename(p) for p in pngs],
         },

@@ -38,26 +38,37 @@ def _skip_row(cell: Cell, reason: str) -> dict[str, Any]:
 
 
 def _task_facts(cells: list[Cell]) -> dict[str, tuple[Any, bool]]:
-    import gymnasium as gym
-
     import lfd_gym  # noqa: F401
+    from lfd_gym.wrappers import make_traced
 
     facts = {}
     for cell in cells:
         if cell.task_key not in facts:
-            env = gym.make(cell.task, **cell.task_kwargs)
+            env = make_traced(cell.task, cell.sensors, **cell.task_kwargs)
             facts[cell.task_key] = (env.action_space, hasattr(env.unwrapped, "n_states"))
             env.close()
     return facts
 
 
 def _reference(store: Store, cell: Cell) -> dict[str, Any]:
-    from baselines.bench.reference import build_reference
+    from baselines.bench.reference import build_foreign_reference, build_reference
 
-    key = f"{cell.task}|n_demos={cell.n_demos}|demo_seed={cell.demo_seed}"
+    key = cell.reference_key
     ref = store.get_reference(key)
     if ref is None:
-        ref = build_reference(cell.task, cell.n_demos, cell.demo_seed)
+        if cell.foreign:
+            ref = build_foreign_reference(
+                cell.task,
+                dict(cell.reference_policy or {}),
+                cell.n_demos,
+                cell.demo_seed,
+                [cell.eval_seed + i for i in range(cell.eval_episodes)],
+                sensors=cell.sensors,
+                task_kwargs=cell.task_kwargs,
+                cache_dir=os.path.join(os.path.dirname(os.path.abspath(store.path)), "policies"),
+            )
+        else:
+            ref = build_reference(cell.task, cell.n_demos, cell.demo_seed)
         store.put_reference(key, ref["reference"], ref["scales"], ref["reason"], ref["info"])
     return ref
 
@@ -170,10 +181,11 @@ def run(
     for cell in todo:
         reason = applicability(cell, *facts[cell.task_key])
         ref = None
-        if reason is None and cell.shaping != "none":
-            if cell.task not in refs:
-                refs[cell.task] = _reference(store, cell)
-            ref = refs[cell.task]
+        # a Gymnasium MuJoCo task's unshaped cells need it too: it holds their score's bounds
+        if reason is None and (cell.shaping != "none" or cell.foreign):
+            if cell.reference_key not in refs:
+                refs[cell.reference_key] = _reference(store, cell)
+            ref = refs[cell.reference_key]
             reason = ref["reason"]
         if reason is not None:
             store.write(_skip_row(cell, reason))

@@ -55,16 +55,34 @@ def reference_and_scales(
     None (a task without Table I rows, such as the box lift) uses the PTS module's default
     windows, as the shaping wrappers do.
     """
-    config = as_pts_config(pts_rows)
     supported = collect(env_id, n_supported, seed, supported=True)
-    ref_index = select_reference(supported, config=config)
-    reference = supported[ref_index].sensor_trace
-    others = [d.sensor_trace for i, d in enumerate(supported) if i != ref_index]
+    ref_index, scales = medoid_and_scales(supported, pts_rows)
+    return supported, ref_index, scales
+
+
+def medoid_and_scales(
+    demos: DemoSet,
+    pts_rows: Sequence[tuple[int, int, str]] | None = None,
+    *,
+    all_count: bool = False,
+) -> tuple[int, dict[str, float]]:
+    """The medoid reference's index among ``demos`` and the scales c^E and c^T.
+
+    The reference is ``select_reference``'s medoid of the phase transfer sequences of the
+    successful demonstrations (of all of them with ``all_count``: the demonstrations of a
+    policy on a task without a success test); c = 1 / median distance (Eq. (5)'s sum, Eq. (6)'s
+    DTW) of the other demonstrations to it.
+    """
+    config = as_pts_config(pts_rows)
+    candidates = [(d.sensor_trace, True) for d in demos] if all_count else demos
+    ref_index = select_reference(candidates, config=config)
+    reference = demos[ref_index].sensor_trace
+    others = [d.sensor_trace for i, d in enumerate(demos) if i != ref_index]
     scales = {
         "c_euclidean": 1.0 / float(np.median([euclidean_distance(t, reference) for t in others])),
         "c_time_warping": 1.0 / float(np.median([dtw_channel_sum(t, reference) for t in others])),
     }
-    return supported, ref_index, scales
+    return ref_index, scales
 
 
 def phase_subgoals(

@@ -57,3 +57,46 @@ lfd_gym/AppleReach-v0:
   <<: *continuous
   env_wrapper:                   # no teacher, hence no demonstrations: no shaping wrapper
     - lfd_gym.wrappers.PadSensorTrace
+
+# Gymnasium MuJoCo ids (lfd-bench wraps them in lfd_gym.wrappers.SensorTrace; configs/foreign.yaml).
+# rl-zoo3 2.x's PPO entries for Hopper-v4 and Walker2d-v4 (ppo.yml, "# 10 mujoco envs"), copied
+# as is except `n_timesteps`, for the v5 ids (same models and rewards, v5's defaults).
+foreign-wrapper: &foreign-wrapper
+  monitor_kwargs: "dict()"       # ours: no info['is_success'] to log (no success test)
+  env_wrapper:                   # ours: the sensor trace, then the shaping (rl-zoo3 only)
+    - lfd_gym.wrappers.SensorTrace
+    - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.99}
+    - lfd_gym.wrappers.PadSensorTrace
+Hopper-v5:
+  <<: *foreign-wrapper
+  normalize: true                # zoo
+  n_envs: 1                      # zoo
+  policy: 'MlpPolicy'            # zoo
+  n_timesteps: !!float 1e5       # zoo: 1e6
+  batch_size: 32                 # zoo
+  n_steps: 512                   # zoo
+  gamma: 0.999                   # zoo
+  learning_rate: 9.80828e-05     # zoo
+  ent_coef: 0.00229519           # zoo
+  clip_range: 0.2                # zoo
+  n_epochs: 5                    # zoo
+  gae_lambda: 0.99               # zoo
+  max_grad_norm: 0.7             # zoo
+  vf_coef: 0.835671              # zoo
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"  # zoo
+Walker2d-v5:
+  <<: *foreign-wrapper
+  normalize: true                # zoo
+  n_envs: 1                      # zoo
+  policy: 'MlpPolicy'            # zoo
+  n_timesteps: !!float 1e5       # zoo: 1e6
+  batch_size: 32                 # zoo
+  n_steps: 512                   # zoo
+  gamma: 0.99                    # zoo
+  learning_rate: 5.05041e-05     # zoo
+  ent_coef: 0.000585045          # zoo
+  clip_range: 0.1                # zoo
+  n_epochs: 20                   # zoo
+  gae_lambda: 0.95               # zoo
+  max_grad_norm: 1               # zoo
+  vf_coef: 0.871923              # zoo

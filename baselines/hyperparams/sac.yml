@@ -17,3 +17,18 @@ lfd_gym/AppleReach-v0:
   <<: *continuous
   env_wrapper:
     - lfd_gym.wrappers.PadSensorTrace
+
+# Gymnasium MuJoCo ids (lfd-bench wraps them in lfd_gym.wrappers.SensorTrace; configs/foreign.yaml):
+# rl-zoo3 2.x's SAC entries for Hopper-v4 and Walker2d-v4 (both `<<: *mujoco-defaults`, the
+# HalfCheetah-v4 anchor: MlpPolicy, learning_starts 10000, SB3's SAC defaults), for the v5 ids.
+foreign: &foreign
+  policy: 'MlpPolicy'            # zoo
+  n_timesteps: !!float 1e5       # zoo: 1e6
+  learning_starts: 1000          # zoo: 10000, more than a foreign.yaml cell's whole budget
+  monitor_kwargs: "dict()"       # ours: no info['is_success'] to log (no success test)
+  env_wrapper:                   # ours: the sensor trace, then the shaping (rl-zoo3 only)
+    - lfd_gym.wrappers.SensorTrace
+    - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.99}
+    - lfd_gym.wrappers.PadSensorTrace
+Hopper-v5: *foreign
+Walker2d-v5: *foreign
