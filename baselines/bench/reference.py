@@ -53,15 +53,22 @@ def build_reference(task: str, n_demos: int, demo_seed: int) -> dict[str, Any]:
         }
     rows = getattr(unwrapped, "pts_config", None)
     supported, index, scales = reference_and_scales(task, rows, n_demos, demo_seed)
+    return _medoid_record(
+        supported, index, scales, successful_demos=int(sum(d.success for d in supported))
+    )
+
+
+def _medoid_record(demos: Any, index: int, scales: dict[str, float], **info: Any) -> dict:
+    """The reference dict of ``demos``' medoid ``index`` with c^E, c^T and extra ``info``."""
     return {
-        "reference": np.asarray(supported[index].sensor_trace, dtype=np.float64),
+        "reference": np.asarray(demos[index].sensor_trace, dtype=np.float64),
         "scales": {k: float(v) for k, v in scales.items()},
         "reason": None,
         "info": {
             "reference_index": int(index),
-            "n_demos": n_demos,
-            "demo_seed": demo_seed,
-            "successful_demos": int(sum(d.success for d in supported)),
+            "n_demos": len(demos),
+            "demo_seed": demos.seed,
+            **info,
         },
     }
 
@@ -169,6 +176,7 @@ def build_foreign_reference(
     from lfd_gym.demos import collect
     from lfd_gym.wrappers import make_traced
 
+    c0, t0 = time.process_time(), time.perf_counter()
     kwargs = dict(task_kwargs or {})
     act, policy_info = train_policy(task, policy, sensors, kwargs, cache_dir)
     demos = collect(task, n_demos, demo_seed, policy=act, sensors=sensors, **kwargs)
@@ -181,23 +189,20 @@ def build_foreign_reference(
         _, random = evaluate(env, lambda obs, info: space.sample(), eval_seeds)
     finally:
         env.close()
-    return {
-        "reference": np.asarray(demos[index].sensor_trace, dtype=np.float64),
-        "scales": {k: float(v) for k, v in scales.items()},
-        "reason": None,
-        "info": {
-            "reference_index": int(index),
-            "n_demos": n_demos,
-            "demo_seed": demo_seed,
-            "demo_returns": [float(d.rewards.sum()) for d in demos],
-            "demo_steps": [int(d.n_steps) for d in demos],
-            "sensor_names": list(demos.sensor_names),
-            "score_random": float(random),
-            "score_teacher": float(teacher),
-            "eval_seeds": [int(eval_seeds[0]), len(eval_seeds)],
-            **policy_info,
-        },
-    }
+    return _medoid_record(
+        demos,
+        index,
+        scales,
+        demo_returns=[float(d.rewards.sum()) for d in demos],
+        demo_steps=[int(d.n_steps) for d in demos],
+        sensor_names=list(demos.sensor_names),
+        score_random=float(random),
+        score_teacher=float(teacher),
+        eval_seeds=[int(eval_seeds[0]), len(eval_seeds)],
+        build_cpu_time_s=time.process_time() - c0,
+        build_wall_time_s=time.perf_counter() - t0,
+        **policy_info,
+    )
 
 
 def normalised_score(ret: float, info: dict[str, Any]) -> float:
