@@ -42,6 +42,10 @@ def applicability(cell: Cell, space: gym.Space, has_state_index: bool) -> str | 
         return None
     if cell.learner == "random":
         return None
+    if cell.learner in ("pi2", "reps"):
+        from baselines.bench.episodic import space_reason
+
+        return space_reason(cell.learner, space)
     from baselines.sb3 import action_space_reason
 
     return action_space_reason(cell.learner, space)
@@ -159,6 +163,58 @@ def _run_random(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> tu
     return curve, track, {}
 
 
+class _StepIndex(gym.Wrapper):
+    """Puts the number of steps taken since the reset in ``info["step_index"]`` (for the
+    open-loop policies of PI² and REPS, whose action depends on the time step only)."""
+
+    def reset(self, **kwargs: Any) -> tuple:
+        obs, info = self.env.reset(**kwargs)
+        self._t = 0
+        return obs, {**info, "step_index": 0}
+
+    def step(self, action: Any) -> tuple:
+        obs, r, terminated, truncated, info = self.env.step(action)
+        self._t += 1
+        return obs, r, terminated, truncated, {**info, "step_index": self._t}
+
+
+def _run_episodic(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> tuple:
+    """PI² or REPS over an open-loop DMP policy (:mod:`baselines.bench.episodic`)."""
+    from baselines.bench.episodic import EpisodicSearch, run_episode
+
+    env = _shaped(cell, gym.make(cell.task, **cell.task_kwargs), ref, 0.99)
+    horizon = env.spec.max_episode_steps
+    search = EpisodicSearch(cell.learner, env.action_space, horizon, cell.learner_kwargs, cell.seed)
+    mean = search.mean_actions()
+    indexed = _StepIndex(eval_env)
+    policy: Policy = lambda obs, info: mean[info["step_index"]]  # noqa: E731
+    marks = checkpoints(cell.steps, cell.eval_points)
+    curve = [(0, *evaluate(indexed, policy, seeds))]
+    track, k, iterations = _Tracker(), 1, 0
+    counted = _Counting(env, track)
+    ep_seeds = np.random.SeedSequence(cell.seed).generate_state(cell.steps)
+    while track.steps < cell.steps:
+        batch, rewards = search.ask(), []
+        for actions in batch:
+            if track.steps >= cell.steps:
+                break  # the budget is spent: an unfinished iteration makes no update
+            r, ok = run_episode(counted, actions, int(ep_seeds[track.episodes]))
+            track.episode_end(ok)
+            rewards.append(r)
+            while k < len(marks) and track.steps >= marks[k]:
+                curve.append((marks[k], *evaluate(indexed, policy, seeds)))
+                k += 1
+        if len(rewards) == len(batch):
+            search.tell(rewards)
+            mean[:] = search.mean_actions()
+            iterations += 1
+    while k < len(marks):  # pragma: no cover - the loop above reaches every mark
+        curve.append((marks[k], *evaluate(indexed, policy, seeds)))
+        k += 1
+    env.close()
+    return curve, track, {"iterations": iterations}
+
+
 def _run_sb3(
     cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int], tensorboard: str | None
 ) -> tuple:
@@ -267,6 +323,8 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
             curve, track, extra = _run_qlearning(cell, ref, eval_env, seeds)
         elif cell.learner == "random":
             curve, track, extra = _run_random(cell, ref, eval_env, seeds)
+        elif cell.learner in ("pi2", "reps"):
+            curve, track, extra = _run_episodic(cell, ref, eval_env, seeds)
         else:
             tb = payload.get("tensorboard")
             curve, track, extra = _run_sb3(cell, ref, eval_env, seeds, tb)

@@ -48,12 +48,16 @@ LEARNERS: dict[str, str] = {
     "sac": "Stable-Baselines3 SAC (Box only)",
     "td3": "Stable-Baselines3 TD3 (Box only)",
     "dqn": "Stable-Baselines3 DQN (Discrete only)",
+    "pi2": "PI² (Theodorou et al. 2010, K = 10 as the apple paper) over open-loop DMPs (Box only)",
+    "reps": "episodic REPS (the multi-phase paper, epsilon = 0.5) over open-loop DMPs (Box only)",
 }
 MODES = ("paper", "potential")
 #: Keyword arguments each non-SB3 learner takes (SB3 learners: the algorithm's constructor's).
 _LEARNER_KWARGS = {
     "random": set(),
     "qlearning": {"n_consecutive", "alpha", "epsilon"},
+    "pi2": {"n_rollouts", "noise_std", "noise_decay", "h", "n_basis"},
+    "reps": {"n_rollouts", "noise_std", "epsilon", "n_basis"},
 }
 #: Evaluation seeds start here by default; training seeds must stay below it.
 EVAL_SEED_BASE = 1_000_000
@@ -169,6 +173,10 @@ class LearnerSpec(_Strict):
             if bad:
                 allowed = ", ".join(sorted(_LEARNER_KWARGS[self.name])) or "none"
                 raise ValueError(f"{self.name} takes no kwargs {bad}; allowed: {allowed}")
+            if self.name in ("pi2", "reps"):
+                from baselines.bench.episodic import check_kwargs as check_episodic
+
+                check_episodic(self.name, self.kwargs)  # values: the message names the key
         else:
             from baselines.sb3 import check_kwargs
 
