@@ -7,7 +7,8 @@
 # PPO stands for the on-policy and SAC for the off-policy deep learners. Headline modes: the
 # paper's learner (tabular Q) runs both the paper's form of the sub-goal reward and the
 # potential-based one; the SB3 learners run the potential-based form only (policy-invariant,
-# the form deep-RL users should start from).
+# the form deep-RL users should start from); PI² and REPS (open-loop DMP policies,
+# baselines/bench/episodic.py) run both forms, as tabular Q does.
 experiment: leaderboard
 description: every id x every shaping x applicable learners x 5 seeds
 output: results/leaderboard
@@ -42,6 +43,18 @@ learners:
     steps: {lfd_gym/SitUpJoint-v0: 2000, lfd_gym/WalkJoint-v0: 2000,
             lfd_gym/AppleReach-v0: 2000, lfd_gym/BoxLift-v0: 1500, lfd_gym/SitUp-v0: 400,
             lfd_gym/Walk-v0: 800}
+  # The papers' episodic learners. Budgets from one measured cell per task (configs/README.md):
+  # ~10 CPU s a SitUpJoint cell, ~5.5 WalkJoint, ~12 AppleReach, so their 190 cells cost about
+  # 1,500 CPU s. BoxLift-v0 is left out: its evaluation alone (10 episodes x 400 steps x 5
+  # points) and one REPS iteration (20 x 400 steps) cost 54 CPU s a cell, so its 90 cells would
+  # take ~4,900 CPU s, three times the learners' share. The keyframe ids are listed so that the
+  # report says why PI² and REPS are skipped there (Discrete actions).
+  - name: pi2                # K = 10 roll-outs of H steps an iteration: 4 iterations on the
+    steps: {lfd_gym/SitUpJoint-v0: 2400, lfd_gym/WalkJoint-v0: 2400,   # sit-up, 2 on the apple
+            lfd_gym/AppleReach-v0: 4000, lfd_gym/SitUp-v0: 40, lfd_gym/Walk-v0: 40}
+  - name: reps               # K = 20: 2 iterations on the sit-up, 1 on the apple
+    steps: {lfd_gym/SitUpJoint-v0: 2400, lfd_gym/WalkJoint-v0: 2400,
+            lfd_gym/AppleReach-v0: 4000, lfd_gym/SitUp-v0: 40, lfd_gym/Walk-v0: 40}
 seeds: 5
 evaluation: {episodes: 10, points: 4}
 reference: {n_demos: 10, demo_seed: 0}

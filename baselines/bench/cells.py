@@ -201,13 +201,13 @@ def _run_episodic(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> 
             r, ok = run_episode(counted, actions, int(ep_seeds[track.episodes]))
             track.episode_end(ok)
             rewards.append(r)
+            if len(rewards) == len(batch):  # update before a checkpoint at the same step
+                search.tell(rewards)
+                mean[:] = search.mean_actions()
+                iterations += 1
             while k < len(marks) and track.steps >= marks[k]:
                 curve.append((marks[k], *evaluate(indexed, policy, seeds)))
                 k += 1
-        if len(rewards) == len(batch):
-            search.tell(rewards)
-            mean[:] = search.mean_actions()
-            iterations += 1
     while k < len(marks):  # pragma: no cover - the loop above reaches every mark
         curve.append((marks[k], *evaluate(indexed, policy, seeds)))
         k += 1

@@ -3,8 +3,6 @@ on a toy env with a known optimum, tiny cells end to end, seeding, config errors
 
 from __future__ import annotations
 
-import json
-
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -170,13 +168,20 @@ def test_list_shows_the_episodic_learners(tmp_path, capsys):
     assert {"pi2", "reps"} <= lines
 
 
-def test_the_leaderboard_runs_both_on_every_box_id_in_both_modes():
+def test_the_leaderboard_runs_both_on_the_box_ids_in_both_modes():
+    """Every Box id but the box lift (left out for its cost, configs/leaderboard.yaml), every
+    shaping in both modes; the Discrete ids are listed so that the report gives the reason."""
     import lfd_gym
 
-    cells = expand(load_config("configs/leaderboard.yaml"))
+    config = load_config("configs/leaderboard.yaml")
+    cells = expand(config)
+    box = {i for i in lfd_gym.ENV_IDS if isinstance(gym.make(i).action_space, gym.spaces.Box)}
+    shapings = {s.name for s in config.shapings}
     for learner in ("pi2", "reps"):
         mine = [c for c in cells if c.learner == learner]
-        box = {i for i in lfd_gym.ENV_IDS if isinstance(gym.make(i).action_space, gym.spaces.Box)}
-        assert {c.task for c in mine} >= box
-        assert {c.mode for c in mine if c.shaping != "none"} == {"paper", "potential"}
-    assert json.dumps(cells[0].resolved())  # the grid still hashes
+        assert {c.task for c in mine} == set(lfd_gym.ENV_IDS) - {"lfd_gym/BoxLift-v0"}
+        assert box - {c.task for c in mine} == {"lfd_gym/BoxLift-v0"}
+        joint = [c for c in mine if c.task == "lfd_gym/SitUpJoint-v0"]
+        assert {c.shaping for c in joint} == shapings
+        assert {c.mode for c in joint if c.shaping != "none"} == {"paper", "potential"}
+        assert len({c.seed for c in mine}) >= 5
