@@ -43,16 +43,19 @@ the (shaped) env from a fresh reset seed, and updates:
   Section IV-B) on the episode returns Σ_i r_k(i), with a Gaussian N(μ, diag(s²)) over the
   flattened parameters, started at μ = 0, s = σ. The update is the weighted maximum-likelihood
   Gaussian of ``REPS.update``; its covariance is reduced to its diagonal (the ML Gaussian with
-  independent parameters), because K = 20 samples of 10 x 11 = 110 parameters give a full
-  covariance of rank at most 19, which would freeze exploration in the other directions
-  after one update. K = 20 by default: twice PI²'s, since REPS's update uses only the episode
-  return (no per-step credit assignment) and its KL bound needs samples to be meaningful.
+  independent parameters), because K = 20 samples of up to 11 x 11 = 121 parameters
+  (WalkJoint-v0) give a full covariance of rank at most 19, which would freeze exploration in
+  the other directions after one update (the diagonal is not inflated either: s may shrink
+  towards 0 over many iterations, as REPS's does). K = 20 by default: twice PI²'s, since
+  REPS's update uses only the episode return (no per-step credit assignment) and its KL bound
+  needs samples to be meaningful.
 
 The deterministic policy evaluated at the grid's checkpoints is the current mean (PI²'s θ,
-REPS's μ), without noise. Everything random (exploration noise, training reset seeds) derives
-from the cell's seed. The budget is in environment steps: an iteration stops when the budget is
-spent (the running episode finishes, as Q-learning's does) and an unfinished iteration makes no
-update.
+REPS's μ), without noise; a checkpoint reached by the episode that completes an iteration is
+evaluated after that iteration's update. Everything random (exploration noise, training reset
+seeds) derives from the cell's seed. The budget is in environment steps: an iteration stops
+when the budget is spent (the running episode finishes, as Q-learning's does) and an
+unfinished iteration makes no update.
 
 What is hand-written here: the open-loop policy and the loop (a few lines around ``baselines.pi2``
 and ``baselines.reps``, which no library provides for Gymnasium envs).
