@@ -15,7 +15,8 @@ what numba compiles), giving the CPU seconds per learning episode of each
 with ``E`` the fifth row's episodes per run, unknown before it runs: given as a range from the
 folder's own rows (their smallest and largest mean) and the cap ``max_episodes``.
 
-Usage: ``python benchmarks/learning_cost.py results/walk_learning [--runs 2] [--max-episodes 40]``
+Usage: ``python benchmarks/learning_cost.py results/walk_learning [--runs 2] [--max-episodes 40]
+[--floor 20 100 58.2]``
 """
 
 from __future__ import annotations
@@ -69,6 +70,13 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=2)
     parser.add_argument("--max-episodes", type=int, default=40)
     parser.add_argument("--workers", type=int, default=2, help="of the rerun: fits per rerun")
+    parser.add_argument(
+        "--floor",
+        type=float,
+        nargs=3,
+        metavar=("SEEDS", "RUNS", "EPISODES"),
+        help="the floor's reset seeds, simulated runs and episodes, if meta.json has none",
+    )
     args = parser.parse_args()
     if args.runs < 1 or args.max_episodes < 1:
         raise SystemExit("--runs and --max-episodes must be positive")
@@ -102,7 +110,15 @@ def main() -> None:
     rows_s = sum(cost[k] * held.loc[k, "sum"] for k in held.index)
     n_runs = int(held["count"].max())
     means = held["mean"]
-    floor = meta["floor"]
+    floor = meta.get("floor")
+    if floor is None:  # a folder from before the floor row: the rerun adds it
+        if args.floor is None:
+            raise SystemExit(
+                f"{args.folder}/meta.json has no floor: pass --floor SEEDS RUNS EPISODES (the "
+                "rerun's --floor-seeds, --oracle-runs and the floor, results/learning_floor)"
+            )
+        n_seeds, oracle_runs, episodes = args.floor
+        floor = {"n_seeds": n_seeds, "floor": episodes, "simulated": {"runs": oracle_runs}}
     floor_episodes = (
         3**decisions * floor["n_seeds"] + floor.get("simulated", {}).get("runs", 0) * floor["floor"]
     )
