@@ -120,7 +120,7 @@ def _run_qlearning(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) ->
         curve.append((marks[k], *evaluate(eval_env, greedy, seeds)))
         k += 1
     env.close()
-    return curve, track, {"converged": converged}
+    return curve, track, {"converged": converged}, greedy
 
 
 class _Counting(gym.Wrapper):
@@ -156,7 +156,7 @@ def _run_random(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> tu
             curve.append((marks[k], *evaluate(eval_env, policy, seeds)))
             k += 1
     env.close()
-    return curve, track, {}
+    return curve, track, {}, policy
 
 
 def _run_sb3(
@@ -207,7 +207,7 @@ def _run_sb3(
         curve.append((marks[callback.k], *evaluate(eval_env, policy, seeds)))
         callback.k += 1
     model.get_env().close()
-    return curve, track, {}
+    return curve, track, {}, policy
 
 
 def versions() -> dict[str, str]:
@@ -239,7 +239,10 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
     """Run one cell; return its store row (``status`` done or failed, never raises).
 
     ``payload``: ``cell`` (a :class:`Cell`), ``reference`` (the task's cached reference dict or
-    None), ``tensorboard`` (a directory or None), ``git_revision``.
+    None), ``tensorboard`` (a directory or None), ``git_revision``, and optionally
+    ``keep_policy``: if true, a done row also holds ``policy``, the trained learner's evaluation
+    policy ``policy(obs, info) -> action`` (deterministic, as evaluated; in-process callers only,
+    e.g. ``lfd-bench site`` re-running the best cell to film it; the store never sees it).
     """
     cell: Cell = payload["cell"]
     row: dict[str, Any] = {
@@ -264,12 +267,12 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
         seeds = [cell.eval_seed + i for i in range(cell.eval_episodes)]
         eval_env = gym.make(cell.task, **cell.task_kwargs)
         if cell.learner == "qlearning":
-            curve, track, extra = _run_qlearning(cell, ref, eval_env, seeds)
+            curve, track, extra, policy = _run_qlearning(cell, ref, eval_env, seeds)
         elif cell.learner == "random":
-            curve, track, extra = _run_random(cell, ref, eval_env, seeds)
+            curve, track, extra, policy = _run_random(cell, ref, eval_env, seeds)
         else:
             tb = payload.get("tensorboard")
-            curve, track, extra = _run_sb3(cell, ref, eval_env, seeds, tb)
+            curve, track, extra, policy = _run_sb3(cell, ref, eval_env, seeds, tb)
         eval_env.close()
         steps = np.array([c[0] for c in curve], dtype=float)
         success = np.array([c[1] for c in curve])
@@ -290,6 +293,8 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
             },
             curve=[[int(s), float(sr), float(r)] for s, sr, r in curve],
         )
+        if payload.get("keep_policy"):
+            row["policy"] = policy
     except Exception:
         row.update(status="failed", traceback=traceback.format_exc())
     row["wall_time_s"] = time.perf_counter() - t0

@@ -5,13 +5,16 @@ Usage::
     lfd-bench run configs/quick.yaml [--workers N] [--backend local|ray] [--address ADDR]
                   [--store PATH] [--tensorboard DIR] [--quiet] [--no-report]
     lfd-bench report EXPERIMENT [--store PATH] [--out DIR] [--reps 2000] [--no-plots]
+    lfd-bench site RESULTS_DIR --out DIR [--no-videos] [--video-seconds 15] [--quiet]
     lfd-bench list
     lfd-bench reproduce NAME [ARGS ...]     # e.g. lfd-bench reproduce situp-table4 --runs 10
 
 ``run`` validates the whole config first (one message naming each bad key and the allowed
 values), skips the cells already finished in the store, retries failed ones, and then writes
-and prints the report. ``reproduce`` calls a paper experiment's own ``main`` with ``ARGS``,
-which writes its ``results/`` folder as ``python -m baselines.experiments.<module>`` does.
+and prints the report. ``site`` turns a report folder into a static web site (sortable tables,
+env cards, plots, rollout videos; ``baselines.bench.site``). ``reproduce`` calls a paper
+experiment's own ``main`` with ``ARGS``, which writes its ``results/`` folder as
+``python -m baselines.experiments.<module>`` does.
 """
 
 from __future__ import annotations
@@ -101,6 +104,27 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_site(args: argparse.Namespace) -> int:
+    os.environ.setdefault("MUJOCO_GL", "egl")  # headless videos; read when mujoco is imported
+    from baselines.bench.site import build_site
+
+    try:
+        meta = build_site(
+            args.results_dir, args.out, videos=not args.no_videos,
+            max_video_seconds=args.video_seconds, quiet=args.quiet, command=_command(),
+        )  # fmt: skip
+    except ValueError as err:
+        print(f"lfd-bench: {err}", file=sys.stderr)
+        return 2
+    n_videos = sum(1 for v in meta["videos"].values() for e in v if e.get("file"))
+    print(
+        f"site of {args.results_dir}: {len(meta['tasks'])} tasks, {n_videos} videos, "
+        f"{meta['size_bytes'] / 1e6:.2f} MB in {args.out}/ ({meta['wall_time_s']:.0f} s); "
+        f"open {os.path.join(args.out, 'index.html')}"
+    )
+    return 0
+
+
 def _cmd_list(args: argparse.Namespace) -> int:
     import lfd_gym
     import reward_shaping
@@ -165,6 +189,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--reps", type=int, default=2000, help="bootstrap resamples")
     p.add_argument("--no-plots", action="store_true")
     p.set_defaults(func=_cmd_report)
+    p = sub.add_parser("site", help="a report folder as a static web site")
+    p.add_argument("results_dir", help="a report folder, e.g. results/quick")
+    p.add_argument("--out", required=True, help="where the site goes, e.g. results/site")
+    p.add_argument("--no-videos", action="store_true", help="no rollout videos (fast)")
+    p.add_argument("--video-seconds", type=float, default=15.0, help="longest video playback (s)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_site)
     p = sub.add_parser("list", help="ids, shapings, learners, experiments, configs")
     p.add_argument("--store", default=DEFAULT_STORE)
     p.set_defaults(func=_cmd_list)
