@@ -5,7 +5,8 @@ Usage::
     lfd-bench run configs/quick.yaml [--workers N] [--backend local|ray] [--address ADDR]
                   [--store PATH] [--tensorboard DIR] [--quiet] [--no-report]
     lfd-bench report EXPERIMENT [--store PATH] [--out DIR] [--reps 2000] [--no-plots]
-    lfd-bench site RESULTS_DIR --out DIR [--no-videos] [--video-seconds 15] [--quiet]
+    lfd-bench site RESULTS_DIR --out DIR [--no-videos] [--video-seconds 15]
+                   [--reproductions DIR] [--quiet]
     lfd-bench list
     lfd-bench reproduce NAME [ARGS ...]     # e.g. lfd-bench reproduce situp-table4 --runs 10
 
@@ -111,7 +112,8 @@ def _cmd_site(args: argparse.Namespace) -> int:
     try:
         meta = build_site(
             args.results_dir, args.out, videos=not args.no_videos,
-            max_video_seconds=args.video_seconds, quiet=args.quiet, command=_command(),
+            max_video_seconds=args.video_seconds, reproductions=args.reproductions,
+            quiet=args.quiet, command=_command(),
         )  # fmt: skip
     except ValueError as err:
         print(f"lfd-bench: {err}", file=sys.stderr)
@@ -194,6 +196,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="where the site goes, e.g. results/site")
     p.add_argument("--no-videos", action="store_true", help="no rollout videos (fast)")
     p.add_argument("--video-seconds", type=float, default=15.0, help="longest video playback (s)")
+    p.add_argument(
+        "--reproductions",
+        default=None,
+        metavar="DIR",
+        help="results root of the reproductions the env cards embed (default: RESULTS_DIR/..)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_site)
     p = sub.add_parser("list", help="ids, shapings, learners, experiments, configs")

@@ -35,6 +35,7 @@ import html
 import json
 import math
 import os
+import re
 import shutil
 import string
 import time
@@ -384,6 +385,24 @@ def _film(
     return entry
 
 
+_SEPARATOR = re.compile(r"^\s*\|?\s*:?-{3,}:?\s*(\|\s*:?-{3,}:?\s*)*\|?\s*$")
+
+
+def _escape_cell_pipes(text: str) -> str:
+    """Escape the pipes inside table cells (``|p(N)-g|``, a norm) so that they do not split
+    the cell: in a table row, a pipe is a delimiter only at either end of the line or with
+    white space on both sides."""
+    lines = []
+    for line in text.splitlines():
+        end = line.rstrip()
+        if end.startswith("|") and not _SEPARATOR.match(end):
+            tail = "|" if len(end) > 1 and end.endswith("|") else ""
+            inner = re.sub(r"(?<!\s)\||\|(?!\s)", r"\\|", end[1 : len(end) - len(tail)])
+            line = f"|{inner}{tail}"
+        lines.append(line)
+    return "\n".join(lines)
+
+
 def _markdown(path: str) -> str:
     try:
         from markdown_it import MarkdownIt
@@ -391,7 +410,9 @@ def _markdown(path: str) -> str:
         raise ImportError("the site needs markdown-it-py: pip install 'lfd-gym[site]'") from None
     with open(path) as f:
         text = f.read()
-    return MarkdownIt("commonmark", {"html": False}).enable("table").render(text)
+    return (
+        MarkdownIt("commonmark", {"html": False}).enable("table").render(_escape_cell_pipes(text))
+    )
 
 
 def _card_html(task: str, facts: dict, out: str, repro_root: str) -> str:
@@ -416,10 +437,11 @@ def _card_html(task: str, facts: dict, out: str, repro_root: str) -> str:
             )
         if facts["sensor_names"]:
             names = ", ".join(f"<code>{html.escape(n)}</code>" for n in facts["sensor_names"])
-            row(
-                "sensor trace",
-                f"{len(facts['sensor_names'])} channels every {facts['sensor_dt']:g} s: {names}",
-            )
+            what = f"{len(facts['sensor_names'])} channels every {facts['sensor_dt']:g} s"
+            if len(facts["sensor_names"]) > 16:  # the box lift's 86: folded
+                row("sensor trace", f"<details><summary>{what}</summary>{names}</details>")
+            else:
+                row("sensor trace", f"{what}: {names}")
         terms = ", ".join(f"<code>{t}</code>" for t in facts["reward_terms"]) or "—"
         row("reward terms (info)", terms)
         if facts["rewards"]:
@@ -545,6 +567,10 @@ def build_site(
         except Exception as err:  # a foreign id whose adapter is not importable here
             facts = {"error": f"{type(err).__name__}: {err}"}
         rows = table[table.task == task] if "task" in table else table
+        if len(rows):  # as the Markdown leaderboard: per learner, none first
+            base = rows.shaping != "none"
+            rows = rows.assign(_base=base).sort_values(["learner", "_base", "shaping"])
+            rows = rows.drop(columns="_base")
         best = best_row(table, task) if len(rows) else None
         parts = [f'<section class="task" id="{slug}"><h2>{html.escape(task)}</h2>']
         if len(rows):

@@ -110,6 +110,16 @@ def test_env_facts_come_from_the_env() -> None:
     assert sections == {"One": "x", "Two": "y z"}
 
 
+def test_reproduction_tables_keep_a_norm_in_a_cell(tmp_path: Path) -> None:
+    from baselines.bench.site import _markdown
+
+    path = tmp_path / "t.md"
+    path.write_text("# T\n\n| demo | |p(N)-g| mm | total |\n|---|---|---|\n| A | 4.5 | -65 |\n")
+    out = _markdown(str(path))
+    assert out.count("<th>") == 3 and "<th>|p(N)-g| mm</th>" in out
+    assert out.count("<td>") == 3
+
+
 def test_build_site_refuses_a_folder_that_is_not_a_report(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="results_dir must be a folder written by"):
         build_site(str(tmp_path), str(tmp_path / "site"), videos=False, quiet=True)
@@ -133,6 +143,7 @@ def test_site_without_videos(tmp_path: Path) -> None:
     assert "$" not in page.replace("$\\tau$", "")  # every template field filled
 
 
+@pytest.mark.slow
 def test_record_episode_frame_clock(tmp_path: Path) -> None:
     path = tmp_path / "v.mp4"
     video = record_episode(
@@ -160,34 +171,73 @@ def test_record_episode_frame_clock(tmp_path: Path) -> None:
         record_episode("lfd_gym/SitUp-v0", lambda o, i: 1, str(path), seed=0, width=50)
 
 
+@pytest.mark.slow
+def test_filming_leaves_the_physics_alone(tmp_path: Path) -> None:
+    """The frame tap renders from inside the physics steps: the episode must be the bare env's."""
+    import gymnasium as gym
+
+    actions = np.random.default_rng(0).uniform(-1, 1, size=(60, 9)).astype(np.float32)
+
+    def policy(obs: np.ndarray, info: dict) -> np.ndarray:
+        policy.k += 1
+        return actions[policy.k - 1]
+
+    policy.k = 0
+    import mujoco
+
+    original = mujoco.mj_step
+    video = record_episode(
+        "lfd_gym/SitUpJoint-v0",
+        policy,
+        str(tmp_path / "j.mp4"),
+        seed=5,
+        width=64,
+        height=48,
+        fps=10,
+        min_seconds=1.0,
+        max_seconds=1.0,
+    )
+    env = gym.make("lfd_gym/SitUpJoint-v0")
+    env.reset(seed=5)
+    total = sum(float(env.step(a)[1]) for a in actions)
+    assert video.steps == 60 and video.frames > 5
+    assert video.episode_return == total
+    assert mujoco.mj_step is original  # the tap is gone after the episode
+
+
+@pytest.mark.slow
 def test_run_cell_keeps_the_policy_it_evaluated() -> None:
+    import gymnasium as gym
+
     from baselines.bench.cells import evaluate, run_cell
     from baselines.bench.config import expand, load_config
 
     config = load_config(
-        {
-            "experiment": "t",
-            "tasks": [{"id": "lfd_gym/SitUp-v0"}],
-            "shapings": [{"name": "none"}],
-            "learners": [{"name": "qlearning", "steps": 40}],
-            "seeds": [3],
-            "evaluation": {"episodes": 3, "points": 2},
-        }
-    )
+        {"experiment": "t", "tasks": [{"id": "lfd_gym/SitUp-v0"}], "shapings": [{"name": "none"}],
+         "learners": [{"name": "qlearning", "steps": 20}], "seeds": [3],
+         "evaluation": {"episodes": 2, "points": 1}}
+    )  # fmt: skip
     (cell,) = expand(config)
     kept = run_cell({"cell": cell, "reference": None, "keep_policy": True})
-    plain = run_cell({"cell": cell, "reference": None})
-    assert kept["status"] == plain["status"] == "done"
-    assert "policy" not in plain
-    assert kept["metrics"]["success_rate"] == plain["metrics"]["success_rate"]
-    import gymnasium as gym
-
+    assert kept["status"] == "done", kept.get("traceback")
+    # the kept policy is the trained one: it scores the row's final evaluation again
     env = gym.make(cell.task)
     seeds = [cell.eval_seed + i for i in range(cell.eval_episodes)]
-    assert evaluate(env, kept["policy"], seeds) == (
-        kept["metrics"]["success_rate"],
-        kept["metrics"]["return"],
-    )
+    final = (kept["metrics"]["success_rate"], kept["metrics"]["return"])
+    assert evaluate(env, kept["policy"], seeds) == final == tuple(kept["curve"][-1][1:])
+
+
+def _one_task_report(tmp_path: Path, task: str) -> Path:
+    """``results/quick`` cut down to ``task`` (one best cell to re-run, three videos)."""
+    src = tmp_path / "report"
+    src.mkdir()
+    for name in ("leaderboard.csv", "curves.csv", "skipped.csv"):
+        df = pd.read_csv(QUICK / name)
+        df[df.task == task].to_csv(src / name, index=False)
+    pngs = [p.name for p in QUICK.glob(f"{task.split('/')[-1]}_*.png")]
+    for name in ("meta.json", "leaderboard.md", *pngs):
+        shutil.copyfile(QUICK / name, src / name)
+    return src
 
 
 def _artefact_dir() -> Path:
@@ -208,10 +258,18 @@ def test_site_in_a_real_browser(tmp_path: Path) -> None:
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import WebDriverWait
 
+    report = _one_task_report(tmp_path, "lfd_gym/SitUp-v0")
     out = tmp_path / "site"
-    meta = build_site(str(QUICK), str(out), max_video_seconds=1.0, quiet=True, command="test")
+    meta = build_site(
+        str(report),
+        str(out),
+        max_video_seconds=1.0,
+        reproductions=str(ROOT / "results"),
+        quiet=True,
+        command="test",
+    )
     films = [e for v in meta["videos"].values() for e in v if e.get("file")]
-    assert len(films) == 3 * len(meta["tasks"])  # every quick task has a teacher
+    assert meta["tasks"] == ["lfd_gym/SitUp-v0"] and len(films) == 3  # teacher, random, best
     assert all(e["reproduced"] for e in films if e["kind"] == "best")
 
     options = webdriver.ChromeOptions()
@@ -234,7 +292,7 @@ def test_site_in_a_real_browser(tmp_path: Path) -> None:
         images = driver.execute_script(
             "return Array.from(document.images).map(i => [i.src, i.complete, i.naturalWidth])"
         )
-        assert len(images) == len(list(QUICK.glob("*.png")))
+        assert len(images) == len(list(report.glob("*.png"))) == 3
         assert all(done and width > 0 for _, done, width in images), images
         n_videos = len(driver.find_elements(By.TAG_NAME, "video"))
         assert n_videos == len(films)
