@@ -31,6 +31,7 @@ host. Per task:
 
 from __future__ import annotations
 
+import dataclasses
 import html
 import json
 import math
@@ -281,7 +282,8 @@ def _video_html(entry: dict) -> str:
             f"</div><figcaption><b>{cap}</b></figcaption></figure>"
         )
     facts = (
-        f"{'success' if entry['success'] else 'no success'}, return {entry['return']:.2f}, "
+        f"{'success' if entry['success'] else 'no success'}, "
+        f"return {entry['episode_return']:.2f}, "
         f"{entry['sim_seconds']:.1f} s simulated, shown at {entry['speed']:.2g}x"
     )
     note = f"<br>{html.escape(entry['note'])}" if entry.get("note") else ""
@@ -370,18 +372,9 @@ def _film(
         min_seconds=min(4.0, opts["max_seconds"]),
         policy_needs_env=True,
     )
-    entry.update(
-        file=name,
-        width=opts["width"],
-        height=opts["height"],
-        success=video.success,
-        **{"return": video.episode_return},
-        sim_seconds=video.sim_seconds,
-        speed=video.speed,
-        seconds=video.seconds,
-        size_bytes=video.size_bytes,
-        frames=video.frames,
-    )
+    facts = {k: v for k, v in dataclasses.asdict(video).items() if k != "path"}
+    entry.update(facts, file=name, width=opts["width"], height=opts["height"])
+    entry["seconds"] = video.seconds
     return entry
 
 
