@@ -140,7 +140,7 @@ def _run_qlearning(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) ->
         curve.append((marks[k], *evaluate(eval_env, greedy, seeds)))
         k += 1
     env.close()
-    return curve, track, {"converged": converged}
+    return curve, track, {"converged": converged}, greedy
 
 
 class _Counting(gym.Wrapper):
@@ -176,7 +176,7 @@ def _run_random(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> tu
             curve.append((marks[k], *evaluate(eval_env, policy, seeds)))
             k += 1
     env.close()
-    return curve, track, {}
+    return curve, track, {}, policy
 
 
 class _StepIndex(gym.Wrapper):
@@ -192,6 +192,28 @@ class _StepIndex(gym.Wrapper):
         obs, r, terminated, truncated, info = self.env.step(action)
         self._t += 1
         return obs, r, terminated, truncated, {**info, "step_index": self._t}
+
+
+class OpenLoopPolicy:
+    """The final mean action sequence of PI² or REPS as a ``policy(obs, info)``.
+
+    The action of step t is ``actions[t]``; t is ``info["step_index"]`` where the env is wrapped
+    by :class:`_StepIndex`, else the number of calls since :meth:`fresh` made this copy (one
+    episode from its reset, as the site films it).
+    """
+
+    def __init__(self, actions: np.ndarray) -> None:
+        self.actions = actions
+        self._t = 0
+
+    def fresh(self) -> OpenLoopPolicy:
+        """A copy whose own step count starts at 0 (for one new episode)."""
+        return OpenLoopPolicy(self.actions)
+
+    def __call__(self, obs: Any, info: dict[str, Any]) -> np.ndarray:
+        t = info.get("step_index", self._t)
+        self._t = t + 1
+        return self.actions[min(t, len(self.actions) - 1)]
 
 
 def _run_episodic(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> tuple:
@@ -228,7 +250,7 @@ def _run_episodic(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> 
         curve.append((marks[k], *evaluate(indexed, policy, seeds)))
         k += 1
     env.close()
-    return curve, track, {"iterations": iterations}
+    return curve, track, {"iterations": iterations}, OpenLoopPolicy(mean.copy())
 
 
 def _run_sb3(
@@ -280,7 +302,7 @@ def _run_sb3(
         curve.append((marks[callback.k], *evaluate(eval_env, policy, seeds)))
         callback.k += 1
     model.get_env().close()
-    return curve, track, {}
+    return curve, track, {}, policy
 
 
 def _score_bounds(cell: Cell, ref: dict[str, Any] | None) -> dict[str, Any]:
@@ -325,7 +347,10 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
     """Run one cell; return its store row (``status`` done or failed, never raises).
 
     ``payload``: ``cell`` (a :class:`Cell`), ``reference`` (the task's cached reference dict or
-    None), ``tensorboard`` (a directory or None), ``git_revision``.
+    None), ``tensorboard`` (a directory or None), ``git_revision``, and optionally
+    ``keep_policy``: if true, a done row also holds ``policy``, the trained learner's evaluation
+    policy ``policy(obs, info) -> action`` (deterministic, as evaluated; in-process callers only,
+    e.g. ``lfd-bench site`` re-running the best cell to film it; the store never sees it).
     """
     cell: Cell = payload["cell"]
     row: dict[str, Any] = {
@@ -350,14 +375,14 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
         seeds = [cell.eval_seed + i for i in range(cell.eval_episodes)]
         eval_env = make_traced(cell.task, cell.sensors, **cell.task_kwargs)
         if cell.learner == "qlearning":
-            curve, track, extra = _run_qlearning(cell, ref, eval_env, seeds)
+            curve, track, extra, policy = _run_qlearning(cell, ref, eval_env, seeds)
         elif cell.learner == "random":
-            curve, track, extra = _run_random(cell, ref, eval_env, seeds)
+            curve, track, extra, policy = _run_random(cell, ref, eval_env, seeds)
         elif cell.learner in ("pi2", "reps"):
-            curve, track, extra = _run_episodic(cell, ref, eval_env, seeds)
+            curve, track, extra, policy = _run_episodic(cell, ref, eval_env, seeds)
         else:
             tb = payload.get("tensorboard")
-            curve, track, extra = _run_sb3(cell, ref, eval_env, seeds, tb)
+            curve, track, extra, policy = _run_sb3(cell, ref, eval_env, seeds, tb)
         eval_env.close()
         steps = np.array([c[0] for c in curve], dtype=float)
         success = np.array([c[1] for c in curve])
@@ -379,6 +404,8 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
             },
             curve=[[int(s), float(sr), float(r)] for s, sr, r in curve],
         )
+        if payload.get("keep_policy"):
+            row["policy"] = policy
     except Exception:
         row.update(status="failed", traceback=traceback.format_exc())
     row["wall_time_s"] = time.perf_counter() - t0
