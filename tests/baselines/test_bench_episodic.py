@@ -185,3 +185,17 @@ def test_the_leaderboard_runs_both_on_the_box_ids_in_both_modes():
         assert {c.shaping for c in joint} == shapings
         assert {c.mode for c in joint if c.shaping != "none"} == {"paper", "potential"}
         assert len({c.seed for c in mine}) >= 5
+
+
+def test_open_loop_policy_counts_its_own_steps_without_step_index():
+    """The kept PI²/REPS policy (what the site films): action t at the t-th call of a fresh copy,
+    ``info["step_index"]`` when the env gives it, the last action past the horizon."""
+    from baselines.bench.cells import OpenLoopPolicy
+
+    actions = np.arange(6, dtype=float).reshape(3, 2)
+    policy = OpenLoopPolicy(actions)
+    got = [policy(None, {}) for _ in range(4)]
+    np.testing.assert_array_equal(np.array(got), actions[[0, 1, 2, 2]])
+    fresh = policy.fresh()
+    np.testing.assert_array_equal(fresh(None, {}), actions[0])
+    np.testing.assert_array_equal(fresh(None, {"step_index": 2}), actions[2])
