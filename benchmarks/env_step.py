@@ -10,6 +10,8 @@ and raw replay so that load changes on a shared machine hit both alike, and prin
 
 * env steps/s and simulated physics steps/s through the env,
 * raw ``mj_step`` steps/s,
+* the Python time per env step, (env time - raw time) / env steps in microseconds (resets
+  included, as they are in the ratio),
 * their ratio (target: >= 0.90; Gymnasium's HumanoidStandup-v5, measured the same way in the
   same run as the last row, reaches about 0.95 on a quiet machine),
 * wall time of 1000 episodes through the env (the walk issue's budget: <= 60 s on one core).
@@ -132,7 +134,7 @@ def bench(env_id: str, n_episodes: int, rounds: int, quiet: bool = False) -> dic
     data = mujoco.MjData(model)
     env.action_space.seed(0)
     actions = [env.action_space.sample() for _ in range(4096)]
-    ratios, env_rates, raw_rates, step_rates, per_episode = [], [], [], [], []
+    ratios, env_rates, raw_rates, step_rates, per_episode, python_us = [], [], [], [], [], []
     for r in progress(range(rounds), desc=env_id, unit="round", quiet=quiet, leave=False):
         seeds = [1000 * r + ep for ep in range(n_episodes)]
         record = _record if env_id.startswith("lfd_gym/") else _record_gymnasium
@@ -151,12 +153,14 @@ def bench(env_id: str, n_episodes: int, rounds: int, quiet: bool = False) -> dic
         ratios.append(raw_s / env_s)
         step_rates.append(steps / env_s)
         per_episode.append(env_s / n_episodes)
+        python_us.append(1e6 * (env_s - raw_s) / steps)
     env.close()
     return {
         "env_steps_per_s": statistics.median(step_rates),
         "env_physics_steps_per_s": statistics.median(env_rates),
         "raw_physics_steps_per_s": statistics.median(raw_rates),
         "ratio": statistics.median(ratios),
+        "python_us_per_step": statistics.median(python_us),
         "seconds_per_1000_episodes": 1000 * statistics.median(per_episode),
     }
 
@@ -179,7 +183,7 @@ def main() -> None:
     )
     header = (
         f"{'env id':28s} {'env steps/s':>12s} {'env phys/s':>12s} {'raw phys/s':>12s} "
-        f"{'ratio':>6s} {'s/1000 ep':>10s}"
+        f"{'py us/step':>10s} {'ratio':>6s} {'s/1000 ep':>10s}"
     )
     print(header)
     rows = [(env_id, args.episodes) for env_id in args.env_ids]
@@ -189,7 +193,8 @@ def main() -> None:
         r = bench(env_id, n_episodes, args.rounds, args.quiet)
         print(
             f"{env_id:28s} {r['env_steps_per_s']:12.1f} {r['env_physics_steps_per_s']:12.0f} "
-            f"{r['raw_physics_steps_per_s']:12.0f} {r['ratio']:6.3f} "
+            f"{r['raw_physics_steps_per_s']:12.0f} {r['python_us_per_step']:10.1f} "
+            f"{r['ratio']:6.3f} "
             f"{r['seconds_per_1000_episodes']:10.1f}"
         )
 

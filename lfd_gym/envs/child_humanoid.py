@@ -107,6 +107,14 @@ def keyframe_targets(angles_deg: dict[str, float]) -> np.ndarray:
     return out
 
 
+def _range_view(array: np.ndarray, index: np.ndarray, what: str) -> np.ndarray:
+    """``array[index]`` as a live view; ``RuntimeError`` unless ``index`` is a contiguous range."""
+    start = int(index[0])
+    if index.tolist() != list(range(start, start + len(index))):
+        raise RuntimeError(f"the scene must store {what} contiguously, got addresses {index}")
+    return array[start : start + len(index)]
+
+
 def min_jerk(tau: float) -> float:
     """Minimum-jerk progress s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 for tau in [0, 1]."""
     tau = min(max(tau, 0.0), 1.0)
@@ -269,6 +277,15 @@ class ChildHumanoidEnv(MujocoEnv):
         d = self.data
         self._qpos, self._qvel, self._sensordata = d.qpos, d.qvel, d.sensordata
         self._xpos, self._xquat, self._ctrl = d.xpos, d.xquat, d.ctrl
+        self._head_xpos = d.xpos[self._head_id]
+        # The observation's state part as three views (one concatenate per step, no gathers):
+        # the scenes list the hinges in JOINT_NAMES order and the head gyro after the quaternion.
+        self._obs_state = (
+            _range_view(d.qpos, self._qpos_adr, "the hinges' qpos"),
+            _range_view(d.qvel, self._qvel_adr, "the hinges' qvel"),
+            _range_view(d.sensordata, self._obs_sensors, "head_quat and head_gyro"),
+        )
+        self._obs_time = np.zeros(1)  # task_time() / end_time, written by _get_obs
         self._warnings = d.warning.number[WARNING_SLICE]
         self._sample_buffers: dict[int, np.ndarray] = {}
         self._action_bounds: tuple[Space, list[float], list[float]] | None = None
@@ -538,8 +555,11 @@ class ChildHumanoidEnv(MujocoEnv):
             -self.reset_noise_scale, self.reset_noise_scale, size=len(JOINT_NAMES)
         )
         qpos = self.init_qpos.copy()
-        qpos[self._qpos_adr] = np.clip(self._home_targets + noise, self.joint_low, self.joint_high)
-        self._reset_physics(qpos, self.init_qvel.copy(), self._home_targets)
+        # np.clip's value, without its Python-level dispatch (the bounds are finite)
+        home = np.add(self._home_targets, noise, out=noise)
+        np.maximum(home, self.joint_low, out=home)
+        qpos[self._qpos_adr] = np.minimum(home, self.joint_high, out=home)
+        self._reset_physics(qpos, self.init_qvel, self._home_targets)
         self._clear_monitor()
         self.teacher = None
         if self.supported and self._TEACHER is not None:
@@ -565,11 +585,8 @@ class ChildHumanoidEnv(MujocoEnv):
         return (trace if head is None else np.concatenate([head, trace])), error
 
     def _get_obs(self) -> np.ndarray:
-        t = float(self.data.time) - self.lead_in  # task_time()
-        return np.concatenate((
-            self._qpos.take(self._qpos_adr), self._qvel.take(self._qvel_adr),
-            self._sensordata.take(self._obs_sensors), *self._task_obs(), (t / self.end_time,),
-        ))  # fmt: skip
+        self._obs_time[0] = (self.data.time - self.lead_in) / self.end_time  # task_time() scaled
+        return np.concatenate((*self._obs_state, *self._task_obs(), self._obs_time))
 
     def reset_model(self) -> np.ndarray:
         self._reset_to_home()
@@ -665,17 +682,24 @@ class JointTargetControl:
         self._act_mid = 0.5 * (self.joint_low + self.joint_high)[self._act_idx]
         self._act_half = 0.5 * (self.joint_high - self.joint_low)[self._act_idx]
         self.action_space = spaces.Box(-1.0, 1.0, shape=(len(joints),), dtype=np.float32)
+        home = self._home_targets[self._act_idx]
+        self._home_action = ((home - self._act_mid) / self._act_half).astype(np.float32)
+        self._home_action64 = self._home_action.astype(np.float64)  # never written in place
         self._prev_action = np.zeros(len(joints))
 
     def reset_model(self) -> np.ndarray:
         obs = super().reset_model()  # type: ignore[misc]
-        self._prev_action = self.home_action().astype(np.float64)
+        self._prev_action = self._home_action64
         return obs
 
     def home_action(self) -> np.ndarray:
         """The normalised action that holds the task's home posture."""
-        home = self._home_targets[self._act_idx]
-        return ((home - self._act_mid) / self._act_half).astype(np.float32)
+        return self._home_action.copy()
+
+    def _action_array(self, action: object) -> np.ndarray:
+        """``_check_action``'s array as float64 (the same object when it already is)."""
+        arr = self._check_action(action)  # type: ignore[attr-defined]
+        return arr if arr.dtype == np.float64 else arr.astype(np.float64)
 
     def teaching_action(self) -> np.ndarray:
         """Action while the teacher moves the robot: hold the home posture."""

@@ -50,7 +50,8 @@ def check_box_action(action: object, space: spaces.Box) -> np.ndarray:
     """
     arr = np.asarray(action)
     if arr.shape == space.shape and arr.dtype.kind in "iuf":
-        if float(arr.min()) >= -1.0 and float(arr.max()) <= 1.0:
+        # Python numbers: cheaper than two numpy reductions on a few entries; NaN fails.
+        if all(-1.0 <= v <= 1.0 for v in arr.ravel().tolist()):
             return arr.astype(np.float64)
     if arr.shape != space.shape:
         raise ValueError(f"action of shape {arr.shape} does not match the action space {space}")

@@ -95,7 +95,7 @@ class SitUpJointEnv(JointTargetControl, SitUpBase):
         self._init_joint_control(controlled_joints, reward_type, ctrl_cost_weight=ctrl_cost_weight)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        a = np.asarray(self._check_action(action), dtype=np.float64)
+        a = self._action_array(action)
         trace, error = self._advance(lambda: self._command_action(a))
         sitting = error is None and self.is_sitting()
         terms = {"reward_success": float(sitting)}

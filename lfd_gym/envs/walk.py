@@ -379,7 +379,7 @@ class WalkBase(ChildHumanoidEnv):
         return list(self._steps)
 
     def _task_obs(self) -> tuple[np.ndarray, ...]:
-        return (self._xpos[self._head_id],)
+        return (self._head_xpos,)
 
     # ------------------------------------------------------------------ supported condition
     def _reactive_controller(self) -> None:

@@ -118,7 +118,7 @@ class WalkJointEnv(JointTargetControl, WalkBase):
         return obs
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        a = np.asarray(self._check_action(action), dtype=np.float64)
+        a = self._action_array(action)
         # while supported the reactive controller drives the joints; the action has no effect
         trace, error = self._advance(
             (lambda: None) if self.supported else lambda: self._command_action(a)
