@@ -1,0 +1,121 @@
+"""The DMP library of the bimanual paper (issue 11): shapes, bad input, REPS on the model."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import lfd_gym  # noqa: F401
+from baselines.box_model import fit_box_model
+from baselines.experiments.boxlift_phases import demonstrations
+from baselines.library import (
+    TRANSITIONS,
+    DMPLibrary,
+    from_frame,
+    name_phases,
+    to_frame,
+)
+from lfd_gym.envs.box_lift import OBJECTS, TABLE_HEIGHT
+
+KINDS = ["right-first", "left-first"]
+GEOMETRY = {"half_width": OBJECTS["box"].half_width,
+            "grasp_z": TABLE_HEIGHT + OBJECTS["box"].grasp_height}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def setup():
+    d = demonstrations(1, hold_time=3.0)
+    demos = d["right-first"] + d["left-first"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        model, feats = fit_box_model([x.observations for x in demos],
+                                     [x.actions for x in demos], n_phases=5)  # fmt: skip
+    env = gym.make("lfd_gym/BoxLift-v0")
+    starts = []
+    lib = DMPLibrary(model, feats, demos, KINDS, GEOMETRY, seed=0).imitate()
+    for i in range(3):
+        obs, _ = env.reset(seed=50 + i)
+        starts.append(lib.state_of(obs))
+    return model, feats, demos, lib, starts, env
+
+
+def test_phase_names_and_imitation_shapes(setup):
+    _, _, _, lib, starts, _ = setup
+    assert sorted(lib.names) == [1, 2, 3, 4, 5]
+    assert sorted(lib.names.values()) == [0, 1, 2, 3, 4]
+    assert set(lib.primitives) == set(TRANSITIONS)
+    for t, p in lib.primitives.items():
+        n_dims = 10 if t == (3, 4) else 4
+        assert p.goal.shape == (n_dims,) and p.weights.shape == (n_dims, 10)
+    # imitation goals: the frame's origin, 3->4 10 cm above it
+    np.testing.assert_array_equal(lib.primitives[(1, 2)].goal, np.zeros(4))
+    np.testing.assert_allclose(lib.primitives[(3, 4)].goal[[2, 6]], 0.10)
+    acts = lib.plan((1, 2), *starts[0])
+    assert acts.shape == (lib.primitives[(1, 2)].n_steps - 1, 10)
+    assert np.abs(acts).max() <= 1.0
+    np.testing.assert_array_equal(acts[:, 5:9], 0.0)  # the left hand holds its target
+    np.testing.assert_array_equal(acts[:, [4, 9]], -1.0)  # fingers open
+    p = lib.primitives[(1, 5)]
+    batch = lib.plan((1, 5), *starts[0], goal=np.zeros((7, 4)), weights=p.weights[None])
+    assert batch.shape == (7, p.n_steps - 1, 10)
+    np.testing.assert_allclose(batch[0], lib.plan((1, 5), *starts[0]))
+
+
+def test_task_frame_round_trip_and_face():
+    frame = np.array([0.5, -0.1, 0.85, 0.3])
+    poses = np.array([[0.6, 0.0, 0.9, 0.1], [0.4, -0.3, 0.8, -0.2]])
+    np.testing.assert_allclose(from_frame(to_frame(poses, frame), frame), poses)
+    # a point 1 m along the frame's x axis
+    np.testing.assert_allclose(from_frame(np.array([1.0, 0, 0, 0]), frame)[:2],
+                               frame[:2] + np.array([np.cos(0.3), np.sin(0.3)]))  # fmt: skip
+
+
+def test_approach_frame_is_on_the_hands_face(setup):
+    _, _, _, lib, starts, env = setup
+    state, targets, _ = starts[0]
+    box = state[:2]
+    for t, hand in (((1, 2), 0), ((1, 5), 1)):
+        f = lib.frames_for(t, state, targets)[0]
+        # right hand on the -y face, left on the +y face (box frame), 18 cm from the centre
+        q = state[3:7]
+        yaw = np.arctan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] ** 2 + q[3] ** 2))
+        ey = np.array([-np.sin(yaw), np.cos(yaw)])
+        side = (f[:2] - box) @ ey
+        assert side == pytest.approx(-0.18 if hand == 0 else 0.18, abs=1e-6)
+        assert f[3] == pytest.approx(yaw)
+
+
+def test_bad_input(setup):
+    model, feats, demos, lib, starts, _ = setup
+    with pytest.raises(ValueError, match="transition"):
+        lib.plan((4, 1), *starts[0])
+    with pytest.raises(ValueError, match="variant"):
+        lib.learn("greedy", starts)
+    with pytest.raises(ValueError, match="start_states"):
+        lib.learn("map", [])
+    with pytest.raises(ValueError, match="goal_episodes"):
+        lib.learn("map", starts, goal_episodes=1)
+    with pytest.raises(ValueError, match="kinds"):
+        name_phases([np.zeros(5, dtype=int)], ["both-first"])
+    with pytest.raises(ValueError, match="geometry"):
+        DMPLibrary(model, feats, demos, KINDS, {"half_width": 0.18})
+    with pytest.raises(ValueError, match="demos and kinds"):
+        DMPLibrary(model, feats, demos, KINDS[:1], GEOMETRY)
+
+
+def test_reps_on_the_model_improves_the_transition_likelihood(setup):
+    model, feats, demos, lib, starts, _ = setup
+    before = lib.model_score("map", starts)
+    learned = DMPLibrary(model, feats, demos, KINDS, GEOMETRY, seed=1)
+    learned.learn("map", starts[:2], goal_updates=2, goal_episodes=20, weight_updates=2,
+                  weight_episodes=20)  # fmt: skip
+    after = learned.model_score("map", starts)
+    first = [(1, 2), (1, 5)]  # same start states for both libraries
+    assert sum(after[t] for t in first) > sum(before[t] for t in first) + 1.0
+    assert sum(after.values()) > sum(before.values())
+    for t in TRANSITIONS:  # the mean return of REPS's samples never falls far
+        h = learned.primitives[t].history
+        assert len(h) == 4 and h[-1] >= h[0] - 0.5
