@@ -47,6 +47,7 @@ STARHMM are this project's modules.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from itertools import groupby
@@ -219,8 +220,11 @@ def _box_pose(state: np.ndarray) -> tuple[np.ndarray, float]:
 def face_pose(state: np.ndarray, hand: int, along: float, geometry: dict[str, float]) -> np.ndarray:
     """Palm pose (x, y, z, yaw) on hand ``hand``'s face of the box in ``state``, ``along`` m
     along the face (box x axis), at the grasp height (``geometry``: ``half_width``,
-    ``grasp_z`` = world z of the grasp)."""
+    ``grasp_z`` = world z of the grasp, ``round``: a round object, approached along world y
+    as the teacher does)."""
     centre, yaw = _box_pose(state)
+    if geometry.get("round", False):  # a round object has no faces: approach along world y
+        yaw = 0.0
     ex = np.array([math.cos(yaw), math.sin(yaw)])
     ey = np.array([-math.sin(yaw), math.cos(yaw)])
     side = -1.0 if hand == 0 else 1.0
@@ -393,6 +397,7 @@ class DMPLibrary:
         self.model, self.features = model, features
         self.demos, self.kinds = list(demos), list(kinds)
         self.geometry = dict(geometry)
+        self.seed = int(seed)
         self.rng = np.random.default_rng(seed)
         self.states = [features.state(d.observations) for d in self.demos]
         acts = [np.asarray(d.actions, dtype=np.float64) for d in self.demos]
@@ -583,6 +588,7 @@ class DMPLibrary:
         weight_episodes: int = WEIGHT_EPISODES,
         epsilon: float = 0.5,
         on_update: Any = None,
+        checkpoint: str | None = None,
     ) -> DMPLibrary:
         """Improve the imitated library by REPS on the model (III-B, IV-B).
 
@@ -598,6 +604,10 @@ class DMPLibrary:
             REPS KL bound (0.5).
         on_update : callable, optional
             Called after every REPS update (e.g. a progress bar's ``update``).
+        checkpoint : str, optional
+            An ``.npz`` path: the primitives learned so far are written there after each
+            transition, and a transition found there is taken from it instead of relearned (a
+            run cut short resumes).
         """
         if variant not in ("stochastic", "map"):
             raise ValueError(f"variant must be 'stochastic' or 'map', got {variant!r}")
@@ -614,8 +624,23 @@ class DMPLibrary:
         self._g0 = {t: p.goal.copy() for t, p in self.primitives.items()}
         starts: dict[tuple[int, int], list] = {(1, 2): list(start_states),
                                                (1, 5): list(start_states)}  # fmt: skip
+        saved: dict[str, np.ndarray] = {}
+        if checkpoint is not None and os.path.exists(checkpoint):
+            with np.load(checkpoint) as z:
+                saved = {k: z[k] for k in z.files}
         for t in ((1, 2), (1, 5), (2, 3), (5, 3), (3, 4)):
             prim = self.primitives[t]
+            key = f"{t[0]}{t[1]}"
+            if f"goal_{key}" in saved:
+                prim.goal, prim.weights = saved[f"goal_{key}"], saved[f"weights_{key}"]
+                prim.history = list(saved[f"history_{key}"])
+                self._chain(t, starts)
+                if on_update:
+                    for _ in range(goal_updates + weight_updates):
+                        on_update()
+                continue
+            # one generator per transition and variant: a resumed run draws what a whole one does
+            self.rng = np.random.default_rng([self.seed, *t, VARIANTS.index(variant)])
             kinds = _dim_kinds(t)
             gs = np.array([GOAL_SIGMA[k] for k in kinds])
             ws = np.array([WEIGHT_PATH_SIGMA[k] for k in kinds]) * ALPHA_V * BETA_V
@@ -640,11 +665,18 @@ class DMPLibrary:
                 if on_update:
                     on_update()
             prim.weights = wmean.reshape(shape)
-            ends = [self._end_state(t, *s) for s in starts[t]]
-            for nxt in TRANSITIONS:
-                if nxt[0] == t[1]:
-                    starts.setdefault(nxt, []).extend(ends)
+            self._chain(t, starts)
+            if checkpoint is not None:
+                self._save(checkpoint, [p for p in self.primitives.values()
+                                        if p.history or p.transition == t])  # fmt: skip
         return self
+
+    def _chain(self, t: tuple[int, int], starts: dict) -> None:
+        """Add the model end states of DMP ``t`` to the start states of the DMPs after it."""
+        ends = [self._end_state(t, *s) for s in starts[t]]
+        for nxt in TRANSITIONS:
+            if nxt[0] == t[1]:
+                starts.setdefault(nxt, []).extend(ends)
 
     def _end_state(self, t, s0, targets, closure):
         """Where the learned DMP ``t`` ends in the model (MAP rollout, phase fixed): (state,
@@ -704,13 +736,20 @@ class DMPLibrary:
 
     def save(self, path: str) -> None:
         """Write the primitives' goals, weights and learning histories to an ``.npz``."""
+        self._save(path, list(self.primitives.values()))
+
+    @staticmethod
+    def _save(path: str, primitives: list[PrimitiveParams]) -> None:
         arrays = {}
-        for (a, b), p in self.primitives.items():
+        for p in primitives:
+            a, b = p.transition
             arrays[f"goal_{a}{b}"] = p.goal
             arrays[f"weights_{a}{b}"] = p.weights
             arrays[f"history_{a}{b}"] = np.asarray(p.history, dtype=np.float64)
             arrays[f"n_steps_{a}{b}"] = np.asarray(p.n_steps)
-        np.savez(path, **arrays)
+        tmp = f"{path}.tmp.npz"
+        np.savez(tmp, **arrays)
+        os.replace(tmp, path)
 
     def load_primitives(self, path: str) -> DMPLibrary:
         """Read primitives written by :meth:`save` (same demonstrations and model)."""

@@ -1,0 +1,283 @@
+"""Fig. 4 of the bimanual paper: the three DMP libraries executed in ``BoxLift-v0``.
+
+Paper: *Towards Learning Hierarchical Skills for Multi-Phase Manipulation Tasks*, Section IV-B:
+"The robot executed the motor primitives according to the phase transition sequences observed
+in the demonstrations, i.e. 1->2->3->4 and 1->5->3->4. Each sequence of motor primitives was
+executed 25 times using each of the three approaches [imitation only, REPS on the model, REPS
+on the MAP model] [...] the box was placed at a random position and orientation on the table in
+a 50 cm x 50 cm region [...] A transition to phases 2 or 5 was considered successful if the
+robot's right or left hand made contact with the object. A transition to phase 3 [...] if the
+hands were touching opposite sides of the box, and the box was in contact with the table. A
+transition to phase 4 [...] if the robot succeeded in lifting the box from the table with both
+hands for more than 15 seconds." Result: "Both reinforcement learning approaches succeeded in
+lifting the box in more than 90% of the trials. Using imitation learning [...] only 38%."
+
+Here: the STARHMM (kappa = 5, ``baselines.box_model``) and the libraries
+(``baselines.library.DMPLibrary``) come from the paper's two demonstrations (one right-first,
+one left-first, ``boxlift_phases.demonstrations``); REPS learns on the model from
+``--starts`` reset states (box poses drawn by the env). Each execution resets ``BoxLift-v0``
+(``hold_time`` 15 s) with a random box pose (the env's 50 x 50 cm region, yaw +-20 deg), runs
+the sequence's DMPs (each from the state the previous one left), and after the 3->4 DMP holds
+the targets until the env reports success (phase 4 for 15 s) or the time limit. A transition
+succeeds if the env's phase at the DMP's end is its goal phase (3->4: the 15-s lift); a
+sequence stops at its first failed transition. Rates per transition are of the attempts, with
+95 % Wilson intervals. The same protocol, constants and seeds serve every variant.
+
+Writes into ``--out`` (default ``results/boxlift_fig4/``): ``library_<variant>.npz`` (learned
+once, reused unless ``--relearn``; ``boxlift_fig5`` reads them),
+``executions_<variant>_<sequence>.csv``, ``summary.md`` (the table beside the paper's, from
+every ``executions_*.csv`` there), ``fig4.png`` and ``meta.json``.
+
+Usage: ``python -m baselines.experiments.boxlift_fig4 [--variants imitation map stochastic]
+[--executions 25] [--quiet]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import math
+import os
+import time
+import warnings
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+
+import lfd_gym  # noqa: F401 - registers the ids
+from baselines.box_model import fit_box_model
+from baselines.experiments.boxlift_phases import demonstrations
+from baselines.library import (
+    GOAL_EPISODES,
+    GOAL_UPDATES,
+    VARIANTS,
+    WEIGHT_EPISODES,
+    WEIGHT_UPDATES,
+    DMPLibrary,
+)
+from baselines.results import atomic_write_text, write_meta
+from lfd_gym.envs.box_lift import OBJECTS, TABLE_HEIGHT
+from lfd_gym.progress import progress, progress_bar
+
+ENV_ID = "lfd_gym/BoxLift-v0"
+SEQUENCES: dict[str, tuple[int, ...]] = {"1-2-3-4": (1, 2, 3, 4), "1-5-3-4": (1, 5, 3, 4)}
+KINDS = ["right-first", "left-first"]
+#: The paper's Fig. 4 (Section IV-B text): share of executions that lifted the box.
+PAPER_LIFTS = {"imitation": "38 %", "stochastic": "> 90 %", "map": "> 90 %"}
+LABELS = {"imitation": "imitation only", "stochastic": "REPS, stochastic model",
+          "map": "REPS, MAP model"}  # fmt: skip
+START_SEED = 100  # reset seeds of the learning start states: START_SEED + i
+EXECUTION_SEED = 10_000  # reset seeds of the executions: EXECUTION_SEED + i
+
+
+def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """95 % Wilson score interval of ``k`` successes in ``n`` trials (``(nan, nan)`` if n = 0)."""
+    if n == 0:
+        return math.nan, math.nan
+    p = k / n
+    den = 1 + z * z / n
+    mid = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return max(0.0, mid - half), min(1.0, mid + half)
+
+
+def geometry(name: str = "box") -> dict[str, float]:
+    """The object's half width and world grasp height, what the task frames need."""
+    o = OBJECTS[name]
+    return {"half_width": o.half_width, "grasp_z": TABLE_HEIGHT + o.grasp_height,
+            "round": o.shape != "box"}  # fmt: skip
+
+
+def base_library(seed: int = 0, object_name: str = "box") -> DMPLibrary:
+    """Model and imitation library from the paper's two demonstrations (kappa = 5)."""
+    d = demonstrations(1, hold_time=3.0)
+    demos = d["right-first"] + d["left-first"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # EM convergence notes; recorded by boxlift_phases
+        model, feats = fit_box_model([x.observations for x in demos],
+                                     [x.actions for x in demos], n_phases=5, seed=seed)  # fmt: skip
+    return DMPLibrary(model, feats, demos, KINDS, geometry(object_name), seed=seed).imitate()
+
+
+def start_states(lib: DMPLibrary, n: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """``n`` reset states of ``BoxLift-v0`` (random box poses), the REPS start states."""
+    env = gym.make(ENV_ID)
+    out = [lib.state_of(env.reset(seed=START_SEED + i)[0]) for i in range(n)]
+    env.close()
+    return out
+
+
+def library(variant: str, out: str, n_starts: int, relearn: bool, quiet: bool) -> DMPLibrary:
+    """The ``variant``'s library: imitation, or REPS on the model (cached in ``out``)."""
+    lib = base_library()
+    if variant == "imitation":
+        return lib
+    path = os.path.join(out, f"library_{variant}.npz")
+    if os.path.exists(path) and not relearn:
+        return lib.load_primitives(path)
+    total = 5 * (GOAL_UPDATES + WEIGHT_UPDATES)
+    bar = progress_bar(total=total, desc=f"REPS ({variant})", unit="update", quiet=quiet)
+    partial = os.path.join(out, f"library_{variant}.partial.npz")
+    lib.learn(variant, start_states(lib, n_starts), on_update=lambda: bar.update(),
+              checkpoint=partial)  # fmt: skip
+    bar.close()
+    lib.save(path)
+    os.unlink(partial)
+    return lib
+
+
+def execute(lib: DMPLibrary, sequence: tuple[int, ...], seed: int, object_name: str = "box",
+            hold_time: float = 15.0) -> dict[str, Any]:  # fmt: skip
+    """One execution of ``sequence`` from a random box pose (reset ``seed``)."""
+    env = gym.make(ENV_ID, object=object_name, hold_time=hold_time)
+    obs, info = env.reset(seed=seed)
+    row: dict[str, Any] = {"seed": seed, "box_x": info["object_pose"][0],
+                           "box_y": info["object_pose"][1],
+                           "box_yaw_deg": math.degrees(info["object_pose"][2])}  # fmt: skip
+    done, ok = False, True
+    for a, b in itertools.pairwise(sequence):
+        key = f"{a}->{b}"
+        if not ok or done:
+            row[key] = None  # not attempted
+            continue
+        obs, info, done = lib.execute(env, obs, (a, b))
+        if b == 4 and info.get("phase") == 4 and not done:
+            hold = np.zeros(10, dtype=np.float32)
+            hold[[4, 9]] = 2.0 * obs[35:37] - 1.0
+            while not done:
+                obs, _, term, trunc, info = env.step(hold)
+                done = term or trunc
+        ok = bool(info.get("is_success")) if b == 4 else info.get("phase") == b
+        row[key] = ok
+    row["lifted"] = bool(info.get("is_success", False))
+    row["box_rise_m"] = float(info.get("box_height", 0.0))
+    row["physics_error"] = info.get("physics_error", "")
+    env.close()
+    return row
+
+
+def _rate(col: pd.Series) -> tuple[int, int]:
+    tried = col.dropna()
+    return int(tried.astype(bool).sum()), len(tried)
+
+
+def _summary(df: pd.DataFrame) -> tuple[str, pd.DataFrame]:
+    rows = []
+    for (variant, seq), g in df.groupby(["variant", "sequence"], sort=False):
+        steps = SEQUENCES[seq]
+        for a, b in itertools.pairwise(steps):
+            k, n = _rate(g[f"{a}->{b}"])
+            rows.append({"variant": variant, "sequence": seq, "transition": f"{a}->{b}",
+                         "successes": k, "attempts": n, "rate": k / n if n else math.nan,
+                         "ci": wilson(k, n)})  # fmt: skip
+        k, n = int(g.lifted.sum()), len(g)
+        rows.append({"variant": variant, "sequence": seq, "transition": "overall (lift 15 s)",
+                     "successes": k, "attempts": n, "rate": k / n, "ci": wilson(k, n)})  # fmt: skip
+    table = pd.DataFrame(rows)
+    lines = [
+        "# BoxLift-v0: Fig. 4 (issue 11; the paper's Section IV-B)",
+        "",
+        "Success per transition (of the attempts: a sequence stops at its first failure) and "
+        "overall (the box held lifted 15 s), 95 % Wilson intervals; random box poses.",
+        "",
+        "| library | sequence | transition | ours | 95 % CI | paper |",
+        "|---|---|---|---|---|---|",
+    ]
+    for _, r in table.iterrows():
+        paper = PAPER_LIFTS[r.variant] if r.transition.startswith("overall") else ""
+        lo, hi = r.ci
+        lines.append(
+            f"| {LABELS[r.variant]} | {r.sequence} | {r.transition} | {r.successes}/{r.attempts}"
+            f" ({100 * r.rate:.0f} %) | {100 * lo:.0f}-{100 * hi:.0f} % | {paper} |"
+        )
+    lines += ["", "Both sequences together:", ""]
+    for variant, g in df.groupby("variant", sort=False):
+        k, n = int(g.lifted.sum()), len(g)
+        lo, hi = wilson(k, n)
+        paper = PAPER_LIFTS[variant]
+        agree = _agrees(variant, lo, hi)
+        lines.append(f"- {LABELS[variant]}: {k}/{n} lifts ({100 * k / n:.0f} %, CI "
+                     f"{100 * lo:.0f}-{100 * hi:.0f} %); paper {paper}: {agree}")  # fmt: skip
+    return "\n".join(lines) + "\n", table
+
+
+def _agrees(variant: str, lo: float, hi: float) -> str:
+    if variant == "imitation":
+        return "agrees (38 % inside our CI)" if lo <= 0.38 <= hi else "DISAGREES (38 % outside)"
+    return "agrees (CI reaches above 90 %)" if hi > 0.90 else "DISAGREES (CI below 90 %)"
+
+
+def _plot(path: str, table: pd.DataFrame) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+    variants = list(dict.fromkeys(table.variant))
+    for ax, seq in zip(axes, SEQUENCES, strict=True):
+        sub = table[table.sequence == seq]
+        labels = list(dict.fromkeys(sub.transition))
+        x = np.arange(len(labels))
+        for i, v in enumerate(variants):
+            r = sub[sub.variant == v].set_index("transition").reindex(labels)
+            lo = np.array([c[0] for c in r.ci])
+            hi = np.array([c[1] for c in r.ci])
+            ax.bar(x + (i - 1) * 0.27, r.rate, 0.27, label=LABELS[v],
+                   yerr=[r.rate - lo, hi - r.rate], capsize=3)  # fmt: skip
+        ax.set_xticks(x, [t.replace(" (lift 15 s)", "") for t in labels])
+        ax.set_title(f"sequence {seq}")
+        ax.set_ylim(0, 1.05)
+    axes[0].set_ylabel("success rate (95 % Wilson CI)")
+    axes[0].legend(fontsize=8, loc="lower left")
+    fig.suptitle("BoxLift-v0, Fig. 4: DMP libraries (paper: imitation 38 % lifts, REPS > 90 %)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="results/boxlift_fig4")
+    parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=VARIANTS)
+    parser.add_argument("--executions", type=int, default=25, help="per sequence and variant")
+    parser.add_argument("--sequences", nargs="+", default=list(SEQUENCES), choices=SEQUENCES)
+    parser.add_argument("--starts", type=int, default=5, help="REPS start states")
+    parser.add_argument("--relearn", action="store_true", help="ignore cached libraries")
+    parser.add_argument("--learn-only", action="store_true", help="learn, do not execute")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = parser.parse_args()
+    t0 = time.perf_counter()
+    os.makedirs(args.out, exist_ok=True)
+    seeds = [EXECUTION_SEED + i for i in range(args.executions)]
+    for variant in args.variants:
+        lib = library(variant, args.out, args.starts, args.relearn, args.quiet)
+        if args.learn_only:
+            continue
+        for seq in args.sequences:
+            rows = [{"variant": variant, "sequence": seq, **execute(lib, SEQUENCES[seq], s)}
+                    for s in progress(seeds, desc=f"{variant} {seq}", unit="run",
+                                      quiet=args.quiet)]  # fmt: skip
+            atomic_write_text(os.path.join(args.out, f"executions_{variant}_{seq}.csv"),
+                              pd.DataFrame(rows).to_csv(index=False))  # fmt: skip
+    parts = [os.path.join(args.out, f"executions_{v}_{q}.csv") for v in VARIANTS for q in SEQUENCES]
+    done = [pd.read_csv(p) for p in parts if os.path.exists(p)]
+    if not done:
+        return
+    df = pd.concat(done, ignore_index=True)
+    text, table = _summary(df)
+    atomic_write_text(os.path.join(args.out, "summary.md"), text)
+    _plot(os.path.join(args.out, "fig4.png"), table)
+    write_meta(args.out, seeds=[*range(START_SEED, START_SEED + args.starts), *seeds],
+               wall_time_s=time.perf_counter() - t0,
+               extra={"env_id": ENV_ID, "variants_in_summary": sorted(set(df.variant)),
+                      "reps": {"epsilon": 0.5, "goal": [GOAL_UPDATES, GOAL_EPISODES],
+                               "weights": [WEIGHT_UPDATES, WEIGHT_EPISODES]},
+                      **vars(args)})  # fmt: skip
+    print(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,279 @@
+"""Sequencing the library on the box lift: NPDP high-level policies for "lift" and "move-left".
+
+Paper: *Towards Learning Hierarchical Skills for Multi-Phase Manipulation Tasks*, Sections
+III-C and IV-C: two task motor primitives join the library ("moving both hands to the left
+10 cm and raising both hands by 10 cm"; executable from any phase, they end the trial, an
+absorbing state); the high-level policy comes from NPDP policy iteration
+(``baselines.sequencing.NPDP``) with the kernel on "the 3D position of the box and the positions
+of the hands relative to the box" times a delta on the phase estimate; prototypes from 20 start
+states, "every sequence of motor primitives using the maximum-likelihood state transitions"
+(137 in the paper); the next-state distributions psi_i from samples of the (stochastic)
+multi-phase model, so the DMPs' failure rates enter. Tasks: "lift", "a reward for the final
+height of the box and a penalty for the left-right deviation of the box from the center",
+gamma = 0.99; "move-left", "a reward for quickly moving the box to the left, and a penalty for
+the height of the box", gamma = 0.95. Paper (20 trials each, box left or right of centre): lift
+succeeds 20/20, left hand first when the box is left (10/10), right hand first in 9 of 10 when
+it is right; move-left: "in all of the trials, the robot placed its right hand on the box and
+then moved both hands to the left".
+
+Here: the library is ``boxlift_fig4``'s (``--variant``, default REPS on the stochastic model).
+Prototypes: for each start state (reset states, half with the box left of centre), the phase-1
+state and the MAP end state of every chain of transition DMPs (1->2->3->4 and 1->5->3->4):
+7 per start. For each prototype and each primitive applicable in its phase (the DMPs leaving
+it, and both task primitives) ``--samples`` stochastic model rollouts give the next kernel state
+and phase (the last sampled phase); a task primitive's reward is that of the env's task terms
+(``BoxLiftEnv``: lift ``10 h - |y|``; move-left ``10 (y' - y) - 10 max(h, 0)``, h the box's rise,
+y its left-right position, m) at its MAP end state in the prototype's phase; the DMPs earn 0.
+In ``BoxLift-v0`` (``task=`` the task), each trial starts in phase 1, runs the policy's most
+likely primitive among those applicable to the phase estimate (the model's filter over the
+last primitive's trajectory, as IV-C), and ends after a task primitive or 6 primitives.
+
+Writes ``results/boxlift_sequencing/``: ``trials.csv``, ``summary.md`` (beside the paper's),
+``sequencing.png``, ``meta.json``. Usage: ``python -m baselines.experiments.boxlift_sequencing
+[--quiet]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+
+import lfd_gym  # noqa: F401 - registers the ids
+from baselines.experiments.boxlift_fig4 import LABELS, library
+from baselines.library import POSITION_STEP, TRANSITIONS, VARIANTS, DMPLibrary, rollout_model
+from baselines.results import atomic_write_text, write_meta
+from baselines.sequencing import NPDP, Outcome
+from lfd_gym.box_teacher import min_jerk
+from lfd_gym.envs.box_lift import OBJECT_MAX_YAW, OBJECTS, TABLE_HEIGHT, TASK_GAMMA, TASK_PRIMITIVES
+from lfd_gym.progress import progress
+
+ENV_ID = "lfd_gym/BoxLift-v0"
+TASKS = ("lift", "move-left")
+PRIMITIVE_STEPS = 10  # a task primitive: 1 s (the env's default)
+MAX_PRIMITIVES = 6
+BANDWIDTH = 0.05  # m, squared-exponential length scale on the kernel's positions
+PROTOTYPE_SEED, TRIAL_SEED = 300, 400
+REST_Z = TABLE_HEIGHT + OBJECTS["box"].half_height
+
+
+def kernel_coords(states: np.ndarray) -> np.ndarray:
+    """Box position and the palms relative to it (IV-C): model states (..., 45) -> (..., 9)."""
+    s = np.asarray(states)
+    box = s[..., 0:3]
+    return np.concatenate([box, s[..., 7:10] - box, s[..., 10:13] - box], axis=-1)
+
+
+def task_actions(name: str, closure: np.ndarray) -> np.ndarray:
+    """The task primitive's env actions, as ``BoxLiftEnv.task_primitive`` (1 s, min-jerk)."""
+    s = np.array([min_jerk(k / PRIMITIVE_STEPS) for k in range(PRIMITIVE_STEPS + 1)])
+    steps = np.diff(s)[:, None] * TASK_PRIMITIVES[name][None] / POSITION_STEP
+    a = np.zeros((PRIMITIVE_STEPS, 10))
+    for h in (0, 1):
+        a[:, 5 * h : 5 * h + 3] = steps
+        a[:, 5 * h + 4] = 2.0 * closure[h] - 1.0
+    return a
+
+
+def task_reward(task: str, s0: np.ndarray, s1: np.ndarray) -> float:
+    """The env's task terms between model states (see the module doc)."""
+    h = float(s1[2] - REST_Z)
+    if task == "lift":
+        return 10.0 * h - abs(float(s1[1]))
+    return 10.0 * float(s1[1] - s0[1]) - 10.0 * max(h, 0.0)
+
+
+def _start(box_left: bool, rng: np.random.Generator) -> dict[str, Any]:
+    y = rng.uniform(0.08, 0.25) * (1 if box_left else -1)
+    pose = (float(rng.uniform(0.35, 0.75)), float(y), float(rng.uniform(-1, 1) * OBJECT_MAX_YAW))
+    return {"object_pose": pose}
+
+
+def prototypes(lib: DMPLibrary, n_starts: int, seed: int) -> list[dict[str, Any]]:
+    """Prototype states: every chain of transition DMPs from each start (MAP model)."""
+    env = gym.make(ENV_ID)
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(n_starts):
+        obs, _ = env.reset(seed=seed + i, options=_start(i % 2 == 0, rng))
+        first = (*lib.state_of(obs), 1)
+        out.append(first)
+        for chain in (((1, 2), (2, 3), (3, 4)), ((1, 5), (5, 3), (3, 4))):
+            cur = first
+            for t in chain:
+                s, tg, cl = lib._end_state(t, *cur[:3])
+                cur = (s, tg, cl, t[1])
+                out.append(cur)
+    env.close()
+    return [{"state": s, "targets": tg, "closure": cl, "phase": ph} for s, tg, cl, ph in out]
+
+
+def outcomes(lib: DMPLibrary, protos: list[dict], task: str, n_samples: int) -> list[dict]:
+    """Next-state samples and rewards of every applicable primitive of every prototype."""
+    label = {m: k for k, m in lib.names.items()}
+    rng = np.random.default_rng(0)
+    out = []
+    for p in protos:
+        s0, tg, cl, ph = p["state"], p["targets"], p["closure"], p["phase"]
+        here: dict[str, Outcome] = {}
+        for t in TRANSITIONS:
+            if t[0] != ph:
+                continue
+            acts = lib.plan(t, s0, tg, cl)
+            states, phases = rollout_model(lib.model, np.repeat(s0[None], n_samples, 0),
+                                           np.repeat(acts[None], n_samples, 0),
+                                           lib.names[ph], stochastic=True, rng=rng)  # fmt: skip
+            nxt = np.array([label[int(k)] for k in phases[:, -1]])
+            here[f"{t[0]}->{t[1]}"] = Outcome(0.0, kernel_coords(states[:, -1]), nxt,
+                                              np.zeros(n_samples, dtype=bool))  # fmt: skip
+        for name in TASK_PRIMITIVES:
+            acts = task_actions(name, cl)
+            states, _ = rollout_model(lib.model, s0[None], acts[None], lib.names[ph],
+                                      stochastic=False, rng=rng)  # fmt: skip
+            here[name] = Outcome(task_reward(task, s0, states[0, -1]),
+                                 kernel_coords(states[:, -1]), np.array([ph]),
+                                 np.ones(1, dtype=bool))  # fmt: skip
+        out.append(here)
+    return out
+
+
+def trial(lib: DMPLibrary, npdp: NPDP, task: str, seed: int, box_left: bool) -> dict[str, Any]:
+    """One trial in ``BoxLift-v0`` under the high-level policy."""
+    env = gym.make(ENV_ID, task=task)
+    rng = np.random.default_rng(seed)
+    obs, info = env.reset(seed=seed, options=_start(box_left, rng))
+    y0 = float(obs[1])
+    phase, chosen, success, done = 1, [], False, False
+    for _ in range(MAX_PRIMITIVES):
+        s, tg, cl = lib.state_of(obs)
+        allowed = [f"{a}->{b}" for a, b in TRANSITIONS if a == phase] + list(TASK_PRIMITIVES)
+        try:
+            prim = npdp.act(kernel_coords(s), phase, allowed)
+        except ValueError:
+            chosen.append("none (no prototype in this phase)")
+            break
+        chosen.append(prim)
+        if prim in TASK_PRIMITIVES:
+            acts = env.unwrapped.task_primitive(prim)
+        else:
+            a, b = (int(v) for v in prim.split("->"))
+            acts = lib.plan((a, b), s, tg, cl)
+        traj = [obs]
+        for act in acts:
+            obs, _, term, trunc, info = env.step(act.astype(np.float32))
+            traj.append(obs)
+            success = success or bool(info.get("is_success"))
+            done = term or trunc
+            if done:
+                break
+        if done or prim in TASK_PRIMITIVES:
+            break
+        states = lib.features.state(np.array(traj))
+        post = lib.model.filter(states, np.array(acts[: len(traj) - 1]))[-1]
+        phase = {m: k for k, m in lib.names.items()}[int(np.argmax(post))]
+    first = next((p for p in chosen if p in ("1->2", "1->5")), None)
+    env.close()
+    return {
+        "task": task, "seed": seed, "box_side": "left" if box_left else "right",
+        "start_y": y0, "primitives": " ".join(chosen), "success": success,
+        "first_hand": {"1->2": "right", "1->5": "left", None: "none"}[first],
+        "final_x": float(obs[0]), "final_y": float(obs[1]),
+        "final_rise_m": float(obs[2] - REST_Z), "final_phase": int(info.get("phase", 1)),
+    }  # fmt: skip
+
+
+PAPER = {
+    ("lift", "left"): "10/10 lift; left hand first 10/10",
+    ("lift", "right"): "10/10 lift; right hand first 9/10",
+    ("move-left", "left"): "right hand, then both hands left (20/20 over both sides)",
+    ("move-left", "right"): "right hand, then both hands left (20/20 over both sides)",
+}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="results/boxlift_sequencing")
+    parser.add_argument("--library-dir", default="results/boxlift_fig4")
+    parser.add_argument("--variant", default="stochastic", choices=VARIANTS)
+    parser.add_argument("--starts", type=int, default=20, help="prototype start states")
+    parser.add_argument("--samples", type=int, default=10, help="model samples per outcome")
+    parser.add_argument("--trials", type=int, default=20, help="per task (half left)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = parser.parse_args()
+    t0 = time.perf_counter()
+    os.makedirs(args.out, exist_ok=True)
+    lib = library(args.variant, args.library_dir, 5, False, args.quiet)
+    protos = prototypes(lib, args.starts, PROTOTYPE_SEED)
+    X = np.array([kernel_coords(p["state"]) for p in protos])
+    rows, policies = [], {}
+    jobs = [(task, i) for task in TASKS for i in range(args.trials)]
+    npdps: dict[str, NPDP] = {}
+    for task in TASKS:
+        outs = outcomes(lib, protos, task, args.samples)
+        npdps[task] = NPDP(X, np.array([p["phase"] for p in protos]), outs,
+                           gamma=TASK_GAMMA[task], bandwidth=BANDWIDTH).solve()  # fmt: skip
+        policies[task] = pd.Series(npdps[task].policy_).value_counts().to_dict()
+    for task, i in progress(jobs, desc="trials", unit="trial", quiet=args.quiet):
+        rows.append(trial(lib, npdps[task], task, TRIAL_SEED + i, box_left=i % 2 == 0))
+    df = pd.DataFrame(rows)
+    atomic_write_text(os.path.join(args.out, "trials.csv"), df.to_csv(index=False))
+    lines = [
+        "# BoxLift-v0: sequencing by NPDP (issue 11; the paper's Section IV-C)",
+        "",
+        f"Library: {LABELS[args.variant]}; {len(protos)} prototypes from {args.starts} start "
+        f"states (paper: 137 from 20); {args.samples} model samples per outcome.",
+        "",
+        "| task | box | trials | success | first hand (right/left/none) | primitives (most "
+        "common) | final box y (m, mean) | final rise (cm, mean) | paper |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for (task, side), g in df.groupby(["task", "box_side"], sort=False):
+        hands = g.first_hand.value_counts()
+        lines.append(
+            f"| {task} | {side} | {len(g)} | {int(g.success.sum())}/{len(g)} | "
+            f"{hands.get('right', 0)}/{hands.get('left', 0)}/{hands.get('none', 0)} | "
+            f"{g.primitives.value_counts().index[0]} | {g.final_y.mean():+.3f} | "
+            f"{100 * g.final_rise_m.mean():.1f} | {PAPER[(task, side)]} |"
+        )
+    lines += ["", "Prototype policies (primitive: prototypes): "
+              + "; ".join(f"{t}: {p}" for t, p in policies.items())]  # fmt: skip
+    text = "\n".join(lines) + "\n"
+    atomic_write_text(os.path.join(args.out, "summary.md"), text)
+    _plot(os.path.join(args.out, "sequencing.png"), df)
+    write_meta(args.out, seeds=[*range(PROTOTYPE_SEED, PROTOTYPE_SEED + args.starts),
+                                *range(TRIAL_SEED, TRIAL_SEED + args.trials)],
+               wall_time_s=time.perf_counter() - t0,
+               extra={"n_prototypes": len(protos), "policies": policies, **vars(args)})  # fmt: skip
+    print(text)
+
+
+def _plot(path: str, df: pd.DataFrame) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    for ax, task in zip(axes, TASKS, strict=True):
+        g = df[df.task == task]
+        colours = {"right": "tab:red", "left": "tab:blue", "none": "grey"}
+        for hand, gg in g.groupby("first_hand"):
+            ax.scatter(gg.start_y, gg.final_y, c=colours[hand], label=f"first hand: {hand}",
+                       marker="o" if task == "lift" else "s")  # fmt: skip
+        ax.axline((0, 0), slope=1, color="k", lw=0.5)
+        ax.set_xlabel("box y at the start (m, + left)")
+        ax.set_ylabel("box y at the end (m)")
+        ax.set_title(f"{task}: {int(g.success.sum())}/{len(g)} succeed")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()

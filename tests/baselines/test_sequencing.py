@@ -1,0 +1,64 @@
+"""NPDP policy iteration (Section III-C of the bimanual paper) on a toy chain."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from baselines.sequencing import NPDP, Outcome
+
+
+def _chain(gamma: float) -> NPDP:
+    """Prototypes at x = 0, 1, 2 (phase 0); "step" moves one right (from 2 it ends with reward
+    10), "stop" ends the trial with reward 1."""
+    X = np.array([[0.0], [1.0], [2.0]])
+    outcomes = []
+    for i in range(3):
+        nxt = np.array([[i + 1.0]])
+        last = i == 2
+        outcomes.append({
+            "stop": Outcome(1.0, nxt, np.array([0]), np.array([True])),
+            "step": Outcome(10.0 if last else 0.0, nxt, np.array([0]), np.array([last])),
+        })  # fmt: skip
+    return NPDP(X, np.zeros(3, dtype=int), outcomes, gamma=gamma, bandwidth=0.05)
+
+
+def test_policy_iteration_finds_the_delayed_reward():
+    far = _chain(0.9).solve()
+    assert far.policy_ == ["step", "step", "step"]
+    # V = 10 at x = 2, 9 at 1, 8.1 at 0 (the kernel is narrow: exact lookup)
+    np.testing.assert_allclose(far.theta_, [8.1, 9.0, 10.0], rtol=1e-6)
+    assert far.act(np.array([0.1]), 0) == "step"
+    near = _chain(0.05).solve()  # myopic: stop early, except at the end
+    assert near.policy_ == ["stop", "stop", "step"]
+    np.testing.assert_allclose(near.value(np.array([[2.0]]), np.array([0])), [10.0])
+
+
+def test_kernel_respects_the_phase_and_bad_input():
+    npdp = _chain(0.9)
+    k = npdp.kernel(np.array([[1.0], [1.0]]), np.array([0, 3]))
+    np.testing.assert_allclose(k[0], [0, 1, 0], atol=1e-12)
+    np.testing.assert_array_equal(k[1], 0.0)  # no prototype of phase 3
+    with pytest.raises(ValueError, match="gamma"):
+        NPDP(npdp.X, npdp.phases, npdp.outcomes, gamma=1.0, bandwidth=1.0)
+    with pytest.raises(ValueError, match="outcomes"):
+        NPDP(npdp.X, npdp.phases, npdp.outcomes[:2], gamma=0.5, bandwidth=1.0)
+    with pytest.raises(ValueError, match="bandwidth"):
+        NPDP(npdp.X, npdp.phases, npdp.outcomes, gamma=0.5, bandwidth=0.0)
+    with pytest.raises(ValueError, match="prototypes"):
+        NPDP(np.zeros(3), npdp.phases, npdp.outcomes, gamma=0.5, bandwidth=1.0)
+
+
+def test_task_primitives_match_the_env():
+    import gymnasium as gym
+
+    import lfd_gym  # noqa: F401
+    from baselines.experiments.boxlift_sequencing import kernel_coords, task_actions
+
+    env = gym.make("lfd_gym/BoxLift-v0")
+    env.reset(seed=0)
+    for name in ("raise", "move-left"):
+        np.testing.assert_allclose(task_actions(name, np.zeros(2)),
+                                   env.unwrapped.task_primitive(name))  # fmt: skip
+    s = np.arange(45.0)
+    np.testing.assert_allclose(kernel_coords(s), [0, 1, 2, 7, 7, 7, 10, 10, 10])
