@@ -26,7 +26,8 @@ sequence stops at its first failed transition. Rates per transition are of the a
 Writes into ``--out`` (default ``results/boxlift_fig4/``): ``library_<variant>.npz`` (learned
 once, reused unless ``--relearn``; ``boxlift_fig5`` reads them),
 ``executions_<variant>_<sequence>.csv``, ``summary.md`` (the table beside the paper's, from
-every ``executions_*.csv`` there), ``fig4.png`` and ``meta.json``.
+every ``executions_*.csv`` there; a file is extended, not rewritten, by a later run with the same
+seeds, so a run cut short resumes), ``fig4.png`` and ``meta.json``.
 
 Usage: ``python -m baselines.experiments.boxlift_fig4 [--variants imitation map stochastic]
 [--executions 25] [--quiet]``.
@@ -257,16 +258,20 @@ def main() -> None:
         if args.learn_only:
             continue
         for seq in args.sequences:
-            rows = [{"variant": variant, "sequence": seq, **execute(lib, SEQUENCES[seq], s)}
-                    for s in progress(seeds, desc=f"{variant} {seq}", unit="run",
-                                      quiet=args.quiet)]  # fmt: skip
-            atomic_write_text(os.path.join(args.out, f"executions_{variant}_{seq}.csv"),
-                              pd.DataFrame(rows).to_csv(index=False))  # fmt: skip
+            path = os.path.join(args.out, f"executions_{variant}_{seq}.csv")
+            # resume: executions already in the file (same seeds) are kept, not rerun
+            rows = pd.read_csv(path).to_dict("records") if os.path.exists(path) else []
+            todo = [s for s in seeds if s not in {r["seed"] for r in rows}]
+            for s in progress(todo, desc=f"{variant} {seq}", unit="run", quiet=args.quiet):
+                rows.append({"variant": variant, "sequence": seq,
+                             **execute(lib, SEQUENCES[seq], s)})  # fmt: skip
+                atomic_write_text(path, pd.DataFrame(rows).to_csv(index=False))
     parts = [os.path.join(args.out, f"executions_{v}_{q}.csv") for v in VARIANTS for q in SEQUENCES]
     done = [pd.read_csv(p) for p in parts if os.path.exists(p)]
     if not done:
         return
     df = pd.concat(done, ignore_index=True)
+    df = df[df.seed.isin(seeds)]
     text, table = _summary(df)
     atomic_write_text(os.path.join(args.out, "summary.md"), text)
     _plot(os.path.join(args.out, "fig4.png"), table)

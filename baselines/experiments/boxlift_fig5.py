@@ -15,7 +15,8 @@ missing) runs the sequence 1->2->3->4 on every object of ``BoxLift-v0`` but the 
 take the object's width and grasp height; a round object is approached along world y). The
 model is the box's: nothing is relearned per object.
 
-Writes ``results/boxlift_fig5/``: ``trials.csv``, ``summary.md`` (beside the paper's),
+Writes ``results/boxlift_fig5/``: ``trials.csv`` (extended by a later run, which resumes a run
+cut short), ``summary.md`` (beside the paper's),
 ``fig5.png``, ``meta.json``.
 
 Usage: ``python -m baselines.experiments.boxlift_fig5 [--variant stochastic] [--quiet]``.
@@ -64,13 +65,17 @@ def main() -> None:
     along = lib.geometry["along"]
     objects = [o for o in OBJECTS if o != "box"]
     seeds = [EXECUTION_SEED + 500 + i for i in range(args.trials)]
-    rows = []
-    jobs = [(o, s) for o in objects for s in seeds]
+    path = os.path.join(args.out, "trials.csv")
+    # resume: trials already in the file (same object and seed) are kept, not rerun
+    rows = pd.read_csv(path).to_dict("records") if os.path.exists(path) else []
+    have = {(r["object"], r["seed"]) for r in rows}
+    jobs = [(o, s) for o in objects for s in seeds if (o, s) not in have]
     for name, s in progress(jobs, desc="objects", unit="trial", quiet=args.quiet):
         lib.geometry = {**geometry(name), "along": along}
         rows.append({"object": name, **execute(lib, SEQUENCES["1-2-3-4"], s, object_name=name)})
+        atomic_write_text(path, pd.DataFrame(rows).to_csv(index=False))
     df = pd.DataFrame(rows)
-    atomic_write_text(os.path.join(args.out, "trials.csv"), df.to_csv(index=False))
+    df = df[df.seed.isin(seeds) & df.object.isin(objects)]
     lines = [
         "# BoxLift-v0: Fig. 5 (issue 11; the paper's Section IV-B)",
         "",
@@ -83,7 +88,7 @@ def main() -> None:
     for name, g in df.groupby("object", sort=False):
         fails = []
         for _, r in g.iterrows():
-            bad = [t for t in ("1->2", "2->3", "3->4") if r[t] is False]
+            bad = [t for t in ("1->2", "2->3", "3->4") if r[t] in (False, "False")]
             fails.append(bad[0] if bad else "-")
         lines.append(
             f"| {name} ({OBJECTS[name].description}) | {int(g.lifted.sum())}/{len(g)} | "

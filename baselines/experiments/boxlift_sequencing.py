@@ -28,7 +28,8 @@ In ``BoxLift-v0`` (``task=`` the task), each trial starts in phase 1, runs the p
 likely primitive among those applicable to the phase estimate (the model's filter over the
 last primitive's trajectory, as IV-C), and ends after a task primitive or 6 primitives.
 
-Writes ``results/boxlift_sequencing/``: ``trials.csv``, ``summary.md`` (beside the paper's),
+Writes ``results/boxlift_sequencing/``: ``trials.csv`` (extended by a later run, which resumes
+a run cut short), ``summary.md`` (beside the paper's),
 ``sequencing.png``, ``meta.json``. Usage: ``python -m baselines.experiments.boxlift_sequencing
 [--quiet]``.
 """
@@ -218,10 +219,16 @@ def main() -> None:
         npdps[task] = NPDP(X, np.array([p["phase"] for p in protos]), outs,
                            gamma=TASK_GAMMA[task], bandwidth=BANDWIDTH).solve()  # fmt: skip
         policies[task] = pd.Series(npdps[task].policy_).value_counts().to_dict()
+    path = os.path.join(args.out, "trials.csv")
+    # resume: trials already in the file (same task and seed) are kept, not rerun
+    rows = pd.read_csv(path).to_dict("records") if os.path.exists(path) else []
+    have = {(r["task"], r["seed"]) for r in rows}
+    jobs = [(task, i) for task, i in jobs if (task, TRIAL_SEED + i) not in have]
     for task, i in progress(jobs, desc="trials", unit="trial", quiet=args.quiet):
         rows.append(trial(lib, npdps[task], task, TRIAL_SEED + i, box_left=i % 2 == 0))
+        atomic_write_text(path, pd.DataFrame(rows).to_csv(index=False))
     df = pd.DataFrame(rows)
-    atomic_write_text(os.path.join(args.out, "trials.csv"), df.to_csv(index=False))
+    df = df[df.seed < TRIAL_SEED + args.trials]
     lines = [
         "# BoxLift-v0: sequencing by NPDP (issue 11; the paper's Section IV-C)",
         "",
