@@ -239,6 +239,30 @@ def _plot(path: str, table: pd.DataFrame) -> None:
     plt.close(fig)
 
 
+def report(out: str, seeds: list[int], args: argparse.Namespace, t0: float,
+           plot: bool = True) -> str:  # fmt: skip
+    """Summary (and plot) of every ``executions_*.csv`` in ``out``, and ``meta.json``."""
+    parts = [os.path.join(out, f"executions_{v}_{q}.csv") for v in VARIANTS for q in SEQUENCES]
+    done = [pd.read_csv(p) for p in parts if os.path.exists(p)]
+    if not done:
+        return ""
+    df = pd.concat(done, ignore_index=True)
+    df = df[df.seed.isin(seeds)]
+    text, table = _summary(df)
+    atomic_write_text(os.path.join(out, "summary.md"), text)
+    if plot:
+        _plot(os.path.join(out, "fig4.png"), table)
+    counts = {f"{v} {q}": len(g) for (v, q), g in df.groupby(["variant", "sequence"])}
+    write_meta(out, seeds=[*range(START_SEED, START_SEED + args.starts), *seeds],
+               wall_time_s=time.perf_counter() - t0,
+               extra={"env_id": ENV_ID, "executions_in_summary": counts,
+                      "reps": {"epsilon": 0.5, "goal": [GOAL_UPDATES, GOAL_EPISODES],
+                               "weights": [WEIGHT_UPDATES, WEIGHT_EPISODES]},
+                      "wall_time_note": "this run's; the executions may come from several "
+                      "resumed runs", **vars(args)})  # fmt: skip
+    return text
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="results/boxlift_fig4")
@@ -248,12 +272,14 @@ def main() -> None:
     parser.add_argument("--starts", type=int, default=5, help="REPS start states")
     parser.add_argument("--relearn", action="store_true", help="ignore cached libraries")
     parser.add_argument("--learn-only", action="store_true", help="learn, do not execute")
+    parser.add_argument("--summary-only", action="store_true",
+                        help="only the summary, plot and meta of the executions there")  # fmt: skip
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args()
     t0 = time.perf_counter()
     os.makedirs(args.out, exist_ok=True)
     seeds = [EXECUTION_SEED + i for i in range(args.executions)]
-    for variant in args.variants:
+    for variant in [] if args.summary_only else args.variants:
         lib = library(variant, args.out, args.starts, args.relearn, args.quiet)
         if args.learn_only:
             continue
@@ -266,22 +292,8 @@ def main() -> None:
                 rows.append({"variant": variant, "sequence": seq,
                              **execute(lib, SEQUENCES[seq], s)})  # fmt: skip
                 atomic_write_text(path, pd.DataFrame(rows).to_csv(index=False))
-    parts = [os.path.join(args.out, f"executions_{v}_{q}.csv") for v in VARIANTS for q in SEQUENCES]
-    done = [pd.read_csv(p) for p in parts if os.path.exists(p)]
-    if not done:
-        return
-    df = pd.concat(done, ignore_index=True)
-    df = df[df.seed.isin(seeds)]
-    text, table = _summary(df)
-    atomic_write_text(os.path.join(args.out, "summary.md"), text)
-    _plot(os.path.join(args.out, "fig4.png"), table)
-    write_meta(args.out, seeds=[*range(START_SEED, START_SEED + args.starts), *seeds],
-               wall_time_s=time.perf_counter() - t0,
-               extra={"env_id": ENV_ID, "variants_in_summary": sorted(set(df.variant)),
-                      "reps": {"epsilon": 0.5, "goal": [GOAL_UPDATES, GOAL_EPISODES],
-                               "weights": [WEIGHT_UPDATES, WEIGHT_EPISODES]},
-                      **vars(args)})  # fmt: skip
-    print(text)
+                report(args.out, seeds, args, t0, plot=False)  # the table so far
+    print(report(args.out, seeds, args, t0))
 
 
 if __name__ == "__main__":

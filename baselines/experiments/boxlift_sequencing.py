@@ -224,15 +224,33 @@ def main() -> None:
     rows = pd.read_csv(path).to_dict("records") if os.path.exists(path) else []
     have = {(r["task"], r["seed"]) for r in rows}
     jobs = [(task, i) for task, i in jobs if (task, TRIAL_SEED + i) not in have]
+
+    def report(plot: bool) -> str:
+        df = pd.DataFrame(rows)
+        df = df[df.seed < TRIAL_SEED + args.trials]
+        text = _summary(df, args, len(protos), policies)
+        atomic_write_text(os.path.join(args.out, "summary.md"), text)
+        if plot:
+            _plot(os.path.join(args.out, "sequencing.png"), df)
+        write_meta(args.out, seeds=[*range(PROTOTYPE_SEED, PROTOTYPE_SEED + args.starts),
+                                    *range(TRIAL_SEED, TRIAL_SEED + args.trials)],
+                   wall_time_s=time.perf_counter() - t0,
+                   extra={"n_prototypes": len(protos), "policies": policies,
+                          "trials_in_summary": len(df), **vars(args)})  # fmt: skip
+        return text
+
     for task, i in progress(jobs, desc="trials", unit="trial", quiet=args.quiet):
         rows.append(trial(lib, npdps[task], task, TRIAL_SEED + i, box_left=i % 2 == 0))
         atomic_write_text(path, pd.DataFrame(rows).to_csv(index=False))
-    df = pd.DataFrame(rows)
-    df = df[df.seed < TRIAL_SEED + args.trials]
+        report(plot=False)  # the table so far
+    print(report(plot=True))
+
+
+def _summary(df: pd.DataFrame, args: argparse.Namespace, n_protos: int, policies: dict) -> str:
     lines = [
         "# BoxLift-v0: sequencing by NPDP (issue 11; the paper's Section IV-C)",
         "",
-        f"Library: {LABELS[args.variant]}; {len(protos)} prototypes from {args.starts} start "
+        f"Library: {LABELS[args.variant]}; {n_protos} prototypes from {args.starts} start "
         f"states (paper: 137 from 20); {args.samples} model samples per outcome.",
         "",
         "| task | box | trials | success | first hand (right/left/none) | primitives (most "
@@ -249,14 +267,7 @@ def main() -> None:
         )
     lines += ["", "Prototype policies (primitive: prototypes): "
               + "; ".join(f"{t}: {p}" for t, p in policies.items())]  # fmt: skip
-    text = "\n".join(lines) + "\n"
-    atomic_write_text(os.path.join(args.out, "summary.md"), text)
-    _plot(os.path.join(args.out, "sequencing.png"), df)
-    write_meta(args.out, seeds=[*range(PROTOTYPE_SEED, PROTOTYPE_SEED + args.starts),
-                                *range(TRIAL_SEED, TRIAL_SEED + args.trials)],
-               wall_time_s=time.perf_counter() - t0,
-               extra={"n_prototypes": len(protos), "policies": policies, **vars(args)})  # fmt: skip
-    print(text)
+    return "\n".join(lines) + "\n"
 
 
 def _plot(path: str, df: pd.DataFrame) -> None:
