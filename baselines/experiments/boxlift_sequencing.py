@@ -204,10 +204,27 @@ def main() -> None:
     parser.add_argument("--starts", type=int, default=20, help="prototype start states")
     parser.add_argument("--samples", type=int, default=10, help="model samples per outcome")
     parser.add_argument("--trials", type=int, default=20, help="per task (half left)")
+    parser.add_argument("--summary-only", action="store_true",
+                        help="only the summary and plot of the trials in trials.csv (the "
+                        "prototype policies are not recomputed)")  # fmt: skip
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args()
     t0 = time.perf_counter()
     os.makedirs(args.out, exist_ok=True)
+    if args.summary_only:
+        df = pd.read_csv(os.path.join(args.out, "trials.csv"))
+        df = df[df.seed < TRIAL_SEED + args.trials]
+        n_protos = 7 * args.starts
+        text = _summary(df, args, n_protos, {"(not recomputed)": "see the code"})
+        atomic_write_text(os.path.join(args.out, "summary.md"), text)
+        _plot(os.path.join(args.out, "sequencing.png"), df)
+        write_meta(args.out, seeds=[*range(PROTOTYPE_SEED, PROTOTYPE_SEED + args.starts),
+                                    *range(TRIAL_SEED, TRIAL_SEED + args.trials)],
+                   wall_time_s=time.perf_counter() - t0,
+                   extra={"n_prototypes": n_protos, "trials_in_summary": len(df),
+                          **vars(args)})  # fmt: skip
+        print(text)
+        return
     lib = library(args.variant, args.library_dir, 5, False, args.quiet)
     protos = prototypes(lib, args.starts, PROTOTYPE_SEED)
     X = np.array([kernel_coords(p["state"]) for p in protos])
