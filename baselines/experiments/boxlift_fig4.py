@@ -227,7 +227,8 @@ def _plot(path: str, table: pd.DataFrame) -> None:
             lo = np.array([c[0] for c in r.ci])
             hi = np.array([c[1] for c in r.ci])
             ax.bar(x + (i - 1) * 0.27, r.rate, 0.27, label=LABELS[v],
-                   yerr=[r.rate - lo, hi - r.rate], capsize=3)  # fmt: skip
+                   yerr=[np.maximum(r.rate - lo, 0), np.maximum(hi - r.rate, 0)],
+                   capsize=3)  # fmt: skip
         ax.set_xticks(x, [t.replace(" (lift 15 s)", "") for t in labels])
         ax.set_title(f"sequence {seq}")
         ax.set_ylim(0, 1.05)
