@@ -3,6 +3,7 @@ and rl-zoo3 trains with them."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import subprocess
 import sys
@@ -96,7 +97,11 @@ def test_model_reads_the_zoo_entries(ref):
 
 @pytest.mark.slow
 def test_rl_zoo3_trains_with_our_yml(tmp_path):
-    pytest.importorskip("rl_zoo3")
+    # Not imported here: importing rl_zoo3 replaces Gymnasium's TimeLimit for the whole process
+    # (its PatchedTimeLimit never sets truncated on a terminal step), which changed other tests'
+    # episodes. It runs in a subprocess, as users run it.
+    if importlib.util.find_spec("rl_zoo3") is None:
+        pytest.skip("rl-zoo3 is not installed (pip install 'lfd-gym[zoo]')")
     cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", TASK,
            "--gym-packages", "lfd_gym", "--conf-file", "baselines/hyperparams/ppo.yml",
            "-n", "64", "--log-folder", str(tmp_path), "--seed", "0",
