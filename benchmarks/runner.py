@@ -58,6 +58,7 @@ def _continuous_yml(path: str) -> None:
     with open(os.path.join(HYPERPARAMS_DIR, "ppo.yml")) as f:
         entry = dict(yaml.safe_load(f)["continuous"])
     entry.pop("env_wrapper", None)
+    entry["monitor_kwargs"] = "dict(info_keywords=())"  # HumanoidStandup has no is_success
     with open(path, "w") as f:
         yaml.safe_dump({env_id: entry for env_id in FPS_IDS}, f)
 
