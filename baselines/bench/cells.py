@@ -77,11 +77,10 @@ def _shaped(cell: Cell, env: gym.Env, ref: dict[str, Any] | None, gamma: float) 
     ``phase-likelihood``, which fits its STARHMM on the cell's supported demonstrations
     (``n_demos`` from ``demo_seed``, as ``baselines.experiments.learning_speed`` does). A
     Gymnasium task has no supported demonstrations: its phase model is fitted on the medoid of
-    its demonstrating policy's episodes (the reference built with ``score_teacher``)."""
+    its demonstrating policy's episodes (its cached reference)."""
     from baselines.sb3 import DemoShaping
 
-    foreign = ref is not None and "score_teacher" in ref.get("info", {})
-    medoid = ref is not None and (cell.shaping != "phase-likelihood" or foreign)
+    medoid = ref is not None and (cell.shaping != "phase-likelihood" or cell.foreign)
     return DemoShaping(
         env,
         cell.shaping,
