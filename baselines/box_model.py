@@ -42,6 +42,7 @@ from reward_shaping.starhmm import STARHMM, GroupPCA
 
 __all__ = [
     "CONTACT_COLUMNS",
+    "CONTACT_GROUPS",
     "FEATURE_COLUMNS",
     "STATE_COLUMNS",
     "BoxFeatures",
@@ -70,6 +71,10 @@ STATE_COLUMNS: tuple[str, ...] = (
 )  # fmt: skip
 #: State columns of the contact features (modelled absolutely, Section IV-A).
 CONTACT_COLUMNS: tuple[int, ...] = tuple(range(13, 26))
+#: The contact columns (0-12 of ``CONTACT_COLUMNS``) of each pair of objects in contact: right
+#: hand-object (thumb..little, palm), left hand-object, object-table (the paper's contact
+#: distribution kernels compare the contacts of each pair; Section II-C).
+CONTACT_GROUPS: tuple[tuple[int, ...], ...] = (tuple(range(0, 6)), tuple(range(6, 12)), (12,))
 #: State columns that form the features phi(s) of termination and initiation.
 FEATURE_COLUMNS: tuple[int, ...] = tuple(range(13, 45))
 #: Palm position columns of the state (right x, y, z, left x, y, z).
@@ -131,6 +136,7 @@ def fit_box_model(
     criterion: str = "similarity",
     phase_range: tuple[int, int] = (2, 8),
     max_iter: int = 100,
+    kernel: str = "contact",
 ) -> tuple[STARHMM, BoxFeatures]:
     """Fit the paper's STARHMM on box-lift demonstrations (Sections II-C, IV-A).
 
@@ -143,6 +149,13 @@ def fit_box_model(
         ``kappa``; ``None``: chosen by ``criterion`` over ``phase_range``.
     seed, criterion, phase_range, max_iter
         Passed to ``STARHMM``.
+    kernel : {"contact", "rbf"}, default "contact"
+        Similarity of the initial spectral clustering: ``"contact"``, the paper's contact
+        distribution kernel (``reward_shaping.starhmm.contact_affinity``) on the three pairs of
+        objects in contact (right hand-object, left hand-object, object-table,
+        ``CONTACT_GROUPS``); ``"rbf"``, an RBF kernel on the standardised contact features
+        (what this package used before: on the two demonstrations its criterion picks 2
+        phases, the contact kernel's picks the paper's 5; ``results/boxlift_phases``).
 
     Returns
     -------
@@ -150,6 +163,8 @@ def fit_box_model(
         The fitted model (its ``feature_fn`` is :meth:`BoxFeatures.features`) and the feature
         pipeline that maps observations to its states.
     """
+    if kernel not in ("contact", "rbf"):
+        raise ValueError(f"kernel must be 'contact' or 'rbf', got {kernel!r}")
     obs = _check_observations(observations)
     acts = [np.asarray(a, dtype=np.float64) for a in actions]
     if len(acts) != len(obs) or any(
@@ -166,6 +181,7 @@ def fit_box_model(
         absolute=CONTACT_COLUMNS,
         feature_fn=BoxFeatures.features,
         cluster_dims=range(len(CONTACT_COLUMNS)),
+        contact_groups=CONTACT_GROUPS if kernel == "contact" else None,
         max_iter=max_iter,
     ).fit(states, acts)
     return model, feats

@@ -37,9 +37,12 @@ they are cited here by section and by what they say:
   phases is "the clustering with the highest intra-cluster and lowest inter-cluster
   similarities" (read here as the mean over clusters of "mean similarity within the cluster minus
   the largest mean similarity to another cluster", see :func:`similarity_score`); the clusters
-  give the initial dynamics, termination (label changes) and initiation (labels). The paper's
-  contact distribution kernels need object point clouds; here the similarity is an RBF kernel on
-  the standardised features (median heuristic bandwidth). BIC over fitted models is an option.
+  give the initial dynamics, termination (label changes) and initiation (labels). The
+  similarity is either the paper's "contact distribution kernels" in the form the features
+  allow (``contact_groups``, :func:`contact_affinity`: one kernel per pair of objects in
+  contact, e.g. right hand-object, left hand-object, object-table, on the set of parts in
+  contact, multiplied), or, without groups, an RBF kernel on the standardised features (median
+  heuristic bandwidth). BIC over fitted models is an option.
 
 What is hand-written here and why: the model and its EM (no public STARHMM exists), and the
 message recursions (numba, :mod:`reward_shaping._starhmm_kernels`), since an HMM library cannot
@@ -78,6 +81,7 @@ __all__ = [
     "STARHMM",
     "GroupPCA",
     "OnlineFilter",
+    "contact_affinity",
     "similarity_score",
 ]
 
@@ -208,6 +212,46 @@ def similarity_score(affinity: np.ndarray, labels: np.ndarray) -> float:
     return float(np.mean(intra - inter.max(axis=1)))
 
 
+def contact_affinity(contacts: np.ndarray, groups: Sequence[Sequence[int]]) -> np.ndarray:
+    """Contact distribution kernel between samples (Section II-C, initialisation).
+
+    The paper compares the distributions of contact points between each pair of objects (hands
+    and object, object and table; its ref. [24]) on point-cloud models. The features here say
+    which parts touch (a finger, a palm, the table within 1 cm), so each part stands for the
+    contact points on it, and parts are far apart against the kernel's bandwidth (orthogonal).
+    Per group ``g`` (one pair of objects) with parts in contact ``c`` and ``c'``::
+
+        k_g = <c, c'> / (|c| |c'|)   both in contact (the normalised set kernel)
+              1                     neither in contact
+              0                     only one in contact
+
+    and the affinity is the product over the groups: samples are similar when every pair of
+    objects touches (or not) alike, and samples of different contact states have affinity 0.
+
+    Parameters
+    ----------
+    contacts : array, shape (n, d)
+        Contact features; a value > 0.5 is "in contact".
+    groups : sequence of sequences of int
+        Columns of ``contacts`` per pair of objects.
+
+    Returns
+    -------
+    array, shape (n, n)
+        Symmetric, in [0, 1], 1 on the diagonal.
+    """
+    c = np.asarray(contacts, dtype=np.float64) > 0.5
+    affinity = np.ones((len(c), len(c)))
+    for g in groups:
+        x = c[:, list(g)].astype(np.float64)
+        norm = np.sqrt(x.sum(axis=1))
+        denom = np.outer(norm, norm)
+        k = np.divide(x @ x.T, denom, out=np.zeros_like(denom), where=denom > 0)
+        k[(norm[:, None] == 0) & (norm[None, :] == 0)] = 1.0
+        affinity *= k
+    return affinity
+
+
 # ---- the model --------------------------------------------------------------------------------
 @dataclass
 class _Data:
@@ -262,6 +306,10 @@ class STARHMM:
     cluster_dims : sequence of int or None, default None
         Feature columns the spectral clustering uses (the paper: the contact features); ``None``
         uses every feature.
+    contact_groups : sequence of sequences of int, or None, default None
+        The clustering columns (indices into ``cluster_dims``' selection) of each pair of
+        objects in contact: the similarity is then :func:`contact_affinity`, the paper's
+        contact distribution kernel; ``None``: an RBF kernel on the standardised features.
 
     Attributes
     ----------
@@ -311,6 +359,7 @@ class STARHMM:
         tol: float = 1e-5,
         init_samples: int = 1000,
         cluster_dims: Sequence[int] | None = None,
+        contact_groups: Sequence[Sequence[int]] | None = None,
     ) -> None:
         if n_phases is not None and (
             isinstance(n_phases, bool) or int(n_phases) != n_phases or n_phases < 1
@@ -345,6 +394,15 @@ class STARHMM:
         self.cluster_dims = None if cluster_dims is None else tuple(int(i) for i in cluster_dims)
         if self.cluster_dims is not None and not self.cluster_dims:
             raise ValueError("cluster_dims must name at least one feature column, or be None")
+        self.contact_groups = None
+        if contact_groups is not None:
+            groups = [tuple(int(i) for i in g) for g in contact_groups]
+            if not groups or not all(groups):
+                raise ValueError(
+                    "contact_groups must be non-empty sequences of clustering columns, or None, "
+                    f"got {contact_groups!r}"
+                )
+            self.contact_groups = tuple(groups)
         self.rng = np.random.default_rng(self.seed)
         self.history_: list[float] = []
         self.criterion_scores_: dict[int, float] = {}
@@ -638,16 +696,32 @@ class STARHMM:
         stride = max(1, math.ceil(n / self.init_samples))
         sub = np.arange(0, n, stride)
         Xs = X[sub]
-        d2 = euclidean_distances(Xs, squared=True)
-        positive = d2[d2 > 0]
-        if positive.size == 0:  # all samples identical: every clustering is as good
-            affinity = np.ones_like(d2)
+        if self.contact_groups is not None:
+            d = Xs.shape[1]
+            if not all(-d <= i < d for g in self.contact_groups for i in g):
+                raise ValueError(
+                    f"contact_groups {self.contact_groups} must index the {d} clustering columns"
+                )
+            cols = list(range(data.phi.shape[1] - 1))
+            if self.cluster_dims is not None:
+                cols = [cols[i] for i in self.cluster_dims]
+            raw = Xs * self.feature_scale_[cols] + self.feature_mean_[cols]
+            affinity = contact_affinity(raw, self.contact_groups)
         else:
-            affinity = np.exp(-d2 / np.median(positive))
+            d2 = euclidean_distances(Xs, squared=True)
+            positive = d2[d2 > 0]
+            if positive.size == 0:  # all samples identical: every clustering is as good
+                affinity = np.ones_like(d2)
+            else:
+                affinity = np.exp(-d2 / np.median(positive))
         n_comp = min(max(candidates), len(sub) - 1)
-        emb = spectral_embedding(
-            affinity, n_components=max(n_comp, 1), drop_first=False, random_state=self.seed
-        )
+        with warnings.catch_warnings():
+            # The contact kernel gives 0 between different contact states: a graph of several
+            # components, which is what the clustering should find (sklearn warns about it).
+            warnings.filterwarnings("ignore", "Graph is not fully connected", UserWarning)
+            emb = spectral_embedding(
+                affinity, n_components=max(n_comp, 1), drop_first=False, random_state=self.seed
+            )
         out = {}
         for k in candidates:
             if k == 1:
@@ -1052,6 +1126,9 @@ class STARHMM:
             "tol": self.tol,
             "init_samples": self.init_samples,
             "cluster_dims": None if self.cluster_dims is None else list(self.cluster_dims),
+            "contact_groups": None
+            if self.contact_groups is None
+            else [list(g) for g in self.contact_groups],
             "dims": [self.d_s_, self.d_a_, self.d_phi_],
             "converged_": bool(getattr(self, "converged_", False)),
             "n_iter_": int(getattr(self, "n_iter_", 0)),

@@ -91,14 +91,25 @@ def geometry(name: str = "box") -> dict[str, float]:
             "round": o.shape != "box"}  # fmt: skip
 
 
+#: Similarity of the model's initial clustering (see :func:`base_library`).
+MODEL_KERNEL = "rbf"
+
+
 def base_library(seed: int = 0, object_name: str = "box") -> DMPLibrary:
-    """Model and imitation library from the paper's two demonstrations (kappa = 5)."""
+    """Model and imitation library from the paper's two demonstrations (kappa = 5).
+
+    The model's initial clustering uses the RBF kernel (``MODEL_KERNEL``): the committed Fig. 4,
+    Fig. 5 and sequencing results were made with it, before the contact distribution kernel
+    became ``fit_box_model``'s default (which, with kappa = 5, gives a different model of
+    higher likelihood; ``results/boxlift_phases``). Rerunning them with ``"contact"`` is open.
+    """
     d = demonstrations(1, hold_time=3.0)
     demos = d["right-first"] + d["left-first"]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # EM convergence notes; recorded by boxlift_phases
         model, feats = fit_box_model([x.observations for x in demos],
-                                     [x.actions for x in demos], n_phases=5, seed=seed)  # fmt: skip
+                                     [x.actions for x in demos], n_phases=5, seed=seed,
+                                     kernel=MODEL_KERNEL)  # fmt: skip
     return DMPLibrary(model, feats, demos, KINDS, geometry(object_name), seed=seed).imitate()
 
 

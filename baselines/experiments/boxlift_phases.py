@@ -9,7 +9,10 @@ A STARHMM (``baselines.box_model.fit_box_model``: the paper's state, features an
 is fitted on ``n`` right-first and ``n`` left-first demonstrations of ``BoxLift-v0``
 (``n`` = 1, the paper's two demonstrations; 5 and 10 as robustness rows), once with kappa chosen
 by the model's criterion (the paper's similarity criterion; BIC as the option, for ``n`` <= 5),
-once with kappa = 5 given. The Viterbi phases of the demonstrations are matched one-to-one to
+once with kappa = 5 given, each with the initial clustering's two similarities
+(``fit_box_model(kernel=...)``): the paper's contact distribution kernel (the default) and an
+RBF kernel on the standardised contact features (this package's earlier reading). The
+Viterbi phases of the demonstrations are matched one-to-one to
 the env's contact phases ``info["phase"]`` (Hungarian, ``scipy.optimize.linear_sum_assignment``)
 and the frame accuracy is the share of transitions whose matched phase is the true one.
 
@@ -54,7 +57,11 @@ def demonstrations(n: int, hold_time: float, quiet: bool = True) -> dict[str, li
 
 
 def recover(
-    demos: list[Any], n_phases: int | None, criterion: str, seed: int = 0
+    demos: list[Any],
+    n_phases: int | None,
+    criterion: str,
+    seed: int = 0,
+    kernel: str = "contact",
 ) -> dict[str, Any]:
     """Fit on ``demos`` and score the Viterbi phases against ``info["phase"]``.
 
@@ -71,7 +78,9 @@ def recover(
     t0 = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        model, feats = fit_box_model(obs, acts, n_phases=n_phases, criterion=criterion, seed=seed)
+        model, feats = fit_box_model(
+            obs, acts, n_phases=n_phases, criterion=criterion, seed=seed, kernel=kernel
+        )
     fit_s = time.perf_counter() - t0
     pred = model.predict([feats.state(o) for o in obs], acts)
     truth = [phases_of(o)[1:] for o in obs]  # the phase after each transition's step
@@ -105,8 +114,8 @@ def _plot(path: str, result: dict[str, Any], dt: float) -> None:
         ax.set_ylabel(f"{name}\nphase")
     axes[0].legend(loc="upper left", fontsize=8)
     axes[0].set_title(
-        "BoxLift-v0, two demonstrations, kappa = 5: frame accuracy "
-        f"{100 * result['accuracy']:.1f} %"
+        f"two demonstrations, kappa chosen = {result['n_phases']} (contact kernel): "
+        f"frame accuracy {100 * result['accuracy']:.1f} %"
     )
     axes[1].set_xlabel("time (s)")
     fig.tight_layout()
@@ -116,8 +125,9 @@ def _plot(path: str, result: dict[str, Any], dt: float) -> None:
 
 def _summary(df: pd.DataFrame, hold_time: float) -> str:
     two = df[df.demos_each == 1]
-    chosen = two[two.kappa == "criterion: similarity"].iloc[0]
-    given = two[two.kappa == "given: 5"].iloc[0]
+    chosen = two[(two.kappa == "criterion: similarity") & (two.kernel == "contact")].iloc[0]
+    given = two[(two.kappa == "given: 5") & (two.kernel == "contact")].iloc[0]
+    rbf = two[(two.kappa == "criterion: similarity") & (two.kernel == "rbf")].iloc[0]
     lines = [
         "# BoxLift-v0: phase recovery (issue 11, the paper's Section IV-A, Fig. 3)",
         "",
@@ -125,13 +135,14 @@ def _summary(df: pd.DataFrame, hold_time: float) -> str:
         "accuracy = transitions whose Viterbi phase, matched one-to-one to the contact phases "
         "(Hungarian), is `info['phase']`.",
         "",
-        "| demonstrations | kappa | phases | frame accuracy | EM fit (s) | paper |",
-        "|---|---|---|---|---|---|",
+        "| demonstrations | kappa | clustering kernel | phases | frame accuracy | EM fit (s) "
+        "| paper |",
+        "|---|---|---|---|---|---|---|",
     ]
     for _, r in df.iterrows():
         paper = "5 phases (two demonstrations)" if r.demos_each == 1 else ""
         lines.append(
-            f"| {r.demos_each} + {r.demos_each} | {r.kappa} | {r.n_phases} | "
+            f"| {r.demos_each} + {r.demos_each} | {r.kappa} | {r.kernel} | {r.n_phases} | "
             f"{100 * r.accuracy:.1f} % | {r.fit_s:.1f} | {paper} |"
         )
     if chosen.n_phases == 5 and chosen.accuracy >= 0.9:
@@ -147,13 +158,21 @@ def _summary(df: pd.DataFrame, hold_time: float) -> str:
     )
     lines += [
         "",
-        f"- The paper's similarity criterion on the two demonstrations {verdict} "
-        f"(frame accuracy {100 * chosen.accuracy:.1f} %); with kappa = 5 given the accuracy is "
-        f"{100 * given.accuracy:.1f} % (issue 11 requires 5 phases and >= 90 %: "
-        f"{met}).",
-        f"- Similarity scores per kappa (two demonstrations): {chosen.criterion_scores}.",
-        "- The similarity criterion is computed on an RBF kernel of the contact features "
-        "(`STARHMM` docstring), not the paper's contact distribution kernels on point clouds.",
+        f"- The paper's similarity criterion with its contact distribution kernel on the two "
+        f"demonstrations {verdict} (frame accuracy {100 * chosen.accuracy:.1f} %); with kappa = "
+        f"5 given the accuracy is {100 * given.accuracy:.1f} % (issue 11 requires 5 phases and "
+        f">= 90 %: {met}).",
+        f"- Similarity scores per kappa (two demonstrations, contact kernel): "
+        f"{chosen.criterion_scores}.",
+        f"- With an RBF kernel on the standardised contact features instead, the same criterion "
+        f"picks {rbf.n_phases} (frame accuracy {100 * rbf.accuracy:.1f} %; scores "
+        f"{rbf.criterion_scores}): a smooth kernel makes phases that differ in one contact "
+        "(3 and 4: the table) similar, so merging them costs the criterion little.",
+        "- The contact kernel (`reward_shaping.starhmm.contact_affinity`) is the paper's "
+        "contact distribution kernel in the form the features allow: per pair of objects "
+        "(right hand-box, left hand-box, box-table) a normalised set kernel on the parts in "
+        "contact (fingers, palm, table within 1 cm), multiplied; the paper computed it on "
+        "object point clouds.",
     ]
     return "\n".join(lines) + "\n"
 
@@ -173,17 +192,20 @@ def main() -> None:
     t0 = time.perf_counter()
     os.makedirs(args.out, exist_ok=True)
     all_demos = demonstrations(max(args.sizes), args.hold_time, quiet=args.quiet)
-    jobs = [(n, k, c) for n in args.sizes
-            for k, c in ((None, "similarity"), (None, "bic"), (5, "similarity"))
+    jobs = [(n, k, c, kern) for n in args.sizes
+            for k, c, kern in ((None, "similarity", "contact"), (None, "similarity", "rbf"),
+                               (None, "bic", "contact"), (5, "similarity", "contact"),
+                               (5, "similarity", "rbf"))
             if not (c == "bic" and n > args.bic_max)]  # fmt: skip
     rows, plot_result = [], None
-    for n, k, crit in progress(jobs, desc="STARHMM fits", unit="fit", quiet=args.quiet):
+    for n, k, crit, kern in progress(jobs, desc="STARHMM fits", unit="fit", quiet=args.quiet):
         demos = all_demos["right-first"][:n] + all_demos["left-first"][:n]
-        r = recover(demos, k, crit, seed=args.seed)
-        if n == 1 and k == 5:
+        r = recover(demos, k, crit, seed=args.seed, kernel=kern)
+        if n == 1 and k is None and crit == "similarity" and kern == "contact":
             plot_result = r
         rows.append({
             "demos_each": n, "kappa": f"criterion: {crit}" if k is None else f"given: {k}",
+            "kernel": kern,
             "n_phases": r["n_phases"], "accuracy": r["accuracy"], "fit_s": r["fit_s"],
             "mapping": " ".join(f"{a}->{b}" for a, b in sorted(r["mapping"].items())),
             "criterion_scores": {int(a): round(float(b), 3)

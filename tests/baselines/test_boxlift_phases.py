@@ -27,6 +27,19 @@ def test_five_phases_recovered_from_two_demonstrations(two_demos):
         assert (pred == hand).sum() > 5 * (pred == other).sum()
 
 
+def test_the_contact_kernel_criterion_chooses_the_papers_five_phases(two_demos):
+    # issue 11: kappa chosen by the paper's intra/inter-cluster criterion on its contact
+    # distribution kernel, from the two demonstrations alone
+    r = recover(two_demos, None, "similarity", kernel="contact")
+    assert r["n_phases"] == 5
+    assert max(r["criterion_scores"], key=r["criterion_scores"].get) == 5
+    assert sorted(r["mapping"].values()) == [1, 2, 3, 4, 5]
+    assert r["accuracy"] >= 0.90
+    # the RBF reading of the same criterion merges phases (the committed table says so)
+    rbf = recover(two_demos, None, "similarity", kernel="rbf")
+    assert rbf["n_phases"] < 5 and rbf["accuracy"] < r["accuracy"]
+
+
 def test_state_layout(two_demos):
     obs = two_demos[0].observations
     feats = BoxFeatures().fit([d.observations for d in two_demos])
@@ -46,5 +59,7 @@ def test_match_phases_and_bad_input():
         fit_box_model([np.zeros((5, 120))], [np.zeros((4, 10))])
     with pytest.raises(ValueError, match="actions"):
         fit_box_model([np.zeros((5, 121))], [np.zeros((5, 10))])
+    with pytest.raises(ValueError, match="kernel"):
+        fit_box_model([np.zeros((5, 121))], [np.zeros((4, 10))], kernel="cosine")
     with pytest.raises(RuntimeError, match="not fitted"):
         BoxFeatures().state(np.zeros((3, 121)))

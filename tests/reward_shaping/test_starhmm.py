@@ -10,7 +10,7 @@ from scipy.optimize import linear_sum_assignment
 from scipy.special import expit, softmax
 
 import reward_shaping.starhmm
-from reward_shaping.starhmm import STARHMM, GroupPCA, similarity_score
+from reward_shaping.starhmm import STARHMM, GroupPCA, contact_affinity, similarity_score
 
 # --- a known 3-phase model: move along x, then along y, then settle towards (2, 2) ------------
 # Features are the states themselves (x, y). Initiation logits (rows: phase; columns: x, y, bias)
@@ -176,6 +176,38 @@ def test_clustering_on_chosen_feature_columns():
         np.concatenate(phases), np.concatenate(model.predict(states, actions, features))
     )
     assert acc >= 0.95
+
+
+def test_contact_affinity_is_the_product_of_per_pair_set_kernels():
+    # two groups (hand: 3 parts, table: 1); rows: no contact, one finger, two fingers,
+    # one finger + table
+    c = np.array([[0, 0, 0, 0], [1, 0, 0, 0], [1, 1, 0, 0], [1, 0, 0, 1]], dtype=float)
+    aff = contact_affinity(c, [(0, 1, 2), (3,)])
+    np.testing.assert_allclose(np.diag(aff), 1.0)
+    np.testing.assert_allclose(aff, aff.T)
+    assert aff[0, 1] == 0.0  # only one touches
+    assert aff[1, 2] == pytest.approx(1 / np.sqrt(2))  # <c, c'> / (|c| |c'|)
+    assert aff[1, 3] == 0.0  # the table differs: the product is 0
+    assert aff[2, 3] == 0.0
+
+
+def test_contact_groups_choose_the_contact_states_as_phases(tmp_path):
+    # samples in three contact states (a different finger, then the table as well): the
+    # contact kernel gives 0 between states, so the criterion finds exactly three
+    states, actions, phases = sampled(n_traj=3, seed=2)
+    contact = {0: [1, 0, 0], 1: [0, 1, 0], 2: [0, 1, 1]}
+    # one row per state: the state after transition t is in phases[t]; the first as the second
+    features = [np.array([contact[int(p)] for p in np.r_[ph[0], ph]], dtype=float) for ph in phases]
+    model = STARHMM(seed=0, phase_range=(2, 6), contact_groups=[(0, 1), (2,)])
+    model.fit(states, actions, features)
+    assert model.n_phases_ == 3
+    assert max(model.criterion_scores_, key=model.criterion_scores_.get) == 3
+    loaded = STARHMM.load(model.save(tmp_path / "contact"))
+    assert loaded.contact_groups == ((0, 1), (2,))
+    with pytest.raises(ValueError, match="contact_groups"):
+        STARHMM(seed=0, contact_groups=[()])
+    with pytest.raises(ValueError, match="contact_groups"):
+        STARHMM(2, seed=0, contact_groups=[(0, 7)]).fit(states, actions, features)
 
 
 def test_similarity_score_prefers_the_true_clusters():
