@@ -25,10 +25,14 @@ Example
 >>> import gymnasium as gym
 >>> import lfd_gym
 >>> from lfd_gym.wrappers import PadSensorTrace, unpad_traces
->>> envs = gym.make_vec("lfd_gym/Walk-v0", 4, wrappers=[PadSensorTrace])
+>>> envs = gym.make_vec("lfd_gym/Walk-v0", 4)  # the registered vector entry point pads
 >>> _, info = envs.reset(seed=0)
 >>> [t.shape for t in unpad_traces(info)]
 [(1, 7), (1, 7), (1, 7), (1, 7)]
+>>> envs = gym.make_vec("lfd_gym/Walk-v0", 2, vectorization_mode="sync",
+...                     wrappers=[PadSensorTrace])  # explicit mode: pad with the wrapper
+>>> [t.shape for t in unpad_traces(envs.reset(seed=0)[1])]
+[(1, 7), (1, 7)]
 """
 
 from __future__ import annotations

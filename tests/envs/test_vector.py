@@ -122,9 +122,12 @@ def test_every_id_has_the_padded_vector_entry_point_by_name():
         load_env_creator("lfd_gym.vector:Nothing_v0")
 
 
-def test_module_doctest():
+def test_module_doctests():
     import doctest
 
     import lfd_gym.vector
+    import lfd_gym.wrappers
 
-    assert doctest.testmod(lfd_gym.vector).failed == 0
+    for module in (lfd_gym.vector, lfd_gym.wrappers):
+        result = doctest.testmod(module)
+        assert result.attempted > 0 and result.failed == 0, module.__name__
