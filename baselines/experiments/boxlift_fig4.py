@@ -91,17 +91,21 @@ def geometry(name: str = "box") -> dict[str, float]:
             "round": o.shape != "box"}  # fmt: skip
 
 
-#: Similarity of the model's initial clustering (see :func:`base_library`).
+#: Similarity of the model's initial clustering by default (see :func:`base_library`).
 MODEL_KERNEL = "rbf"
+KERNEL_LABELS = {
+    "contact": "contact distribution kernel (the paper's; its criterion picks kappa = 5)",
+    "rbf": "RBF kernel on the contact features (this package's first reading)",
+}
 
 
-def base_library(seed: int = 0, object_name: str = "box") -> DMPLibrary:
+def base_library(seed: int = 0, object_name: str = "box", kernel: str = MODEL_KERNEL) -> DMPLibrary:
     """Model and imitation library from the paper's two demonstrations (kappa = 5).
 
-    The model's initial clustering uses the RBF kernel (``MODEL_KERNEL``): the committed Fig. 4,
-    Fig. 5 and sequencing results were made with it, before the contact distribution kernel
-    became ``fit_box_model``'s default (which, with kappa = 5, gives a different model of
-    higher likelihood; ``results/boxlift_phases``). Rerunning them with ``"contact"`` is open.
+    ``kernel`` is the similarity of the model's initial clustering (``fit_box_model``).
+    ``MODEL_KERNEL`` (RBF) made the committed Fig. 4, Fig. 5 and sequencing results, before the
+    contact distribution kernel became ``fit_box_model``'s default (which, with kappa = 5,
+    gives a different model of higher likelihood; ``results/boxlift_phases``).
     """
     d = demonstrations(1, hold_time=3.0)
     demos = d["right-first"] + d["left-first"]
@@ -109,7 +113,7 @@ def base_library(seed: int = 0, object_name: str = "box") -> DMPLibrary:
         warnings.simplefilter("ignore")  # EM convergence notes; recorded by boxlift_phases
         model, feats = fit_box_model([x.observations for x in demos],
                                      [x.actions for x in demos], n_phases=5, seed=seed,
-                                     kernel=MODEL_KERNEL)  # fmt: skip
+                                     kernel=kernel)  # fmt: skip
     return DMPLibrary(model, feats, demos, KINDS, geometry(object_name), seed=seed).imitate()
 
 
@@ -121,9 +125,16 @@ def start_states(lib: DMPLibrary, n: int) -> list[tuple[np.ndarray, np.ndarray, 
     return out
 
 
-def library(variant: str, out: str, n_starts: int, relearn: bool, quiet: bool) -> DMPLibrary:
+def library(
+    variant: str,
+    out: str,
+    n_starts: int,
+    relearn: bool,
+    quiet: bool,
+    kernel: str = MODEL_KERNEL,
+) -> DMPLibrary:
     """The ``variant``'s library: imitation, or REPS on the model (cached in ``out``)."""
-    lib = base_library()
+    lib = base_library(kernel=kernel)
     if variant == "imitation":
         return lib
     path = os.path.join(out, f"library_{variant}.npz")
@@ -175,7 +186,7 @@ def _rate(col: pd.Series) -> tuple[int, int]:
     return int(tried.astype(bool).sum()), len(tried)
 
 
-def _summary(df: pd.DataFrame) -> tuple[str, pd.DataFrame]:
+def _summary(df: pd.DataFrame, kernel: str = MODEL_KERNEL) -> tuple[str, pd.DataFrame]:
     rows = []
     for (variant, seq), g in df.groupby(["variant", "sequence"], sort=False):
         steps = SEQUENCES[seq]
@@ -192,7 +203,8 @@ def _summary(df: pd.DataFrame) -> tuple[str, pd.DataFrame]:
         "# BoxLift-v0: Fig. 4 (issue 11; the paper's Section IV-B)",
         "",
         "Success per transition (of the attempts: a sequence stops at its first failure) and "
-        "overall (the box held lifted 15 s), 95 % Wilson intervals; random box poses.",
+        "overall (the box held lifted 15 s), 95 % Wilson intervals; random box poses. "
+        f"Model: STARHMM, kappa = 5, initial clustering with the {KERNEL_LABELS[kernel]}.",
         "",
         "| library | sequence | transition | ours | 95 % CI | paper |",
         "|---|---|---|---|---|---|",
@@ -200,9 +212,14 @@ def _summary(df: pd.DataFrame) -> tuple[str, pd.DataFrame]:
     for _, r in table.iterrows():
         paper = PAPER_LIFTS[r.variant] if r.transition.startswith("overall") else ""
         lo, hi = r.ci
+        rate, ci = (
+            (f" ({100 * r.rate:.0f} %)", f"{100 * lo:.0f}-{100 * hi:.0f} %")
+            if r.attempts
+            else (" (not attempted)", "")
+        )
         lines.append(
             f"| {LABELS[r.variant]} | {r.sequence} | {r.transition} | {r.successes}/{r.attempts}"
-            f" ({100 * r.rate:.0f} %) | {100 * lo:.0f}-{100 * hi:.0f} % | {paper} |"
+            f"{rate} | {ci} | {paper} |"
         )
     lines += ["", "Both sequences together:", ""]
     for variant, g in df.groupby("variant", sort=False):
@@ -260,7 +277,7 @@ def report(out: str, seeds: list[int], args: argparse.Namespace, t0: float,
         return ""
     df = pd.concat(done, ignore_index=True)
     df = df[df.seed.isin(seeds)]
-    text, table = _summary(df)
+    text, table = _summary(df, getattr(args, "kernel", MODEL_KERNEL))
     atomic_write_text(os.path.join(out, "summary.md"), text)
     if plot:
         _plot(os.path.join(out, "fig4.png"), table)
@@ -283,6 +300,12 @@ def main() -> None:
     parser.add_argument("--sequences", nargs="+", default=list(SEQUENCES), choices=SEQUENCES)
     parser.add_argument("--starts", type=int, default=5, help="REPS start states")
     parser.add_argument("--relearn", action="store_true", help="ignore cached libraries")
+    parser.add_argument(
+        "--kernel",
+        choices=("contact", "rbf"),
+        default=MODEL_KERNEL,
+        help="similarity of the model's initial clustering (fit_box_model)",
+    )
     parser.add_argument("--learn-only", action="store_true", help="learn, do not execute")
     parser.add_argument("--summary-only", action="store_true",
                         help="only the summary, plot and meta of the executions there")  # fmt: skip
@@ -292,7 +315,7 @@ def main() -> None:
     os.makedirs(args.out, exist_ok=True)
     seeds = [EXECUTION_SEED + i for i in range(args.executions)]
     for variant in [] if args.summary_only else args.variants:
-        lib = library(variant, args.out, args.starts, args.relearn, args.quiet)
+        lib = library(variant, args.out, args.starts, args.relearn, args.quiet, args.kernel)
         if args.learn_only:
             continue
         for seq in args.sequences:
