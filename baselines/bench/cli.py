@@ -79,7 +79,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         if not args.no_report:
             from baselines.bench.report import report
 
-            _, text = report(store, config.experiment, config.output_dir, command=_command())
+            _, text = report(
+                store, config.experiment, config.output_dir, command=_command(), run=summary
+            )
             print(text)
             print(f"written to {config.output_dir}/")
     return 1 if summary["failed"] else 0

@@ -444,10 +444,15 @@ def report(
     reps: int = 2000,
     plots: bool = True,
     command: str | None = None,
+    run: dict[str, Any] | None = None,
 ) -> tuple[pd.DataFrame, str]:
     """Write the report of ``experiment`` to ``out``; return (table, Markdown).
 
     ``out`` defaults to the experiment config's ``output`` (``results/<experiment>``).
+    ``run`` is the summary of the ``runner.run`` call that came just before (``lfd-bench
+    run``): ``meta.json``'s ``wall_time_s`` is then that run's wall time plus the report's, and
+    ``cells_run_now`` says how many cells it ran (a resumed run finds most in the store; the
+    cells' own times are ``cell_wall_time_s_total``).
     """
     t0 = time.perf_counter()
     df = store.frame(
@@ -497,12 +502,19 @@ def report(
     atomic_write_text(os.path.join(out, "curves.csv"), curves.to_csv(index=False))
     pngs = _plots(runs, table, out, boots) if plots and len(table) else []
     revisions = sorted({str(r) for r in df.git_revision.dropna().unique()})
+    report_s = time.perf_counter() - t0
+    run_extra: dict[str, Any] = {"report_wall_time_s": round(report_s, 3)}
+    if run is not None:
+        run_extra["run_wall_time_s"] = round(float(run["wall_time_s"]), 3)
+        run_extra["cells_run_now"] = int(run["done"]) + int(run["failed"])
+        run_extra["cells_already_in_store"] = int(run["already_done"])
     write_meta(
         out,
         command=command,
         seeds=sorted(int(s) for s in df.seed.unique()),
-        wall_time_s=time.perf_counter() - t0,
+        wall_time_s=report_s + (0.0 if run is None else float(run["wall_time_s"])),
         extra={
+            **run_extra,
             "experiment": experiment,
             "store": os.path.abspath(store.path),
             "cells": {k: int(v) for k, v in df.status.value_counts().items()},

@@ -123,6 +123,21 @@ def test_report_and_cli(one_worker, tmp_path, capsys):
     assert "lfd_gym/WalkJoint-v0" in out and "situp-table4" in out and "tiny: 12 done" in out
 
 
+def test_cli_run_meta_counts_the_cells_it_ran(one_worker, tmp_path, capsys):
+    # a second `lfd-bench run` of a finished grid runs nothing: its meta says so
+    _, _, path = one_worker
+    config = tmp_path / "tiny.yaml"
+    config.write_text(json.dumps({**TINY, "output": str(tmp_path / "rerun")}))
+    assert main(["run", str(config), "--store", str(path), "--workers", "1", "--quiet"]) == 0
+    assert "0 done" in capsys.readouterr().out
+    meta = json.loads((tmp_path / "rerun" / "meta.json").read_text())
+    assert meta["cells_run_now"] == 0 and meta["cells_already_in_store"] == 24  # 12 + 12 skipped
+    assert meta["wall_time_s"] == pytest.approx(
+        meta["run_wall_time_s"] + meta["report_wall_time_s"], abs=2e-3
+    )
+    assert meta["cell_wall_time_s_total"] > meta["run_wall_time_s"]
+
+
 def test_cli_rejects_a_bad_config(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text("experiment: x\ntasks: all\nshapings: all\nlearners: [{name: ppo}]\nseeds: 1\n")
