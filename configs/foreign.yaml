@@ -15,7 +15,8 @@
 #     for 800 steps (an extrapolation: the 800-step cell was not measured; the machine was too
 #     loaded to finish it in the 4 minutes a run had).
 # Estimate: 2 x 60 + 50 x ~9 (PPO) + 50 x ~13 (SAC) = ~1220 CPU s, about 20 CPU minutes
-# (10 minutes wall on 2 idle cores). The budgets are far below what learns Hopper (zoo: 1e6
+# (10 minutes wall on 2 idle cores). Measured: 9 min 42 s wall for all 100 cells with
+# --workers 2 (cell wall times: PPO 6-18 s, SAC 8-17 s; results/foreign/). The budgets are far below what learns Hopper (zoo: 1e6
 # steps): this slice shows the shapings running on foreign envs, not tuned learners.
 experiment: foreign
 description: >-
