@@ -244,17 +244,70 @@ def _artefact_dir() -> Path:
     return Path(os.environ.get("LFD_BENCH_ARTIFACTS", ROOT / ".lfd-bench" / "artifacts"))
 
 
-@pytest.mark.slow
-@pytest.mark.skipif(
+needs_chromium = pytest.mark.skipif(
     not (os.path.exists(CHROMIUM) and os.path.exists(CHROMEDRIVER)),
     reason=f"no Chromium binary ({CHROMIUM}, {CHROMEDRIVER}): apt-get install -y chromium "
     "chromium-driver (.ci/run installs them)",
 )
+
+
+def _chromium():
+    """Headless Chromium (the distribution's binary) through Selenium, console logs kept."""
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    options = webdriver.ChromeOptions()
+    options.binary_location = CHROMIUM
+    for arg in (
+        "--headless=new",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-dev-shm-usage",
+        "--window-size=1440,900",
+        "--autoplay-policy=no-user-gesture-required",
+    ):
+        options.add_argument(arg)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    return webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
+
+
+def _media_loaded(driver, wait) -> tuple[list, list]:
+    """Wait for the page; assert every image decoded and every video has a positive duration.
+
+    Returns the images ``[src, complete, naturalWidth]`` and the video durations (s)."""
+    wait.until(lambda d: d.execute_script("return document.readyState") == "complete")
+    images = driver.execute_script(
+        "return Array.from(document.images).map(i => [i.src, i.complete, i.naturalWidth])"
+    )
+    assert all(done and width > 0 for _, done, width in images), images
+    # every video reaches loadedmetadata (readyState >= 1) with a positive duration
+    ready = "return Array.from(document.querySelectorAll('video')).every(v => v.readyState > 0)"
+    wait.until(lambda d: d.execute_script(ready))
+    durations = driver.execute_script(
+        "return Array.from(document.querySelectorAll('video')).map(v => v.duration)"
+    )
+    assert all(d > 0 and math.isfinite(d) for d in durations), durations
+    return images, durations
+
+
+def _screenshot(driver, tmp_path: Path, name: str, max_height: int = 8000) -> None:
+    """A screenshot of the whole page, kept as a test artefact (``_artefact_dir()``)."""
+    height = driver.execute_script("return document.documentElement.scrollHeight")
+    driver.set_window_size(1440, min(int(height) + 140, max_height))
+    driver.execute_script("window.scrollTo(0, 0)")
+    shot = tmp_path / name
+    assert driver.save_screenshot(str(shot))
+    artefacts = _artefact_dir()
+    artefacts.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(shot, artefacts / name)
+    assert (artefacts / name).stat().st_size > 10_000
+
+
+@pytest.mark.slow
+@needs_chromium
 def test_site_in_a_real_browser(tmp_path: Path) -> None:
     """The page in headless Chromium: no console errors, every image and video loads, a
     click on a column header sorts the table, and a screenshot of the index is saved."""
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import WebDriverWait
 
@@ -272,37 +325,13 @@ def test_site_in_a_real_browser(tmp_path: Path) -> None:
     assert meta["tasks"] == ["lfd_gym/SitUp-v0"] and len(films) == 3  # teacher, random, best
     assert all(e["reproduced"] for e in films if e["kind"] == "best")
 
-    options = webdriver.ChromeOptions()
-    options.binary_location = CHROMIUM
-    for arg in (
-        "--headless=new",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--disable-dev-shm-usage",
-        "--window-size=1440,900",
-        "--autoplay-policy=no-user-gesture-required",
-    ):
-        options.add_argument(arg)
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
+    driver = _chromium()
     try:
         driver.get((out / "index.html").as_uri())
         wait = WebDriverWait(driver, 30)
-        wait.until(lambda d: d.execute_script("return document.readyState") == "complete")
-        images = driver.execute_script(
-            "return Array.from(document.images).map(i => [i.src, i.complete, i.naturalWidth])"
-        )
+        images, durations = _media_loaded(driver, wait)
         assert len(images) == len(list(report.glob("*.png"))) == 3
-        assert all(done and width > 0 for _, done, width in images), images
-        n_videos = len(driver.find_elements(By.TAG_NAME, "video"))
-        assert n_videos == len(films)
-        # every video reaches loadedmetadata (readyState >= 1) with a positive duration
-        ready = "return Array.from(document.querySelectorAll('video')).every(v => v.readyState > 0)"
-        wait.until(lambda d: d.execute_script(ready))
-        durations = driver.execute_script(
-            "return Array.from(document.querySelectorAll('video')).map(v => v.duration)"
-        )
-        assert all(d > 0 and math.isfinite(d) for d in durations), durations
+        assert len(durations) == len(films)
 
         table = driver.find_element(By.ID, "table-SitUp-v0")
         header = table.find_element(By.CSS_SELECTOR, 'th[data-column="train_episodes"] button')
@@ -334,14 +363,36 @@ def test_site_in_a_real_browser(tmp_path: Path) -> None:
 
         severe = [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
         assert not severe, severe
-        height = driver.execute_script("return document.documentElement.scrollHeight")
-        driver.set_window_size(1440, min(int(height) + 140, 8000))  # the whole page
-        driver.execute_script("window.scrollTo(0, 0)")
-        shot = tmp_path / "index.png"
-        assert driver.save_screenshot(str(shot))
-        artefacts = _artefact_dir()
-        artefacts.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(shot, artefacts / "index.png")
-        assert (artefacts / "index.png").stat().st_size > 10_000
+        _screenshot(driver, tmp_path, "index.png")
+    finally:
+        driver.quit()
+
+
+@needs_chromium
+def test_committed_site_in_a_real_browser(tmp_path: Path) -> None:
+    """``results/site`` (the committed leaderboard's site) opens from the file system: one
+    table per task, every figure and video of its folders loads, no console errors."""
+    from selenium.webdriver.support.ui import WebDriverWait
+
+    site = ROOT / "results" / "site"
+    meta = json.loads((site / "meta.json").read_text())
+    assert meta["command"].startswith("lfd-bench site results/leaderboard")
+    driver = _chromium()
+    try:
+        driver.get((site / "index.html").as_uri())
+        images, durations = _media_loaded(driver, WebDriverWait(driver, 60))
+        assert sorted(Path(src).name for src, _, _ in images) == sorted(
+            p.name for p in (site / "figures").glob("*.png")
+        )
+        assert (
+            len(durations) == len(list((site / "videos").glob("*.mp4"))) >= 2 * len(meta["tasks"])
+        )
+        tables = driver.execute_script(
+            "return Array.from(document.querySelectorAll('table[id^=\"table-\"]')).length"
+        )
+        assert tables == len(meta["tasks"]) == 6
+        severe = [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
+        assert not severe, severe
+        _screenshot(driver, tmp_path, "committed_site.png", max_height=16000)
     finally:
         driver.quit()
