@@ -277,7 +277,7 @@ def report(out: str, seeds: list[int], args: argparse.Namespace, t0: float,
         return ""
     df = pd.concat(done, ignore_index=True)
     df = df[df.seed.isin(seeds)]
-    text, table = _summary(df, getattr(args, "kernel", MODEL_KERNEL))
+    text, table = _summary(df, args.kernel)
     atomic_write_text(os.path.join(out, "summary.md"), text)
     if plot:
         _plot(os.path.join(out, "fig4.png"), table)
