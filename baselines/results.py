@@ -2,15 +2,23 @@
 
 ``write_meta(directory, command=..., seeds=..., wall_time_s=...)`` records the command line that
 produced the files, the seeds, the package version, the git revision (and whether the tree was
-dirty), the Python/MuJoCo/numpy versions and the wall time. ``atomic_write_text`` writes a file
-through a temporary file and a rename, so an interrupted run never leaves half a table.
+dirty), the versions of everything the numbers depend on (``versions()``: Python, MuJoCo, NumPy,
+SciPy, Gymnasium, SB3, torch, ..., and NumPy's SIMD level, which decides the last bits of its
+transcendental functions) and the wall time. ``version_differences`` compares a recorded set
+with the running one (``lfd-bench report`` and the site say when they differ). Paths are written
+relative to the repository (``portable_path``, ``portable_command``): no committed file names a
+directory of the machine that built it. ``atomic_write_text`` writes a file through a temporary
+file and a rename, so an interrupted run never leaves half a table.
 """
 
 from __future__ import annotations
 
+import importlib.metadata
 import json
 import os
 import platform
+import re
+import shlex
 import subprocess
 import sys
 import tempfile
@@ -37,6 +45,146 @@ def git_revision(cwd: str | None = None) -> dict[str, Any]:
     except (OSError, subprocess.CalledProcessError):
         return {"revision": None, "dirty": None}
     return {"revision": sha, "dirty": bool(status)}
+
+
+#: Distributions whose versions decide the published numbers (the rest of the lock's are tools).
+TRACKED_DISTRIBUTIONS = (
+    "mujoco",
+    "numpy",
+    "scipy",
+    "gymnasium",
+    "stable_baselines3",
+    "torch",
+    "pandas",
+    "numba",
+    "scikit-learn",
+    "rliable",
+)
+
+
+def numpy_simd_level() -> str:
+    """The highest x86-64 microarchitecture level NumPy dispatches to (``"X86_V4"``: AVX-512).
+
+    NumPy picks its float64 ``exp``/``log``/``sin``/``cos`` kernels at run time: with AVX-512 it
+    uses its own SIMD code, otherwise the C library's, and the two differ in the last bit. So two
+    machines with the same locked versions agree bit for bit only at the same level. Other
+    architectures return ``platform.machine()``.
+    """
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as found
+    except ImportError:  # pragma: no cover - NumPy < 2
+        from numpy.core._multiarray_umath import __cpu_features__ as found
+    if "AVX2" not in found:
+        return platform.machine()
+    if found.get("AVX512F") and found.get("AVX512_SKX"):
+        return "X86_V4"
+    if found.get("AVX2") and found.get("FMA3"):
+        return "X86_V3"
+    return "X86_V2"
+
+
+def versions() -> dict[str, str]:
+    """The running versions of what a result depends on, and NumPy's SIMD level."""
+    from lfd_gym import __version__
+
+    out = {"python": platform.python_version(), "lfd_gym": __version__}
+    for dist in TRACKED_DISTRIBUTIONS:
+        try:
+            out[dist] = importlib.metadata.version(dist).removesuffix("+cpu")
+        except importlib.metadata.PackageNotFoundError:
+            pass
+    out["numpy_simd"] = numpy_simd_level()
+    return out
+
+
+def version_differences(
+    recorded: dict[str, Any], running: dict[str, str] | None = None
+) -> list[str]:
+    """``"mujoco 4.0.1 -> 4.1.0"`` for every tracked entry of ``recorded`` the running one changes.
+
+    ``recorded`` is a ``meta.json`` (its ``versions``, or the top-level ``python``/``mujoco``/
+    ``numpy`` of folders written before ``versions`` existed) or a cell's ``versions``.
+    """
+    running = versions() if running is None else running
+    rec = dict(recorded.get("versions") or {})
+    for key in ("python", "mujoco", "numpy"):
+        if key in recorded and isinstance(recorded[key], str):
+            rec.setdefault(key, recorded[key])
+    for old, new in (("stable-baselines3", "stable_baselines3"), ("sklearn", "scikit-learn")):
+        if old in rec:
+            rec.setdefault(new, rec.pop(old))
+    return [
+        f"{k} {rec[k]} -> {running[k]}"
+        for k in ("python", *TRACKED_DISTRIBUTIONS, "numpy_simd")
+        if k in rec and k in running and str(rec[k]).removesuffix("+cpu") != running[k]
+    ]
+
+
+def repository_root(start: str | os.PathLike | None = None) -> str:
+    """The git work tree holding ``start`` (default: the working directory), else ``start``."""
+    start = os.path.abspath(os.fspath(start) if start is not None else os.getcwd())
+    probe = start if os.path.isdir(start) else os.path.dirname(start)
+    while not os.path.isdir(probe):
+        probe = os.path.dirname(probe)
+    try:
+        return subprocess.run(
+            ["git", "rev-parse", "--show-toplevel"],
+            cwd=probe,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return os.getcwd()
+
+
+#: What a committed file says instead of a directory outside the repository.
+OUTSIDE = "<outside the repository>"
+
+
+def portable_path(path: str | os.PathLike, root: str | None = None) -> str:
+    """``path`` relative to the repository ``root``, else ``<outside the repository>/NAME``."""
+    root = os.path.abspath(root or repository_root())
+    full = os.path.abspath(os.fspath(path))
+    if full == root or full.startswith(root + os.sep):
+        return os.path.relpath(full, root)
+    return f"{OUTSIDE}/{os.path.basename(full)}"
+
+
+def portable_command(command: str, root: str | None = None) -> str:
+    """``command`` with every absolute path made relative (``portable_path``)."""
+    root = root or repository_root()
+    try:
+        tokens = shlex.split(command)
+    except ValueError:
+        return command
+    out = []
+    for tok in tokens:
+        key, eq, value = (
+            tok.partition("=") if tok.startswith("--") and "=" in tok else ("", "", tok)
+        )
+        if os.path.isabs(value):
+            value = portable_path(value, root)
+        out.append(f"{key}{eq}{value}" if eq else value)
+    return " ".join(shlex.quote(t) if not t.startswith(OUTSIDE) else t for t in out)
+
+
+#: An absolute path of a machine in text: ``/work/...``, ``/home/...``, ``/tmp/...``, ``C:\...``.
+MACHINE_PATH = re.compile(
+    r"(?<![\w.:/~-])/(?:work|home|root|tmp|Users|mnt|opt|var|srv|private|scratch|data)/"
+    r"|\b[A-Za-z]:\\(?:Users|Documents)"
+)
+
+
+def _portable_values(obj: Any, root: str) -> Any:
+    """``obj`` with every string that is an absolute path made portable (``portable_path``)."""
+    if isinstance(obj, dict):
+        return {k: _portable_values(v, root) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_portable_values(v, root) for v in obj]
+    if isinstance(obj, str) and os.path.isabs(obj) and "\n" not in obj:
+        return portable_path(obj, root)
+    return obj
 
 
 def atomic_write_text(path: str | os.PathLike, text: str) -> None:
@@ -95,6 +243,9 @@ def write_meta(
             command = ["python", os.path.relpath(sys.argv[0]), *sys.argv[1:]]
     if not isinstance(command, str):
         command = " ".join(command)
+    root = repository_root(directory)
+    command = portable_command(command, root)
+    running = versions()
     meta = {
         "command": command,
         "seeds": None if seeds is None else [int(s) for s in seeds],
@@ -105,9 +256,10 @@ def write_meta(
         "python": platform.python_version(),
         "mujoco": mujoco.__version__,
         "numpy": np.__version__,
+        "versions": running,
         "machine": f"{platform.machine()} {os.cpu_count()} cpu",
     }
     if extra:
-        meta.update(extra)
+        meta.update(_portable_values(extra, root))
     atomic_write_text(os.path.join(os.fspath(directory), "meta.json"), json.dumps(meta, indent=2))
     return meta

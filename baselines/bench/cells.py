@@ -16,7 +16,6 @@ so a cell gives the same result in any worker, with any number of workers, on ei
 
 from __future__ import annotations
 
-import platform
 import time
 import traceback
 from collections.abc import Callable
@@ -318,28 +317,10 @@ def _score_bounds(cell: Cell, ref: dict[str, Any] | None) -> dict[str, Any]:
 
 
 def versions() -> dict[str, str]:
-    """Versions of what a result depends on."""
-    import gymnasium
-    import mujoco
+    """Versions of what a result depends on (``baselines.results.versions``)."""
+    from baselines.results import versions as _versions
 
-    import lfd_gym
-
-    out = {
-        "lfd_gym": lfd_gym.__version__,
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "mujoco": mujoco.__version__,
-        "gymnasium": gymnasium.__version__,
-    }
-    try:
-        import stable_baselines3
-        import torch
-
-        out["stable_baselines3"] = stable_baselines3.__version__
-        out["torch"] = torch.__version__
-    except ImportError:  # pragma: no cover - both are dependencies
-        pass
-    return out
+    return _versions()
 
 
 def run_cell(payload: dict[str, Any]) -> dict[str, Any]:

@@ -33,6 +33,7 @@ normal-approximation 95 % CI bands of the mean success rate) and
 
 from __future__ import annotations
 
+import json
 import os
 import time
 from typing import Any
@@ -42,7 +43,12 @@ import pandas as pd
 
 from baselines.bench.reference import normalised_score
 from baselines.bench.store import Store
-from baselines.results import atomic_write_text, write_meta
+from baselines.results import (
+    atomic_write_text,
+    portable_path,
+    version_differences,
+    write_meta,
+)
 
 __all__ = ["report", "summarise"]
 
@@ -436,6 +442,42 @@ def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, boots: dict) -> li
     return written
 
 
+def version_notes(cells: pd.DataFrame, out: str) -> list[str]:
+    """Sentences saying where the running versions differ from the results' (empty: nowhere).
+
+    Compared with the running versions (``baselines.results.versions``): each finished cell's
+    recorded versions, and the ``meta.json`` already in ``out`` (the folder about to be
+    rewritten, e.g. a committed ``results/quick``).
+    """
+    notes = []
+    meta_path = os.path.join(out, "meta.json")
+    if os.path.exists(meta_path):
+        with open(meta_path) as f:
+            try:
+                meta = json.load(f)
+            except json.JSONDecodeError:
+                meta = {}
+        diff = version_differences(meta)
+        if diff:
+            notes.append(
+                f"Versions differ: {out} was made with other versions than the running ones "
+                f"({'; '.join(diff)}). Rerunning its cells need not reproduce its numbers "
+                "bit for bit; install the lock (pip install -c constraints.txt ...) to do so."
+            )
+    done = cells[(cells.status == "done") & cells.versions.map(lambda v: isinstance(v, dict))]
+    counts: dict[str, int] = {}
+    for v in done.versions:
+        for d in version_differences(v):
+            counts[d] = counts.get(d, 0) + 1
+    if counts:
+        what = "; ".join(f"{d} ({n} cells)" for d, n in sorted(counts.items()))
+        notes.append(
+            f"Versions differ: of {len(done)} finished cells, some were made with other "
+            f"versions than the running ones: {what}."
+        )
+    return notes
+
+
 def report(
     store: Store,
     experiment: str,
@@ -458,7 +500,7 @@ def report(
     df = store.frame(
         experiment,
         "key, status, task, shaping, mode, learner, seed, metrics, curve, reason, traceback,"
-        " git_revision, wall_time_s",
+        " git_revision, wall_time_s, versions",
     )
     if df.empty:
         raise ValueError(
@@ -468,6 +510,7 @@ def report(
     config = store.experiment_config(experiment) or {}
     out = out or config.get("output") or os.path.join("results", experiment)
     os.makedirs(out, exist_ok=True)
+    versions_note = version_notes(df, out)
     df["condition"] = [_condition(s, m) for s, m in zip(df.shaping, df["mode"], strict=True)]
     runs = _flatten(df)
     table, boots = _summarise(runs, reps, 0) if len(runs) else (pd.DataFrame(), {})
@@ -484,6 +527,9 @@ def report(
         if len(table)
         else f"# {title}\n\nno results\n"
     )
+    if versions_note:
+        head, _, rest = text.partition("\n\n")
+        text = f"{head}\n\n" + "".join(f"> **{n}**\n>\n" for n in versions_note) + f"\n{rest}"
     atomic_write_text(os.path.join(out, "leaderboard.md"), text)
     atomic_write_text(os.path.join(out, "leaderboard.csv"), table.to_csv(index=False))
     atomic_write_text(
@@ -516,10 +562,11 @@ def report(
         extra={
             **run_extra,
             "experiment": experiment,
-            "store": os.path.abspath(store.path),
+            "store": portable_path(store.path),
             "cells": {k: int(v) for k, v in df.status.value_counts().items()},
             "cell_wall_time_s_total": round(float(df.wall_time_s.fillna(0).sum()), 1),
             "cell_git_revisions": revisions,
+            "versions_differ": versions_note,
             "bootstrap_reps": reps,
             "normalised_score": "final evaluation success rate in [0, 1]; for a Gymnasium "
             "MuJoCo task (no success test) the final evaluation return scaled between a "

@@ -11,24 +11,47 @@ b4ebb18 with::
     PYTHONPATH=$PWD python tests/envs/test_step_reference.py --write
 
 The speed-ups of issue 9 (``benchmarks/env_step.py``: >= 0.90 of raw physics) must not change
-behaviour, so the test compares with ``np.array_equal`` (no tolerance). Regenerate the file only
-for a deliberate behaviour change, and say so in the commit.
+behaviour. Under the simulator the reference was made with (MuJoCo 4.0.1, NumPy 2.4.6, the
+versions ``constraints.txt`` locks and CI installs) the test compares with ``np.array_equal``
+(no tolerance). Under any other MuJoCo release it compares with a tolerance instead and warns
+that the versions differ: a new release changes floating-point rounding (MuJoCo 4.1.0 moves these
+rollouts by 4e-13 to 7e-10 at most), while a real behaviour change moves them by far more
+(``test_the_tolerance_catches_a_behaviour_change``: gravity changed by 0.1 % moves every case
+beyond it). Integer and boolean arrays (episode ends, trace lengths, info keys) must match
+exactly under every version. Regenerate the file only for a deliberate behaviour change, and say
+so in the commit.
 """
 
 from __future__ import annotations
 
 import os
 import sys
+import warnings
 from typing import Any
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 import pytest
 
 import lfd_gym  # noqa: F401  (registers the ids)
+from baselines.results import numpy_simd_level
 
-FIXTURE = os.path.join(os.path.dirname(__file__), "data", "step_reference.npz")
+#: One fixture per NumPy SIMD level (``baselines.results.numpy_simd_level``): NumPy's float64
+#: ``exp``/``log``/``sin``/``cos`` take its own AVX-512 kernels on ``X86_V4`` machines and the C
+#: library's elsewhere, which differ in the last bit. ``step_reference.npz`` is the original
+#: (b4ebb18); the machine it was made on was not recorded, and an ``X86_V3`` machine (AVX2, no
+#: AVX-512) reproduces it only to 5e-11, the signature of those kernels, hence ``X86_V4``.
+#: ``step_reference_x86_v3.npz`` was written on an ``X86_V3`` machine (AMD EPYC) under the lock
+#: after checking that it agrees with the original within the tolerance below.
+FIXTURES = {"X86_V4": "step_reference.npz", "X86_V3": "step_reference_x86_v3.npz"}
+SIMD = numpy_simd_level()
+FIXTURE = os.path.join(os.path.dirname(__file__), "data", FIXTURES.get(SIMD, FIXTURES["X86_V4"]))
 SEED = 7
+#: The simulator and array library the fixture was generated with (and ``constraints.txt`` locks).
+REFERENCE_VERSIONS = {"mujoco": "4.0.1", "numpy": "2.4.6"}
+#: Float tolerance under another MuJoCo release: ``|got - expected| <= ATOL + RTOL * |expected|``.
+RTOL, ATOL = 1e-6, 1e-8
 
 #: (case name, env id, kwargs, steps): every id, and the supported condition (teacher forces,
 #: the per-sample hook) of the humanoid ids.
@@ -107,16 +130,102 @@ def reference() -> dict[str, np.ndarray]:
         return dict(f)
 
 
-@pytest.mark.parametrize(("name", "env_id", "kwargs", "n_steps"), CASES, ids=[c[0] for c in CASES])
-def test_rollout_is_bit_identical_to_the_reference(name, env_id, kwargs, n_steps, reference):
-    got = rollout(env_id, kwargs, n_steps)
-    assert set(got) == {k.split("/", 1)[1] for k in reference if k.startswith(f"{name}/")}
+def running_versions() -> dict[str, str]:
+    """The running versions of what the reference rollouts depend on."""
+    return {"mujoco": mujoco.__version__, "numpy": np.__version__}
+
+
+def reference_mismatch() -> str:
+    """What keeps this process from reproducing the fixture bit for bit ("" if nothing)."""
+    running = running_versions()
+    what = [f"{k} {running[k]} (reference: {v})" for k, v in REFERENCE_VERSIONS.items()
+            if running[k] != v]  # fmt: skip
+    if SIMD not in FIXTURES:
+        what.append(f"NumPy SIMD level {SIMD} (references: {', '.join(FIXTURES)})")
+    return ", ".join(what)
+
+
+def differences(
+    name: str, got: dict[str, np.ndarray], reference: dict[str, np.ndarray], exact: bool
+) -> list[str]:
+    """What differs between a case's rollout and its reference (empty: they agree).
+
+    ``exact``: every array bit for bit; otherwise floats within ``RTOL``/``ATOL`` and every
+    other dtype exactly.
+    """
+    keys = {k.split("/", 1)[1] for k in reference if k.startswith(f"{name}/")}
+    if set(got) != keys:
+        return [f"{name}: arrays {sorted(got)} instead of {sorted(keys)}"]
+    out = []
     for key, value in got.items():
         expected = reference[f"{name}/{key}"]
-        assert value.shape == expected.shape, key
-        assert value.dtype == expected.dtype, key
-        equal_nan = value.dtype.kind == "f"
-        assert np.array_equal(value, expected, equal_nan=equal_nan), f"{name}: {key} differs"
+        if value.shape != expected.shape or value.dtype != expected.dtype:
+            out.append(
+                f"{name}/{key}: {value.dtype}{value.shape}, expected {expected.dtype}"
+                f"{expected.shape}"
+            )
+        elif value.dtype.kind != "f" or exact:
+            if not np.array_equal(value, expected, equal_nan=value.dtype.kind == "f"):
+                out.append(f"{name}/{key} differs")
+        elif not np.allclose(value, expected, rtol=RTOL, atol=ATOL, equal_nan=True):
+            finite = np.isfinite(expected) & np.isfinite(value)
+            err = np.abs(value - expected)[finite].max(initial=0.0)
+            out.append(f"{name}/{key}: largest difference {err:.3g} beyond the tolerance")
+    return out
+
+
+@pytest.mark.parametrize(("name", "env_id", "kwargs", "n_steps"), CASES, ids=[c[0] for c in CASES])
+def test_rollout_reproduces_the_reference(name, env_id, kwargs, n_steps, reference):
+    """Bit for bit under the locked simulator, within the tolerance under any other release."""
+    mismatch = reference_mismatch()
+    got = rollout(env_id, kwargs, n_steps)
+    diff = differences(name, got, reference, exact=not mismatch)
+    if not mismatch:
+        assert not diff, f"behaviour change under the reference's own versions: {diff}"
+    else:
+        warnings.warn(
+            f"{mismatch}: the reference rollouts are checked within rtol={RTOL}, atol={ATOL} "
+            "instead of bit for bit; install the locked versions (pip install -c "
+            "constraints.txt ...) to reproduce the committed results exactly",
+            stacklevel=1,
+        )
+        assert not diff, (
+            f"{mismatch}: beyond rounding (rtol={RTOL}, atol={ATOL}), a behaviour change of "
+            f"the simulator or of lfd-gym: {diff}"
+        )
+
+
+def test_the_fixtures_of_every_simd_level_agree_within_the_tolerance():
+    """The per-level fixtures are one behaviour: only float rounding tells them apart."""
+    data = os.path.dirname(FIXTURE)
+    loaded = []
+    for name in FIXTURES.values():
+        with np.load(os.path.join(data, name)) as f:
+            loaded.append(dict(f))
+    first, *rest = loaded
+    for other in rest:
+        for name, *_ in CASES:
+            assert not differences(
+                name,
+                {k.split("/", 1)[1]: v for k, v in other.items() if k.startswith(f"{name}/")},
+                first,
+                exact=False,
+            )
+
+
+@pytest.mark.slow
+def test_the_tolerance_catches_a_behaviour_change(reference, monkeypatch):
+    """Gravity changed by 0.1 % is a behaviour change the float tolerance must report, per case."""
+    make = gym.make
+
+    def perturbed(*args: Any, **kwargs: Any) -> gym.Env:
+        env = make(*args, **kwargs)
+        env.unwrapped.model.opt.gravity *= 1.001
+        return env
+
+    monkeypatch.setattr(gym, "make", perturbed)
+    for name, env_id, kwargs, n_steps in CASES:
+        assert differences(name, rollout(env_id, kwargs, n_steps), reference, exact=False), name
 
 
 def test_reference_rollouts_are_not_trivial(reference):
