@@ -49,7 +49,7 @@ import pandas as pd
 
 from baselines.bench.report import _condition
 from baselines.bench.site_cards import CARDS, PAPERS, env_facts
-from baselines.results import atomic_write_text, write_meta
+from baselines.results import atomic_write_text, version_differences, write_meta
 
 __all__ = ["best_row", "best_seed", "build_site", "render_table"]
 
@@ -623,6 +623,15 @@ def build_site(
         nav.append(f'<li><a href="#{slug}">{html.escape(task)}</a></li>')
 
     experiment = meta.get("experiment") or os.path.basename(os.path.normpath(results_dir))
+    differ = version_differences(meta)
+    versions_note = (
+        '<p class="versions-differ"><strong>Versions differ:</strong> the results were made with '
+        f"other versions than this site's build ({html.escape('; '.join(differ))}); the re-run "
+        "rollouts need not match the stored numbers bit for bit. Install the lock "
+        "(<code>pip install -c constraints.txt ...</code>) to reproduce them.</p>"
+        if differ
+        else ""
+    )
     page = string.Template((assets / "index.html").read_text()).substitute(
         title=html.escape(f"lfd-bench leaderboard: {experiment}"),
         description=html.escape(config.get("description", "")),
@@ -632,6 +641,7 @@ def build_site(
         seeds=html.escape(", ".join(str(s) for s in meta.get("seeds") or [])),
         nav="".join(nav),
         sections="\n".join(sections),
+        versions_note=versions_note,
     )
     atomic_write_text(os.path.join(out, "index.html"), page)
     size = sum(
@@ -651,5 +661,6 @@ def build_site(
             "tasks": tasks,
             "videos": films,
             "size_bytes": size,
+            "versions_differ": differ,
         },
     )

@@ -143,6 +143,24 @@ def test_site_without_videos(tmp_path: Path) -> None:
     assert "$" not in page.replace("$\\tau$", "")  # every template field filled
 
 
+def test_site_says_when_the_results_were_made_with_other_versions(tmp_path: Path) -> None:
+    src = tmp_path / "quick"
+    shutil.copytree(QUICK, src)
+    meta = json.loads((src / "meta.json").read_text())
+    out = tmp_path / "site"
+    built = build_site(str(src), str(out), videos=False, quiet=True, command="test")
+    assert built["versions_differ"] == [] or all(
+        "numpy_simd" not in d for d in built["versions_differ"]
+    )
+    meta.pop("versions", None)
+    meta["mujoco"] = "3.1.0"
+    (src / "meta.json").write_text(json.dumps(meta))
+    built = build_site(str(src), str(out), videos=False, quiet=True, command="test")
+    page = (out / "index.html").read_text()
+    assert "Versions differ" in page and "mujoco 3.1.0 -&gt; " in page
+    assert built["versions_differ"][0].startswith("mujoco 3.1.0 -> ")
+
+
 @pytest.mark.slow
 def test_record_episode_frame_clock(tmp_path: Path) -> None:
     path = tmp_path / "v.mp4"
