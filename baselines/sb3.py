@@ -12,7 +12,9 @@ trains. :class:`DemoShaping` is the ``env_wrapper`` entry: it wraps the env in a
 (:func:`baselines.bench.reference.cached_reference`). :func:`train` is what ``lfd-bench`` runs
 per cell: the same hyperparameters, the cell's shaping, its budget and seed. Nothing here
 re-implements SB3: it only reads the yml the way rl-zoo3 does (``normalize``, ``noise_type``,
-``policy_kwargs`` strings, ``lin_`` schedules) so that rl-zoo3 is not needed at run time.
+``policy_kwargs`` strings, ``lin_`` schedules) so that rl-zoo3 is not needed at run time, except
+that the strings rl-zoo3 ``eval``s are read as data here (:func:`read_expressions`,
+:mod:`baselines.safe_literal`): nothing in a yml or a config is ever executed.
 """
 
 from __future__ import annotations
@@ -29,11 +31,13 @@ import numpy as np
 
 __all__ = [
     "ALGOS",
+    "EXPRESSION_KEYS",
     "DemoShaping",
     "action_space_reason",
     "check_kwargs",
     "load_hyperparams",
     "make_model",
+    "read_expressions",
 ]
 
 #: SB3 learners of the grid and the action spaces they support.
@@ -50,6 +54,15 @@ _ZOO_KEYS = (
     "n_timesteps", "policy", "n_envs", "normalize", "env_wrapper", "monitor_kwargs",
     "noise_type", "noise_std", "frame_stack", "callback", "vec_env_wrapper", "env_kwargs",
 )  # fmt: skip
+#: Entries that rl-zoo3 writes as Python expressions (and ``eval``s), with the types they must
+#: stand for; :func:`read_expressions` reads them as data.
+EXPRESSION_KEYS: dict[str, tuple[type, ...]] = {
+    "policy_kwargs": (dict,),
+    "replay_buffer_class": (type,),
+    "replay_buffer_kwargs": (dict,),
+    "monitor_kwargs": (dict,),
+    "normalize": (bool, dict),
+}
 
 
 def _algo_class(algo: str) -> type:
@@ -111,12 +124,31 @@ def _schedule(value: Any) -> Any:
     return value
 
 
-def _policy_kwargs(value: Any) -> Any:
-    if isinstance(value, str):  # rl-zoo3 evaluates these strings too
-        import torch.nn as nn
+def read_expressions(hp: dict[str, Any], where: str) -> dict[str, Any]:
+    """A copy of ``hp`` whose :data:`EXPRESSION_KEYS` are the objects they stand for.
 
-        return eval(value, {"nn": nn, "dict": dict})
-    return value
+    rl-zoo3 ``eval``s these strings; here they are read as data
+    (:func:`baselines.safe_literal.resolve`: literals, ``dict(...)``, ``nn.ReLU``-like names),
+    and a YAML mapping is accepted as well as a string.
+
+    Raises
+    ------
+    ValueError
+        Naming ``<where>.<key>`` and what is allowed, if a value holds anything else or does not
+        stand for the key's type (``normalize``: a bool or a mapping; ``*_kwargs``: a mapping).
+    """
+    from baselines.safe_literal import resolve
+
+    out = dict(hp)
+    for key, kinds in EXPRESSION_KEYS.items():
+        if out.get(key) is None:
+            continue
+        value = resolve(out[key], f"{where}.{key}")
+        if not isinstance(value, kinds):
+            names = " or ".join("a mapping" if k is dict else f"a {k.__name__}" for k in kinds)
+            raise ValueError(f"{where}.{key} must stand for {names}, got {value!r}")
+        out[key] = value
+    return out
 
 
 class DemoShaping(gym.Wrapper, gym.utils.RecordConstructorArgs):
@@ -234,22 +266,23 @@ def make_model(
     import lfd_gym  # noqa: F401
     from lfd_gym.wrappers import make_traced
 
-    hp = load_hyperparams(algo, env_id, hyperparams_path)
-    hp.update(overrides or {})
+    entry = load_hyperparams(algo, env_id, hyperparams_path)
+    given = dict(overrides or {})
+    if not {**entry, **given}.get("monitor_kwargs"):
+        given["monitor_kwargs"] = {"info_keywords": ("is_success",)}
+    yml = os.path.basename(hyperparams_path or f"{algo}.yml")
+    hp = read_expressions(entry, f"{yml}[{env_id}]")
+    hp.update(read_expressions(given, f"{algo}.kwargs"))
     for key in ("n_timesteps", "env_wrapper", "frame_stack", "callback", "vec_env_wrapper"):
         hp.pop(key, None)
     policy = hp.pop("policy", "MlpPolicy")
     n_envs = int(hp.pop("n_envs", 1))
     normalize = hp.pop("normalize", False)
-    monitor_kwargs = hp.pop("monitor_kwargs", None) or {"info_keywords": ("is_success",)}
-    if isinstance(monitor_kwargs, str):
-        monitor_kwargs = eval(monitor_kwargs, {"dict": dict})
+    monitor_kwargs = hp.pop("monitor_kwargs")
     noise_type, noise_std = hp.pop("noise_type", None), hp.pop("noise_std", 0.1)
     for key in ("learning_rate", "clip_range"):
         if key in hp:
             hp[key] = _schedule(hp[key])
-    if "policy_kwargs" in hp:
-        hp["policy_kwargs"] = _policy_kwargs(hp["policy_kwargs"])
     gamma = float(hp.get("gamma", 0.99))
     kwargs = dict(env_kwargs or {})
 
@@ -263,8 +296,6 @@ def make_model(
     venv.seed(seed)
     if normalize:
         norm = {} if normalize is True else normalize
-        if isinstance(norm, str):
-            norm = eval(norm, {"dict": dict})
         venv = VecNormalize(venv, gamma=gamma, **norm)
     if noise_type == "normal":
         n = venv.action_space.shape[0]

@@ -57,9 +57,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from baselines.bench.runner import run
 
     try:
-        config = load_config(args.config)
-    except (ConfigError, FileNotFoundError) as err:
+        config = load_config(args.config)  # every bad input is refused here, before the store
+    except ConfigError as err:
         print(f"lfd-bench: {err}", file=sys.stderr)
+        return 2
+    except OSError as err:  # missing, a directory, unreadable
+        print(f"lfd-bench: {args.config}: {err.strerror or err}", file=sys.stderr)
         return 2
     with _store(args.store) as store:
         summary = run(

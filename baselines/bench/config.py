@@ -19,6 +19,12 @@ A config is a YAML mapping::
 
 Everything is validated before anything runs; :func:`load_config` turns pydantic's errors into
 one :class:`ConfigError` whose lines name the key (``learners.0.name``) and the allowed values.
+That includes a YAML syntax error (file, line and column), a key given twice, a task's
+``kwargs`` (each task with kwargs or sensors is built once and closed), the counts (at most
+:data:`MAX_SEEDS` seeds below 2**32, :data:`MAX_STEPS` steps, :data:`MAX_CELLS` cells, ...), a
+cell listed twice, and the SB3 settings written as Python expressions, in the config's
+``kwargs`` and in the yml entries its cells will read: they are read as data
+(:mod:`baselines.safe_literal`), never evaluated. ``lfd-bench run`` opens no store before.
 Written with pydantic (a schema library) rather than hand-written checks, as the issue asks.
 """
 
@@ -27,6 +33,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -39,6 +46,7 @@ __all__ = [
     "Cell",
     "ConfigError",
     "cell_hash",
+    "count_cells",
     "expand",
     "is_foreign",
     "load_config",
@@ -66,6 +74,19 @@ _LEARNER_KWARGS = {
 }
 #: Evaluation seeds start here by default; training seeds must stay below it.
 EVAL_SEED_BASE = 1_000_000
+#: Upper limits of the counts, checked before anything runs (each message states its limit):
+#: seeds of a grid, one seed value (NumPy's and Gymnasium's seeds are below 2**32), a budget in
+#: environment steps, evaluation episodes and points, demonstrations, SB3 sub-envs, cells.
+MAX_SEEDS = 1000
+SEED_LIMIT = 2**32
+MAX_STEPS = 10**9
+MAX_EVAL_EPISODES = 10_000
+MAX_EVAL_POINTS = 1000
+MAX_DEMOS = 1000
+MAX_ENVS = 64
+MAX_CELLS = 100_000
+#: Learners of the grid that are Stable-Baselines3 algorithms (``baselines.sb3.ALGOS``).
+_SB3 = ("ppo", "a2c", "sac", "td3", "dqn")
 
 
 class ConfigError(ValueError):
@@ -125,17 +146,26 @@ class PolicySpec(_Strict):
     ``baselines/hyperparams/<learner>.yml``), trained once and cached beside the store."""
 
     learner: Literal["ppo", "a2c", "sac", "td3"]
-    steps: int = Field(gt=0, description="training budget in environment steps")
-    seed: int = Field(default=0, ge=0)
+    steps: int = Field(gt=0, le=MAX_STEPS, description="training budget in environment steps")
+    seed: int = Field(default=0, ge=0, lt=SEED_LIMIT)
 
 
 class ReferenceSpec(_Strict):
     """Reference demonstrations: ``n_demos`` episodes from ``demo_seed``, of the task's teacher
     (``supported=True``) or, for a Gymnasium MuJoCo task, of ``policy`` (deterministic)."""
 
-    n_demos: int = Field(default=10, ge=2)
+    n_demos: int = Field(default=10, ge=2, le=MAX_DEMOS)
     demo_seed: int = Field(default=0, ge=0)
     policy: PolicySpec | None = None
+
+    @model_validator(mode="after")
+    def _seed_range(self) -> ReferenceSpec:
+        if self.demo_seed + self.n_demos > SEED_LIMIT:
+            raise ValueError(
+                f"demo_seed + n_demos must be at most 2**32 = {SEED_LIMIT} (the demonstrations "
+                f"use seeds demo_seed, demo_seed + 1, ...), got {self.demo_seed} + {self.n_demos}"
+            )
+        return self
 
 
 class TaskSpec(_Strict):
@@ -155,16 +185,36 @@ class TaskSpec(_Strict):
         return _check_task_id(v)
 
     @model_validator(mode="after")
-    def _sensors(self) -> TaskSpec:
-        if self.sensors is not None:
-            if not is_foreign(self.id):
-                raise ValueError(
-                    f"sensors: {self.id} records its own sensors; sensors are for a Gymnasium "
-                    "MuJoCo id only"
-                )
-            from lfd_gym.wrappers import make_traced
+    def _builds(self) -> TaskSpec:
+        """Build the env once with the kwargs (and the sensors): a bad kwarg fails here."""
+        if self.sensors is not None and not is_foreign(self.id):
+            raise ValueError(
+                f"sensors: {self.id} records its own sensors; sensors are for a Gymnasium "
+                "MuJoCo id only"
+            )
+        if not self.kwargs and self.sensors is None:
+            return self  # a registered id with its defaults (the env tests build those)
+        import gymnasium as gym
 
-            make_traced(self.id, self.sensors, **self.kwargs).close()  # ValueError names the spec
+        import lfd_gym  # noqa: F401
+        from lfd_gym.wrappers import SensorTrace
+
+        try:
+            env = gym.make(self.id, **self.kwargs)
+        except Exception as err:  # whatever the env raises, as one line naming the key
+            why = str(err).split(" was raised from the environment creator")[0] or repr(err)
+            why = " ".join(why.split())  # one line
+            named = [k for k in self.kwargs if re.search(rf"\b{re.escape(k)}\b", why)]
+            where = f"kwargs.{named[0]}" if len(named) == 1 else "kwargs"
+            raise ValueError(
+                f"{where}: {self.id} does not build with kwargs {self.kwargs}: "
+                f"{type(err).__name__}: {why}"
+            ) from None
+        try:
+            if self.sensors is not None:
+                env = SensorTrace(env, self.sensors)  # ValueError names the spec
+        finally:
+            env.close()
         return self
 
 
@@ -206,7 +256,9 @@ class LearnerSpec(_Strict):
     """
 
     name: str
-    steps: int | dict[str, int] = Field(description="training budget in environment steps")
+    steps: int | dict[str, int] = Field(
+        description=f"training budget in environment steps (at most {MAX_STEPS})"
+    )
     modes: list[Literal["paper", "potential"]] | None = None
     kwargs: dict[str, Any] = Field(default_factory=dict)
 
@@ -224,6 +276,8 @@ class LearnerSpec(_Strict):
                 raise ValueError("steps must be a positive int or a non-empty {env id: int}")
         if any(isinstance(b, bool) or b < 1 for b in budgets):
             raise ValueError(f"steps must be positive ints (environment steps), got {v}")
+        if any(b > MAX_STEPS for b in budgets):
+            raise ValueError(f"steps must be at most {MAX_STEPS} environment steps, got {v}")
         return v
 
     def budget(self, task: str) -> int | None:
@@ -258,9 +312,16 @@ class LearnerSpec(_Strict):
 
                 check_episodic(self.name, self.kwargs)  # values: the message names the key
         else:
-            from baselines.sb3 import check_kwargs
+            from baselines.sb3 import check_kwargs, read_expressions
 
             check_kwargs(self.name, self.kwargs)
+            read_expressions(self.kwargs, "kwargs")  # strings are data: the message names the key
+            n_envs = self.kwargs.get("n_envs", 1)
+            if type(n_envs) is not int or not 1 <= n_envs <= MAX_ENVS:
+                raise ValueError(
+                    f"kwargs.n_envs must be an int from 1 to {MAX_ENVS} (SB3 sub-envs), got "
+                    f"{n_envs!r}"
+                )
         return self
 
 
@@ -268,9 +329,18 @@ class EvalSpec(_Strict):
     """Evaluation: ``episodes`` deterministic episodes on seeds ``seed, seed + 1, ...`` (disjoint
     from the training seeds), at ``points`` evenly spaced budgets plus step 0."""
 
-    episodes: int = Field(default=10, gt=0)
+    episodes: int = Field(default=10, gt=0, le=MAX_EVAL_EPISODES)
     seed: int = Field(default=EVAL_SEED_BASE, ge=0)
-    points: int = Field(default=5, gt=0)
+    points: int = Field(default=5, gt=0, le=MAX_EVAL_POINTS)
+
+    @model_validator(mode="after")
+    def _seed_range(self) -> EvalSpec:
+        if self.seed + self.episodes > SEED_LIMIT:
+            raise ValueError(
+                f"seed + episodes must be at most 2**32 = {SEED_LIMIT} (the evaluation seeds are "
+                f"seed, seed + 1, ...), got {self.seed} + {self.episodes}"
+            )
+        return self
 
 
 class BenchConfig(_Strict):
@@ -310,9 +380,15 @@ class BenchConfig(_Strict):
         if isinstance(v, int):
             if v < 1:
                 raise ValueError(f"seeds must be a positive count or a list of ints, got {v}")
+            if v > MAX_SEEDS:
+                raise ValueError(f"seeds must be a count of at most {MAX_SEEDS}, got {v}")
             return list(range(v))
         if not v or len(set(v)) != len(v) or min(v) < 0:
             raise ValueError(f"seeds must be a non-empty list of distinct ints >= 0, got {v}")
+        if len(v) > MAX_SEEDS:
+            raise ValueError(f"seeds must list at most {MAX_SEEDS} seeds, got {len(v)}")
+        if max(v) >= SEED_LIMIT:
+            raise ValueError(f"seeds must be below 2**32 = {SEED_LIMIT}, got {max(v)}")
         return v
 
     @model_validator(mode="after")
@@ -350,6 +426,46 @@ class BenchConfig(_Strict):
                 )
         return self
 
+    @model_validator(mode="after")
+    def _size(self) -> BenchConfig:
+        n = count_cells(self)
+        if n > MAX_CELLS:
+            raise ValueError(
+                f"the grid has {n} cells; at most {MAX_CELLS} (fewer seeds, tasks, shapings or "
+                "learners, or several configs)"
+            )
+        return self
+
+    @model_validator(mode="after")
+    def _hyperparams(self) -> BenchConfig:
+        """The yml entries the SB3 cells (and reference policies) will read, read now."""
+        from baselines.sb3 import load_hyperparams, read_expressions
+
+        uses = [
+            (f"learners.{i}", learner.name, task.id)
+            for i, learner in enumerate(self.learners)
+            if learner.name in _SB3
+            for task in self.tasks
+            if learner.budget(task.id) is not None
+        ]
+        for i, task in enumerate(self.tasks):
+            policy = (task.reference or self.reference).policy
+            if policy is not None and is_foreign(task.id):
+                uses.append((f"tasks.{i}.reference.policy", policy.learner, task.id))
+        problems = []
+        for where, algo, task_id in dict.fromkeys(uses):
+            try:
+                entry = load_hyperparams(algo, task_id)
+            except KeyError:
+                continue  # the cell is skipped or fails with the message naming the file
+            try:
+                read_expressions(entry, f"{algo}.yml[{task_id}]")
+            except ValueError as err:
+                problems.append(f"{where}: {err}")
+        if problems:
+            raise ValueError("; ".join(dict.fromkeys(problems)))
+        return self
+
     @property
     def output_dir(self) -> str:
         return self.output or os.path.join("results", self.experiment)
@@ -379,29 +495,76 @@ def _format(err: ValidationError) -> str:
     return "invalid lfd-bench config:\n" + "\n".join(dict.fromkeys(lines))
 
 
+def _loader() -> type:
+    """``yaml.SafeLoader`` that refuses a key given twice in a mapping (PyYAML keeps the last)."""
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        def construct_mapping(self, node: Any, deep: bool = False) -> dict[Any, Any]:
+            seen = set()
+            for key_node, _ in node.value:
+                key = self.construct_object(key_node, deep=deep)
+                if isinstance(key, str | int | float | bool) and key in seen:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"the key {key!r} is given twice", key_node.start_mark
+                    )
+                seen.add(key)
+            return super().construct_mapping(node, deep=deep)
+
+    return Loader
+
+
+def _read_yaml(path: str | os.PathLike) -> Any:
+    """The YAML document at ``path``; a syntax error is a ``ConfigError`` with line and column."""
+    import yaml
+
+    name = os.fspath(path)
+    try:
+        with open(path, encoding="utf-8") as f:
+            return yaml.load(f, Loader=_loader())  # a SafeLoader
+    except yaml.MarkedYAMLError as err:
+        mark, start = err.problem_mark or err.context_mark, err.context_mark
+        where = f"{name}:{mark.line + 1}:{mark.column + 1}" if mark else name
+        what = err.problem or err.context or "cannot be read"
+        if err.problem and err.context:
+            what += f" ({err.context}"
+            if start is not None and start is not mark:
+                what += f" at line {start.line + 1}, column {start.column + 1}"
+            what += ")"
+        raise ConfigError(f"{where}: invalid YAML: {' '.join(what.split())}") from None
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{name}: invalid YAML: {err}") from None
+    except UnicodeDecodeError as err:
+        raise ConfigError(f"{name}: not UTF-8 text ({err.reason} at byte {err.start})") from None
+    except RecursionError:
+        raise ConfigError(f"{name}: the YAML is nested too deeply") from None
+
+
 def load_config(source: str | os.PathLike | dict[str, Any]) -> BenchConfig:
-    """Read and validate a config (a YAML path or a mapping).
+    """Read and validate a config (a YAML path or a mapping), and expand it once.
 
     Raises
     ------
     ConfigError
-        One line per problem, naming the key and the allowed values.
-    FileNotFoundError
-        If the path does not exist.
+        One line per problem, naming the key and the allowed values (for a YAML syntax error:
+        the file, line and column).
+    OSError
+        If the path cannot be read (``FileNotFoundError`` if it does not exist).
     """
     if isinstance(source, dict):
         raw = source
     else:
-        import yaml
-
-        with open(source) as f:
-            raw = yaml.safe_load(f)
+        raw = _read_yaml(source)
         if not isinstance(raw, dict):
             raise ConfigError(f"{os.fspath(source)}: a config must be a YAML mapping")
     try:
-        return BenchConfig.model_validate(raw)
+        config = BenchConfig.model_validate(raw)
     except ValidationError as err:
         raise ConfigError(_format(err)) from None
+    except RecursionError:
+        raise ConfigError("invalid lfd-bench config: nested too deeply") from None
+    expand(config)  # the grid lists no cell twice
+    return config
 
 
 @dataclass(frozen=True)
@@ -469,6 +632,22 @@ def cell_hash(resolved: dict[str, Any]) -> str:
     """SHA-256 (hex, 16 chars) of the canonical JSON of a cell's resolved config."""
     text = json.dumps(resolved, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def count_cells(config: BenchConfig) -> int:
+    """How many cells :func:`expand` gives, without building them."""
+    n = 0
+    for task in config.tasks:
+        for shaping in config.shapings:
+            modes = ["paper"] if shaping.name == "none" else shaping.modes
+            for mode in modes:
+                for learner in config.learners:
+                    if learner.budget(task.id) is None:
+                        continue
+                    if shaping.name != "none" and learner.modes and mode not in learner.modes:
+                        continue
+                    n += len(config.seeds)
+    return n
 
 
 def expand(config: BenchConfig) -> list[Cell]:
