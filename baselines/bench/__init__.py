@@ -10,7 +10,10 @@ summarises the store with rliable (:mod:`baselines.bench.report`).
 
 from __future__ import annotations
 
-__all__ = ["DEFAULT_STORE"]
+__all__ = ["DEFAULT_STORE", "STALE_AFTER_S"]
 
 #: Default store file (relative to the working directory); never committed.
 DEFAULT_STORE = ".lfd-bench/store.sqlite"
+#: Seconds without a heartbeat after which a driver's claims on cells are taken over by another
+#: driver sharing the store (``lfd-bench run --stale-after``; ``baselines.bench.store``).
+STALE_AFTER_S = 30.0

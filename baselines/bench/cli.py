@@ -4,6 +4,7 @@ Usage::
 
     lfd-bench run configs/quick.yaml [--workers N] [--backend local|ray] [--address ADDR]
                   [--store PATH] [--tensorboard DIR] [--quiet] [--no-report]
+                  [--stale-after SECONDS]
     lfd-bench report EXPERIMENT [--store PATH] [--out DIR] [--reps 2000] [--no-plots]
     lfd-bench site RESULTS_DIR --out DIR [--no-videos] [--video-seconds 15]
                    [--reproductions DIR] [--quiet]
@@ -12,10 +13,12 @@ Usage::
 
 ``run`` validates the whole config first (one message naming each bad key and the allowed
 values), skips the cells already finished in the store, retries failed ones, and then writes
-and prints the report. ``site`` turns a report folder into a static web site (sortable tables,
-env cards, plots, rollout videos; ``baselines.bench.site``). ``reproduce`` calls a paper
-experiment's own ``main`` with ``ARGS``, which writes its ``results/`` folder as
-``python -m baselines.experiments.<module>`` does.
+and prints the report. Several ``run`` processes on one store split the grid between them and
+each reports the whole grid (``baselines.bench.runner``). A ``--store`` file that is not a
+results store is reported in one line (exit status 2) and left as it is. ``site`` turns a
+report folder into a static web site (sortable tables, env cards, plots, rollout videos;
+``baselines.bench.site``). ``reproduce`` calls a paper experiment's own ``main`` with ``ARGS``,
+which writes its ``results/`` folder as ``python -m baselines.experiments.<module>`` does.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from baselines.bench import DEFAULT_STORE
+from baselines.bench import DEFAULT_STORE, STALE_AFTER_S
 
 __all__ = ["EXPERIMENTS", "main"]
 
@@ -70,11 +73,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
             address=args.address,
             tensorboard=args.tensorboard,
             quiet=args.quiet,
+            stale_after=args.stale_after,
+        )
+        shared = "".join(
+            f", {summary[k]} {what}"
+            for k, what in (("others", "by other drivers"), ("taken_over", "taken over"))
+            if summary[k]
         )
         print(
             f"{config.experiment}: {summary['total']} cells, {summary['already_done']} already "
             f"in the store, {summary['done']} done, {summary['failed']} failed, "
-            f"{summary['skipped']} skipped ({summary['wall_time_s']:.1f} s)"
+            f"{summary['skipped']} skipped{shared} ({summary['wall_time_s']:.1f} s)"
         )
         if not args.no_report:
             from baselines.bench.report import report
@@ -185,6 +194,14 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--tensorboard", default=None, metavar="DIR", help="SB3 TensorBoard logs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--no-report", action="store_true", help="do not write/print the report")
+    p.add_argument(
+        "--stale-after",
+        type=float,
+        default=STALE_AFTER_S,
+        metavar="SECONDS",
+        help="take over another driver's cells when it has not beaten for this long "
+        f"(default {STALE_AFTER_S:g})",
+    )
     p.set_defaults(func=_cmd_run)
     p = sub.add_parser("report", help="write and print an experiment's report")
     p.add_argument("experiment")
@@ -222,7 +239,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     if getattr(args, "workers", None) is not None and args.workers < 1:
         print(f"lfd-bench: --workers must be a positive int, got {args.workers}", file=sys.stderr)
         return 2
-    return int(args.func(args) or 0)
+    if not getattr(args, "stale_after", 1.0) > 0:
+        print(f"lfd-bench: --stale-after must be positive, got {args.stale_after}", file=sys.stderr)
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except ValueError as err:
+        from baselines.bench.store import StoreError
+
+        if not isinstance(err, StoreError):
+            raise
+        print(
+            f"lfd-bench: {err.path} is not an lfd-bench results store: {err.reason}. "
+            "Move it aside, or pass --store elsewhere.",
+            file=sys.stderr,
+        )
+        return 2
 
 
 if __name__ == "__main__":

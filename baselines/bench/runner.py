@@ -4,8 +4,18 @@ Backends: ``local`` (a ``concurrent.futures.ProcessPoolExecutor`` with the ``spa
 method, one worker per core by default) and ``ray`` (the same cell function as a Ray task on a
 cluster, ``ray.init(address=...)``). Either way workers only compute and return rows; the
 driver alone writes the store, one transaction per finished cell, so a killed run loses only
-the cells in flight. A tqdm bar shows cells done / failed / skipped and the ETA (quiet when
-stderr is not a TTY or with ``quiet=True``).
+the cells in flight. A pool worker exits on its own when its driver dies, even by SIGKILL
+(:mod:`baselines.bench.watch`), so a killed run leaves no process behind. A tqdm bar shows
+cells done / failed / skipped and the ETA (quiet when stderr is not a TTY or with
+``quiet=True``).
+
+Drivers sharing a store split the grid: a driver claims each cell (and each reference it
+builds) in the store just before it hands it to a worker, keeping at most one cell per worker
+claimed, and heartbeats its claims from a background thread (:mod:`baselines.bench.store`).
+A cell claimed by a live other driver is left to it; when nothing else is left, the driver
+polls the store until those cells are written, taking a claim over when its owner has not
+beaten for ``stale_after`` seconds (or is a process of this host that is gone), so every driver
+returns with the whole grid in the store and every cell runs once.
 """
 
 from __future__ import annotations
@@ -13,19 +23,28 @@ from __future__ import annotations
 import os
 import sys
 import time
-from collections.abc import Iterator
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from collections import deque
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any
 
 from baselines.bench.cells import applicability, run_cell, versions
 from baselines.bench.config import BenchConfig, Cell, expand
-from baselines.bench.store import Store
+from baselines.bench.store import HEARTBEAT_S, REFS, STALE_AFTER_S, Store, stale
+from baselines.bench.watch import watch_driver
 
 __all__ = ["RunSummary", "run"]
 
+#: Seconds between a driver's looks at cells (or references) that other drivers hold (at most).
+POLL_S = 1.0
+
 
 class RunSummary(dict):
-    """Counts of a run: ``total``, ``already_done``, ``done``, ``failed``, ``skipped``."""
+    """Counts of a run: ``total``, ``already_done`` (finished before it started), ``done``,
+    ``failed``, ``skipped`` (by this driver), ``others`` (finished meanwhile by other drivers
+    sharing the store) and ``taken_over`` (claims of dead drivers this one took over); then
+    ``total == already_done + done + failed + skipped + others`` unless ``max_cells`` stopped
+    it."""
 
 
 def _skip_row(cell: Cell, reason: str) -> dict[str, Any]:
@@ -50,66 +69,191 @@ def _task_facts(cells: list[Cell]) -> dict[str, tuple[Any, bool]]:
     return facts
 
 
-def _reference(store: Store, cell: Cell) -> dict[str, Any]:
+def _build_reference(store: Store, cell: Cell) -> dict[str, Any]:
+    """Build ``cell``'s reference and cache it in ``store`` (the caller holds its claim)."""
     from baselines.bench.reference import build_foreign_reference, build_reference
 
-    key = cell.reference_key
-    ref = store.get_reference(key)
-    if ref is None:
-        if cell.foreign:
-            ref = build_foreign_reference(
-                cell.task,
-                dict(cell.reference_policy or {}),
-                cell.n_demos,
-                cell.demo_seed,
-                [cell.eval_seed + i for i in range(cell.eval_episodes)],
-                sensors=cell.sensors,
-                task_kwargs=cell.task_kwargs,
-                cache_dir=os.path.join(os.path.dirname(os.path.abspath(store.path)), "policies"),
-            )
-        else:
-            ref = build_reference(cell.task, cell.n_demos, cell.demo_seed)
-        store.put_reference(key, ref["reference"], ref["scales"], ref["reason"], ref["info"])
+    if cell.foreign:
+        ref = build_foreign_reference(
+            cell.task,
+            dict(cell.reference_policy or {}),
+            cell.n_demos,
+            cell.demo_seed,
+            [cell.eval_seed + i for i in range(cell.eval_episodes)],
+            sensors=cell.sensors,
+            task_kwargs=cell.task_kwargs,
+            cache_dir=os.path.join(os.path.dirname(os.path.abspath(store.path)), "policies"),
+        )
+    else:
+        ref = build_reference(cell.task, cell.n_demos, cell.demo_seed)
+    store.put_reference(
+        cell.reference_key, ref["reference"], ref["scales"], ref["reason"], ref["info"]
+    )
     return ref
 
 
-def _local(payloads: list[dict[str, Any]], workers: int) -> Iterator[dict[str, Any]]:
-    if workers == 1:
-        for p in payloads:
-            yield run_cell(p)
-        return
-    import multiprocessing as mp
+class _Grid:
+    """The cells a driver has not yet seen finished: those it may claim next (``pending``),
+    those a live other driver holds (``busy``) and those waiting for a reference that another
+    driver builds (``for_ref``).
 
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"))
-    try:
-        pending = {pool.submit(run_cell, p) for p in payloads}
-        while pending:
-            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                yield fut.result()
-    finally:  # on Ctrl-C, do not run the queued cells whose results nobody would store
-        pool.shutdown(wait=False, cancel_futures=True)
+    :meth:`next_payload` claims pending cells in order, writes the skipped ones and returns the
+    first runnable one; :meth:`recheck` moves the waiting cells whose claims are gone or stale
+    back to ``pending``.
+    """
+
+    def __init__(
+        self,
+        store: Store,
+        experiment: str,
+        cells: list[Cell],
+        attempts: dict[str, int],
+        facts: dict[str, tuple[Any, bool]],
+        stale_after: float,
+        summary: RunSummary,
+        tick: Callable[[], Any],
+        payload: Callable[[Cell, dict[str, Any] | None], dict[str, Any]],
+    ) -> None:
+        self.store, self.experiment, self.attempts, self.facts = store, experiment, attempts, facts
+        self.stale_after, self.summary, self.tick, self.payload = (
+            stale_after,
+            summary,
+            tick,
+            payload,
+        )
+        self.pending: deque[Cell] = deque(cells)
+        self.busy: dict[str, Cell] = {}
+        self.for_ref: dict[str, list[Cell]] = {}
+        self.refs: dict[str, dict[str, Any]] = {}
+
+    @property
+    def waiting(self) -> bool:
+        """Whether some cells wait for other drivers."""
+        return bool(self.busy or self.for_ref)
+
+    def next_payload(self) -> dict[str, Any] | None:
+        """The payload of the next cell this driver claimed and may run; None if none now."""
+        while self.pending:
+            cell = self.pending.popleft()
+            got = self.store.claim_cell(
+                self.experiment, cell.key, self.attempts.get(cell.key, 0), self.stale_after
+            )
+            if got == "finished":
+                self.summary["others"] += 1
+                self.tick()
+                continue
+            if got == "busy":
+                self.busy[cell.key] = cell
+                continue
+            self.summary["taken_over"] += got == "taken"
+            reason = applicability(cell, *self.facts[cell.task_key])
+            ref = None
+            # a Gymnasium MuJoCo task's unshaped cells need it too: it holds their score's bounds
+            if reason is None and (cell.shaping != "none" or cell.foreign):
+                ref = self._reference(cell)
+                if ref is None:  # another driver builds it: come back when it is there
+                    self.store.release(self.experiment, cell.key)
+                    self.for_ref.setdefault(cell.reference_key, []).append(cell)
+                    continue
+                reason = ref["reason"]
+            if reason is not None:
+                self.store.write(_skip_row(cell, reason))
+                self.summary["skipped"] += 1
+                self.tick()
+                continue
+            return self.payload(cell, ref)
+        return None
+
+    def _reference(self, cell: Cell) -> dict[str, Any] | None:
+        key = cell.reference_key
+        if key not in self.refs:
+            ref = self.store.get_reference(key)
+            if ref is None:
+                got = self.store.claim_reference(key, self.stale_after)
+                if got == "busy":
+                    return None
+                if got == "finished":
+                    ref = self.store.get_reference(key)
+                else:
+                    self.summary["taken_over"] += got == "taken"
+                    ref = _build_reference(self.store, cell)
+            self.refs[key] = ref
+        return self.refs[key]
+
+    def recheck(self) -> None:
+        """Move the waiting cells whose claim (or reference's claim) is gone or stale (its
+        driver died) back to ``pending``."""
+        now = time.time()
+        claims = self.store.claims(self.experiment)
+        for key in list(self.busy):
+            claim = claims.get(key)
+            if claim is None or stale(*claim, self.stale_after, now):
+                self.pending.append(self.busy.pop(key))
+        if self.for_ref:
+            claims = self.store.claims(REFS)
+            for key in list(self.for_ref):
+                claim = claims.get(key)
+                if claim is None or stale(*claim, self.stale_after, now):
+                    self.pending.extend(self.for_ref.pop(key))
 
 
-def _ray(payloads: list[dict[str, Any]], address: str | None, workers: int) -> Iterator[dict]:
-    try:
-        import ray
-    except ImportError:
-        raise ImportError("--backend ray needs Ray: pip install 'lfd-gym[ray]'") from None
-    started = not ray.is_initialized()
-    if started:
-        kwargs: dict[str, Any] = {"address": address} if address else {"num_cpus": workers}
-        ray.init(include_dashboard=False, log_to_driver=False, **kwargs)
-    try:
-        remote = ray.remote(num_cpus=1, max_retries=0)(run_cell)
-        pending = [remote.remote(p) for p in payloads]
-        while pending:
-            finished, pending = ray.wait(pending, num_returns=1)
-            for ref in finished:
-                yield ray.get(ref)
-    finally:
-        if started:
-            ray.shutdown()
+class _Inline:
+    """Run each cell in the driver process, at submission."""
+
+    capacity = 1
+
+    def submit(self, payload: dict[str, Any]) -> Future:
+        fut: Future = Future()
+        fut.set_result(run_cell(payload))
+        return fut
+
+    def close(self) -> None:
+        pass
+
+
+class _Pool:
+    """A ``spawn`` process pool whose workers exit when the driver dies."""
+
+    def __init__(self, workers: int) -> None:
+        import multiprocessing as mp
+
+        self.capacity = workers
+        self._pool = ProcessPoolExecutor(
+            max_workers=workers,
+            mp_context=mp.get_context("spawn"),
+            initializer=watch_driver,
+            initargs=(os.getpid(),),
+        )
+
+    def submit(self, payload: dict[str, Any]) -> Future:
+        return self._pool.submit(run_cell, payload)
+
+    def close(self) -> None:  # on Ctrl-C, do not wait for cells whose results nobody stores
+        self._pool.shutdown(wait=False, cancel_futures=True)
+
+
+class _Ray:
+    """Ray tasks on a cluster (``address``) or a fresh local instance of ``workers`` CPUs."""
+
+    def __init__(self, address: str | None, workers: int) -> None:
+        try:
+            import ray
+        except ImportError:
+            raise ImportError("--backend ray needs Ray: pip install 'lfd-gym[ray]'") from None
+        self._ray = ray
+        self._started = not ray.is_initialized()
+        if self._started:
+            kwargs: dict[str, Any] = {"address": address} if address else {"num_cpus": workers}
+            ray.init(include_dashboard=False, log_to_driver=False, **kwargs)
+        self.capacity = max(1, int(ray.cluster_resources().get("CPU", workers)))
+        self._remote = ray.remote(num_cpus=1, max_retries=0)(run_cell)
+
+    def submit(self, payload: dict[str, Any]) -> Future:
+        return self._remote.remote(payload).future()
+
+    def close(self) -> None:
+        if self._started:
+            self._ray.shutdown()
 
 
 def _git_revision() -> str | None:
@@ -131,8 +275,10 @@ def run(
     tensorboard: str | None = None,
     quiet: bool = False,
     max_cells: int | None = None,
+    stale_after: float = STALE_AFTER_S,
 ) -> RunSummary:
-    """Run every cell of ``config`` that is not finished in ``store``.
+    """Run every cell of ``config`` that is not finished in ``store``, sharing the grid with
+    other drivers on the same store; return when every cell is finished (by any driver).
 
     Parameters
     ----------
@@ -151,6 +297,10 @@ def run(
         No progress bar.
     max_cells : int, optional
         Run at most this many pending cells (the rest stay pending).
+    stale_after : float
+        Seconds without a heartbeat after which another driver's claim on a cell is taken over
+        (that driver is taken for dead); this driver heartbeats every ``min(2, stale_after /
+        5)`` s.
 
     Returns
     -------
@@ -168,52 +318,101 @@ def run(
     workers = workers or os.cpu_count() or 1
     if workers < 1:
         raise ValueError(f"workers must be a positive int, got {workers}")
+    if not stale_after > 0:
+        raise ValueError(f"stale_after must be positive seconds, got {stale_after}")
+    t0 = time.perf_counter()
     cells = expand(config)
     store.set_experiment(config.experiment, config.model_dump())
-    status = store.statuses(config.experiment)
-    todo = [c for c in cells if status.get(c.key) not in ("done", "skipped")]
+    seen = store.attempts(config.experiment)
+    todo = [c for c in cells if seen.get(c.key, ("", 0))[0] not in ("done", "skipped")]
     summary = RunSummary(
-        total=len(cells), already_done=len(cells) - len(todo), done=0, failed=0, skipped=0
-    )
+        total=len(cells), already_done=len(cells) - len(todo), done=0, failed=0, skipped=0,
+        others=0, taken_over=0,
+    )  # fmt: skip
     facts = _task_facts(todo)
     revision = _git_revision()
-    payloads, refs = [], {}
-    for cell in todo:
-        reason = applicability(cell, *facts[cell.task_key])
-        ref = None
-        # a Gymnasium MuJoCo task's unshaped cells need it too: it holds their score's bounds
-        if reason is None and (cell.shaping != "none" or cell.foreign):
-            if cell.reference_key not in refs:
-                refs[cell.reference_key] = _reference(store, cell)
-            ref = refs[cell.reference_key]
-            reason = ref["reason"]
-        if reason is not None:
-            store.write(_skip_row(cell, reason))
-            summary["skipped"] += 1
-            continue
-        payloads.append(
-            {"cell": cell, "reference": ref, "tensorboard": tensorboard, "git_revision": revision}
-        )
-    if max_cells is not None:
-        payloads = payloads[:max_cells]
     from tqdm.auto import tqdm
 
     bar = tqdm(
-        total=len(payloads),
+        total=len(todo),
         desc=config.experiment,
         unit="cell",
         disable=quiet or not sys.stderr.isatty(),
         dynamic_ncols=True,
     )
-    rows = _ray(payloads, address, workers) if backend == "ray" else _local(payloads, workers)
-    t0 = time.perf_counter()
+
+    def payload(cell: Cell, ref: dict[str, Any] | None) -> dict[str, Any]:
+        return {
+            "cell": cell,
+            "reference": ref,
+            "tensorboard": tensorboard,
+            "git_revision": revision,
+        }
+
+    def executor() -> _Inline | _Pool | _Ray:
+        if backend == "ray":
+            return _Ray(address, workers)
+        return _Inline() if workers == 1 else _Pool(workers)
+
+    grid = _Grid(
+        store, config.experiment, todo, {k: n for k, (_, n) in seen.items()}, facts,
+        stale_after, summary, bar.update, payload,
+    )  # fmt: skip
     try:
-        for row in rows:
-            store.write(row)
-            summary[row["status"]] += 1
-            bar.set_postfix(done=summary["done"], failed=summary["failed"], refresh=False)
-            bar.update(1)
+        with store.heartbeat(min(HEARTBEAT_S, stale_after / 5)):
+            try:
+                _drive(grid, executor, max_cells, min(POLL_S, stale_after / 5), bar)
+            finally:  # a killed driver's claims go stale instead
+                store.release()
     finally:
         bar.close()
     summary["wall_time_s"] = time.perf_counter() - t0
     return summary
+
+
+def _drive(
+    grid: _Grid,
+    make_executor: Callable[[], _Inline | _Pool | _Ray],
+    max_cells: int | None,
+    poll: float,
+    bar: Any,
+) -> None:
+    """Claim and submit cells while the executor has room, store each result, and poll for
+    the cells other drivers hold until none is left (or ``max_cells`` were submitted)."""
+    summary, store = grid.summary, grid.store
+    executor = None
+    in_flight: set[Future] = set()
+    submitted, checked = 0, time.monotonic()
+    try:
+        while True:
+            stopped = max_cells is not None and submitted >= max_cells
+            while not stopped and (executor is None or len(in_flight) < executor.capacity):
+                p = grid.next_payload()
+                if p is None:
+                    break
+                executor = executor or make_executor()  # no pool when nothing is left to run
+                in_flight.add(executor.submit(p))
+                submitted += 1
+                stopped = max_cells is not None and submitted >= max_cells
+            if not in_flight and (stopped or not grid.waiting):
+                return
+            if grid.waiting and not grid.pending and time.monotonic() - checked >= poll:
+                grid.recheck()
+                checked = time.monotonic()
+                if grid.pending and not stopped:
+                    continue
+            if not in_flight:
+                time.sleep(poll)
+                continue
+            finished, in_flight = wait(
+                in_flight, timeout=poll if grid.waiting else None, return_when=FIRST_COMPLETED
+            )
+            for fut in finished:
+                row = fut.result()
+                store.write(row)
+                summary[row["status"]] += 1
+                bar.set_postfix(done=summary["done"], failed=summary["failed"], refresh=False)
+                bar.update(1)
+    finally:
+        if executor is not None:
+            executor.close()
