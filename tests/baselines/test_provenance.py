@@ -164,3 +164,39 @@ def test_the_machine_path_pattern_finds_paths_and_spares_urls_and_relatives():
         assert MACHINE_PATH.search(text), text
     for text in ("https://example.org/home/x", "results/tmp/x", "lfd_gym/SitUp-v0", "a/work/b"):
         assert not MACHINE_PATH.search(text), text
+
+
+def _committed(path: str) -> str | None:
+    run = subprocess.run(
+        ["git", "show", f"HEAD:{path}"], cwd=_ROOT, capture_output=True, text=True, check=False
+    )
+    return run.stdout if run.returncode == 0 else None
+
+
+#: Columns of leaderboard.csv that measure the machine, not the learning.
+_TIMING = ("wall_time_s", "cpu_time_s")
+
+
+def test_the_main_job_reproduces_the_committed_quick_slice_bit_for_bit():
+    """CI runs the README's main job (the quick slice) before the suite: under the lock and at the
+    committed results' NumPy SIMD level, every number but the timings equals the committed one.
+    """
+    import io
+
+    import pytest
+
+    committed_meta = _committed("results/quick/meta.json")
+    with open(os.path.join(_ROOT, "results", "quick", "meta.json")) as f:
+        here_meta = f.read()
+    if committed_meta is None or committed_meta == here_meta:
+        pytest.skip("the main job (lfd-bench run ... quick) has not run in this checkout")
+    differ = version_differences(json.loads(committed_meta))
+    if differ:
+        pytest.skip(f"not the committed results' versions: {'; '.join(differ)}")
+    ours = pd.read_csv(os.path.join(_ROOT, "results", "quick", "leaderboard.csv"))
+    theirs = pd.read_csv(io.StringIO(_committed("results/quick/leaderboard.csv")))
+    assert list(ours.columns) == list(theirs.columns)
+    keep = [c for c in ours.columns if c not in _TIMING]
+    key = ["task", "learner", "shaping"]
+    ours, theirs = (t.sort_values(key).reset_index(drop=True)[keep] for t in (ours, theirs))
+    pd.testing.assert_frame_equal(ours, theirs, check_exact=True)
