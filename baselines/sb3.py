@@ -9,7 +9,7 @@ own arguments), so that::
 
 trains. :class:`DemoShaping` is the ``env_wrapper`` entry: it wraps the env in a
 ``reward_shaping`` wrapper whose reference is built from the task's supported demonstrations
-(:func:`baselines.bench.reference.cached_reference`). :func:`train` is what ``lfd-bench`` runs
+(:func:`baselines.references.cached_reference`). :func:`train` is what ``lfd-bench`` runs
 per cell: the same hyperparameters, the cell's shaping, its budget and seed. Nothing here
 re-implements SB3: it only reads the yml the way rl-zoo3 does (``normalize``, ``noise_type``,
 ``policy_kwargs`` strings, ``lin_`` schedules) so that rl-zoo3 is not needed at run time, except
@@ -155,7 +155,7 @@ class DemoShaping(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """A ``reward_shaping`` wrapper whose reference is the task's supported-demo medoid.
 
     For rl-zoo3's ``env_wrapper`` (which can pass only plain kwargs): the reference and c^E, c^T
-    come from :func:`baselines.bench.reference.cached_reference` (built once per process).
+    come from :func:`baselines.references.cached_reference` (built once per process).
 
     Parameters
     ----------
@@ -173,7 +173,7 @@ class DemoShaping(gym.Wrapper, gym.utils.RecordConstructorArgs):
         Pass them to skip the demonstrations (``lfd-bench`` does, from its cache). For
         ``"phase-likelihood"`` the default reference is not the medoid but the supported
         demonstrations' whole episodes
-        (:func:`baselines.bench.reference.cached_phase_traces`): the STARHMM is fitted on all of
+        (:func:`baselines.references.cached_phase_traces`): the STARHMM is fitted on all of
         them; a ``reference`` given (traces, demonstrations or a fitted STARHMM) replaces them.
     """
 
@@ -195,11 +195,11 @@ class DemoShaping(gym.Wrapper, gym.utils.RecordConstructorArgs):
             self, shaping=shaping, mode=mode, gamma=gamma, n_demos=n_demos, demo_seed=demo_seed
         )
         if shaping == "phase-likelihood" and reference is None:
-            from baselines.bench.reference import cached_phase_traces
+            from baselines.references import cached_phase_traces
 
             reference = cached_phase_traces(env.spec.id, n_demos, demo_seed)
         elif shaping != "none" and reference is None:
-            from baselines.bench.reference import cached_reference
+            from baselines.references import cached_reference
 
             built = cached_reference(env.spec.id, n_demos, demo_seed)
             if built["reference"] is None:

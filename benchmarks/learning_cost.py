@@ -30,7 +30,8 @@ from typing import Any
 
 import pandas as pd
 
-from baselines.experiments import learning_speed, subgoals
+from baselines import references
+from baselines.experiments import learning_speed
 
 PHASE = "phase-likelihood"
 
@@ -58,7 +59,7 @@ def _setup(meta: dict[str, Any]) -> tuple[list[tuple[str, learning_speed.Protoco
         ))
         for state in meta.get("states", list(walk_learning.STATES))
     ]  # fmt: skip
-    ref = subgoals.reference_and_scales(
+    ref = references.reference_and_scales(
         walk_learning.ENV_ID, WALK_PTS_CONFIG, 10, meta.get("demo_seed", 0)
     )
     return protocols, ref, 4
@@ -86,7 +87,7 @@ def main() -> None:
     if "state" not in runs:
         runs.insert(0, "state", "")
     protocols, (supported, index, scales), decisions = _setup(meta)
-    reference, demos = supported[index].sensor_trace, subgoals.phase_traces(supported)
+    reference, demos = supported[index].sensor_trace, references.phase_traces(supported)
     c0 = time.process_time()
     learning_speed.make_env(protocols[0][1], PHASE, reference, scales, demos).close()
     fit_s = time.process_time() - c0

@@ -222,7 +222,7 @@ class ShapingSpec(_Strict):
     """One shaping: a ``reward_shaping.SHAPINGS`` name, its modes (a grid axis) and kwargs.
 
     ``kwargs`` go to the wrapper (``scale``, ``c``); ``c`` defaults to the task's c^E / c^T set
-    from the supported demonstrations (``baselines.experiments.subgoals.reference_and_scales``).
+    from the supported demonstrations (``baselines.references.reference_and_scales``).
     ``none`` has a single mode whatever is written.
     """
 

@@ -1,14 +1,10 @@
-"""A task's shaping reference, built once from its supported demonstrations.
+"""The references the runner builds with a learner, and the normalised score.
 
-As the paper experiments build it (``baselines.experiments.subgoals.reference_and_scales``,
-reused, not copied): ``n_demos`` supported demonstrations from ``demo_seed``
-(``lfd_gym.demos.collect(..., supported=True)``), the medoid of their phase transfer sequences
-(``reward_shaping.select_reference``, with the env's ``pts_config``) as the reference, and c^E,
-c^T = 1 / median distance of the other demonstrations to it. The phase-likelihood shaping
-fits its STARHMM on the same supported demonstrations, not on the medoid alone
-(:func:`cached_phase_traces`, what the learning experiments pass it too). A task without a
-teacher (no ``teaching_action``) has no supported demonstrations: its shaping cells are skipped
-with that reason.
+A task with a teacher gets its shaping reference from its supported demonstrations, built where
+learners, runner and experiments all take it from: :mod:`baselines.references`
+(``build_reference``, ``cached_reference``, ``cached_phase_traces``; still importable from here
+under their old names). A task without a teacher (no ``teaching_action``) has no supported
+demonstrations: its shaping cells are skipped with that reason.
 
 A Gymnasium MuJoCo task (``Hopper-v5``, under ``lfd_gym.wrappers.SensorTrace``) has no teacher
 either; its config names a demonstrating policy instead (issue 13: "references from the
@@ -23,96 +19,25 @@ evaluation seeds (``score_random``, ``score_teacher`` in the reference's info).
 
 from __future__ import annotations
 
-import functools
 import os
 import time
 from collections.abc import Callable
 from typing import Any
 
-import numpy as np
+__all__ = ["build_foreign_reference", "normalised_score"]
 
-__all__ = [
-    "build_foreign_reference",
-    "build_reference",
-    "cached_phase_traces",
-    "cached_reference",
-    "normalised_score",
-]
+#: Names that moved to :mod:`baselines.references`, still importable from here (on first use:
+#: importing this module for :func:`normalised_score` loads no demonstrations or shapings).
+_MOVED = ("build_reference", "cached_phase_traces", "cached_reference")
 
 
-def build_reference(task: str, n_demos: int, demo_seed: int) -> dict[str, Any]:
-    """``{"reference": (K, C) array or None, "scales": {...} or None, "reason": str or None,
-    "info": {...}}`` for ``task``."""
-    import gymnasium as gym
+def __getattr__(name: str) -> Any:
+    """:data:`_MOVED` names, from :mod:`baselines.references`."""
+    if name in _MOVED:
+        import baselines.references
 
-    import lfd_gym  # noqa: F401
-    from baselines.experiments.subgoals import reference_and_scales
-
-    env = gym.make(task)
-    unwrapped = env.unwrapped
-    env.close()
-    if not hasattr(unwrapped, "teaching_action"):
-        return {
-            "reference": None,
-            "scales": None,
-            "reason": f"{task} has no teacher (no teaching_action), so no supported "
-            "demonstrations to build a reference from",
-            "info": {},
-        }
-    rows = getattr(unwrapped, "pts_config", None)
-    supported, index, scales = reference_and_scales(task, rows, n_demos, demo_seed)
-    return _medoid_record(
-        supported, index, scales, successful_demos=int(sum(d.success for d in supported))
-    )
-
-
-def _medoid_record(demos: Any, index: int, scales: dict[str, float], **info: Any) -> dict:
-    """The reference dict of ``demos``' medoid ``index`` with c^E, c^T and extra ``info``."""
-    return {
-        "reference": np.asarray(demos[index].sensor_trace, dtype=np.float64),
-        "scales": {k: float(v) for k, v in scales.items()},
-        "reason": None,
-        "info": {
-            "reference_index": int(index),
-            "n_demos": len(demos),
-            "demo_seed": demos.seed,
-            **info,
-        },
-    }
-
-
-@functools.lru_cache(maxsize=16)
-def cached_reference(task: str, n_demos: int = 10, demo_seed: int = 0) -> dict[str, Any]:
-    """:func:`build_reference`, memoised per process (for rl-zoo3's ``env_wrapper``)."""
-    return build_reference(task, n_demos, demo_seed)
-
-
-@functools.lru_cache(maxsize=16)
-def cached_phase_traces(task: str, n_demos: int = 10, demo_seed: int = 0) -> list[np.ndarray]:
-    """What the phase-likelihood shaping fits its STARHMM on: the whole-episode traces of the
-    successful ones of ``n_demos`` supported demonstrations from ``demo_seed``
-    (``baselines.experiments.subgoals.phase_traces``), memoised per process.
-
-    Raises
-    ------
-    ValueError
-        If ``task`` has no teacher (no supported demonstrations).
-    """
-    import gymnasium as gym
-
-    import lfd_gym  # noqa: F401
-    from baselines.experiments.subgoals import phase_traces
-    from lfd_gym.demos import collect
-
-    env = gym.make(task)
-    has_teacher = hasattr(env.unwrapped, "teaching_action")
-    env.close()
-    if not has_teacher:
-        raise ValueError(
-            f"task {task!r} has no teacher (no teaching_action), so no supported demonstrations "
-            "to fit a phase model on"
-        )
-    return phase_traces(collect(task, n_demos, demo_seed, supported=True))
+        return getattr(baselines.references, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _policy_path(directory: str, task: str, policy: dict[str, Any], task_kwargs: dict) -> str:
@@ -208,7 +133,7 @@ def build_foreign_reference(
     score bounds ``score_random`` and ``score_teacher`` (mean returns on ``eval_seeds``).
     """
     from baselines.bench.cells import evaluate
-    from baselines.experiments.subgoals import medoid_and_scales
+    from baselines.references import medoid_and_scales, medoid_record
     from lfd_gym.demos import collect
     from lfd_gym.wrappers import make_traced
 
@@ -225,7 +150,7 @@ def build_foreign_reference(
         _, random = evaluate(env, lambda obs, info: space.sample(), eval_seeds)
     finally:
         env.close()
-    return _medoid_record(
+    return medoid_record(
         demos,
         index,
         scales,

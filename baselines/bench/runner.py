@@ -51,7 +51,8 @@ def _task_facts(cells: list[Cell]) -> dict[str, tuple[Any, bool]]:
 
 
 def _reference(store: Store, cell: Cell) -> dict[str, Any]:
-    from baselines.bench.reference import build_foreign_reference, build_reference
+    from baselines.bench.reference import build_foreign_reference
+    from baselines.references import build_reference
 
     key = cell.reference_key
     ref = store.get_reference(key)

@@ -243,7 +243,7 @@ def _rerun_best(config: dict, task: str, learner: str, condition: str, seed: int
     """Re-run the cell ``(task, learner, condition, seed)`` of ``config``, keeping its policy."""
     from baselines.bench.cells import run_cell
     from baselines.bench.config import expand, load_config
-    from baselines.bench.reference import build_reference
+    from baselines.references import build_reference
 
     cells = [
         c

@@ -6,9 +6,9 @@ results of Section IV-A2): tabular Q-learning (Eq. (1), alpha 0.25, lambda 0.9, 
 (converged) or ``max_episodes`` (failed, counted as ``max_episodes``); learning speed = episodes
 per run. Sub-goal rewards of Eqs. (2)-(4) in the paper's form (``mode="paper"``) from the medoid
 of supported demonstrations, with c^E and c^T set once from them
-(``subgoals.reference_and_scales``); the phase-likelihood reward (the multi-phase paper's
+(``references.reference_and_scales``); the phase-likelihood reward (the multi-phase paper's
 STARHMM, Section III-B, as a progress value: ``reward_shaping.PhaseLikelihoodShaping``) from a
-phase model fitted on the same supported demonstrations (``subgoals.phase_traces``). Every
+phase model fitted on the same supported demonstrations (``references.phase_traces``). Every
 condition of a task uses the same demonstrations, reference, scales, environment and learner
 seeds (run i: ``QLearning(seed=i)``); nothing is tuned per condition.
 """
@@ -71,7 +71,7 @@ def make_env(
 
     ``reference`` (the medoid's sensor trace) is the reference of the PTS, Euclidean and
     time-warping rewards; ``demos`` (the supported demonstrations' whole-episode traces,
-    ``subgoals.phase_traces``) is what the ``"phase-likelihood"`` condition fits its STARHMM on,
+    ``references.phase_traces``) is what the ``"phase-likelihood"`` condition fits its STARHMM on,
     required for it. The wrapper's discount is the learner's (``baselines.qlearning.GAMMA``):
     the potential form is policy-invariant only then (the paper form does not use it).
     """

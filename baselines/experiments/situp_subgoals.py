@@ -19,6 +19,7 @@ from typing import Any
 
 import pandas as pd
 
+from baselines import references
 from baselines.experiments import subgoals
 from lfd_gym.demos import DemoSet, collect
 from lfd_gym.envs.sit_up import SITUP_PTS_CONFIG
@@ -28,8 +29,8 @@ ENV_ID = "lfd_gym/SitUp-v0"
 
 
 def reference_and_scales(n_supported: int, seed: int) -> tuple[DemoSet, int, dict[str, float]]:
-    """Supported sit-ups, the medoid reference's index and c^E, c^T (``subgoals``)."""
-    return subgoals.reference_and_scales(ENV_ID, SITUP_PTS_CONFIG, n_supported, seed)
+    """Supported sit-ups, the medoid reference's index and c^E, c^T (``references``)."""
+    return references.reference_and_scales(ENV_ID, SITUP_PTS_CONFIG, n_supported, seed)
 
 
 def analyse(n_supported: int, n_unsupported: int, seed: int) -> tuple[pd.DataFrame, dict[str, Any]]:

@@ -33,7 +33,7 @@ from dataclasses import replace
 
 import pandas as pd
 
-from baselines.experiments import subgoals
+from baselines import references
 from baselines.experiments.learning_speed import (
     Protocol,
     add_protocol_arguments,
@@ -114,7 +114,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     conditions = chosen_conditions(args.conditions, CONDITIONS)
     supported, ref_index, scales = reference_and_scales(args.supported, args.demo_seed)
     reference = supported[ref_index].sensor_trace
-    demos = subgoals.phase_traces(supported)
+    demos = references.phase_traces(supported)
     runs = run_all(
         protocol, conditions, args.runs, reference, scales, args.workers, args.quiet, demos
     )

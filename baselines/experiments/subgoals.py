@@ -27,75 +27,23 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from baselines.references import (  # the reference's home; these names stay importable here
+    euclidean_distance,
+    medoid_and_scales,  # noqa: F401
+    phase_demos,
+    phase_traces,  # noqa: F401
+    reference_and_scales,  # noqa: F401
+)
 from baselines.results import atomic_write_text, write_meta
-from lfd_gym.demos import DemoSet, collect
-from reward_shaping import dtw_channel_sum, euclidean_index, g_pts, select_reference
+from lfd_gym.demos import DemoSet
+from reward_shaping import dtw_channel_sum, g_pts
 from reward_shaping.pts import PTSConfig, phase_transfer_sequence
-from reward_shaping.reference import as_pts_config
 
 #: The sub-goal indices a table may hold, in display order, with their column titles.
 INDICES = {"g_pts": "g_pts", "g_euclidean": "g_E", "g_time_warping": "g_T", "g_phase": "g_phase"}
 
 #: Marker per group in the scatter plots (Figs. 8 and 12).
 _MARKERS = {"supported": "o", "unsupported": "s", "unsupported-fail": "x"}
-
-
-def euclidean_distance(current: np.ndarray, reference: np.ndarray) -> float:
-    """The sum of Eq. (5): g^E = 1 / (1 + c d)  =>  d = (1 / g - 1) / c with c = 1."""
-    return 1.0 / euclidean_index(current, reference, 1.0) - 1.0
-
-
-def reference_and_scales(
-    env_id: str, pts_rows: Sequence[tuple[int, int, str]] | None, n_supported: int, seed: int
-) -> tuple[DemoSet, int, dict[str, float]]:
-    """Supported demonstrations, the medoid reference's index, and the scales c^E and c^T.
-
-    c = 1 / median distance of the non-reference supported demonstrations to the reference, so
-    the median supported demonstration scores g = 0.5 (the paper gives no value). ``pts_rows``
-    None (a task without Table I rows, such as the box lift) uses the PTS module's default
-    windows, as the shaping wrappers do.
-    """
-    supported = collect(env_id, n_supported, seed, supported=True)
-    ref_index, scales = medoid_and_scales(supported, pts_rows)
-    return supported, ref_index, scales
-
-
-def medoid_and_scales(
-    demos: DemoSet,
-    pts_rows: Sequence[tuple[int, int, str]] | None = None,
-    *,
-    all_count: bool = False,
-) -> tuple[int, dict[str, float]]:
-    """The medoid reference's index among ``demos`` and the scales c^E and c^T.
-
-    The reference is ``select_reference``'s medoid of the phase transfer sequences of the
-    successful demonstrations (of all of them with ``all_count``: the demonstrations of a
-    policy on a task without a success test); c = 1 / median distance (Eq. (5)'s sum, Eq. (6)'s
-    DTW) of the other demonstrations to it.
-    """
-    config = as_pts_config(pts_rows)
-    candidates = [(d.sensor_trace, True) for d in demos] if all_count else demos
-    ref_index = select_reference(candidates, config=config)
-    reference = demos[ref_index].sensor_trace
-    others = [d.sensor_trace for i, d in enumerate(demos) if i != ref_index]
-    scales = {
-        "c_euclidean": 1.0 / float(np.median([euclidean_distance(t, reference) for t in others])),
-        "c_time_warping": 1.0 / float(np.median([dtw_channel_sum(t, reference) for t in others])),
-    }
-    return ref_index, scales
-
-
-def phase_demos(supported: DemoSet) -> list[Any]:
-    """The demonstrations a phase model is fitted on: the successful supported ones (all of
-    them if none succeeded), as ``reward_shaping.PhaseLikelihoodShaping`` chooses them."""
-    return [d for d in supported if d.success] or list(supported)
-
-
-def phase_traces(supported: DemoSet) -> list[np.ndarray]:
-    """Whole-episode sensor traces (``full_trace``: from ``reset``, as the wrapper's filter sees
-    them) of :func:`phase_demos`: the ``reference`` of the phase-likelihood reward in the
-    learning experiments and in ``lfd-bench``, so that both fit the same STARHMM."""
-    return [np.asarray(d.full_trace, dtype=np.float64) for d in phase_demos(supported)]
 
 
 def phase_subgoals(

@@ -9,7 +9,7 @@ and time-warping rewards, and the phase-likelihood reward (the multi-phase paper
 Section III-B, fitted on the same supported walks: expected progress along their phases,
 ``reward_shaping.PhaseLikelihoodShaping``). Sub-goal rewards in the paper's form
 (``mode="paper"``) from the medoid of 10 supported walks, c^E and c^T from them
-(``subgoals.reference_and_scales``). Every condition uses the same demonstrations, reference,
+(``references.reference_and_scales``). Every condition uses the same demonstrations, reference,
 scales, environment and learner seeds.
 
 Two state definitions, each with every reward: the paper's (the head's grid cell, 24 states),
@@ -34,7 +34,7 @@ from collections.abc import Sequence
 
 import pandas as pd
 
-from baselines.experiments import subgoals
+from baselines import references
 from baselines.experiments.learning_speed import (
     Protocol,
     add_protocol_arguments,
@@ -125,11 +125,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     conditions = chosen_conditions(args.conditions, CONDITIONS)
-    supported, ref_index, scales = subgoals.reference_and_scales(
+    supported, ref_index, scales = references.reference_and_scales(
         ENV_ID, WALK_PTS_CONFIG, args.supported, args.demo_seed
     )
     reference = supported[ref_index].sensor_trace
-    demos = subgoals.phase_traces(supported)
+    demos = references.phase_traces(supported)
     all_runs, tables, floors, protocols = [], {}, {}, {}
     for state in args.states:
         protocol = Protocol(

@@ -24,6 +24,7 @@ from typing import Any
 
 import pandas as pd
 
+from baselines import references
 from baselines.experiments import subgoals
 from lfd_gym.demos import DemoSet, collect
 from lfd_gym.envs.walk import WALK_PTS_CONFIG
@@ -47,7 +48,7 @@ def analyse(
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Collect the walks and score them; return the table and the calibration."""
     config = PTSConfig.from_rows(WALK_PTS_CONFIG)
-    supported, ref_index, scales = subgoals.reference_and_scales(
+    supported, ref_index, scales = references.reference_and_scales(
         ENV_ID, WALK_PTS_CONFIG, n_supported, seed
     )
     reference = supported[ref_index].sensor_trace
