@@ -71,7 +71,8 @@ def _task_facts(cells: list[Cell]) -> dict[str, tuple[Any, bool]]:
 
 def _build_reference(store: Store, cell: Cell) -> dict[str, Any]:
     """Build ``cell``'s reference and cache it in ``store`` (the caller holds its claim)."""
-    from baselines.bench.reference import build_foreign_reference, build_reference
+    from baselines.bench.reference import build_foreign_reference
+    from baselines.references import build_reference
 
     if cell.foreign:
         ref = build_foreign_reference(
