@@ -13,7 +13,7 @@ A config is a YAML mapping::
     learners:                         # steps: one budget, or {env id: budget} (those ids only)
       - {name: qlearning, steps: 80, kwargs: {n_consecutive: 3, convergence: greedy}}
       - {name: ppo, steps: {lfd_gym/SitUpJoint-v0: 4096}}
-    seeds: 5                          # or an explicit list [0, 1, 2]
+    seeds: 10                         # or an explicit list [0, 1, 2]; default 10 (DEFAULT_SEEDS)
     evaluation: {episodes: 10, seed: 1000000, points: 5}
     reference: {n_demos: 10, demo_seed: 0}   # a task's own `reference` replaces it
 
@@ -40,6 +40,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 __all__ = [
+    "DEFAULT_SEEDS",
     "LEARNERS",
     "MODES",
     "BenchConfig",
@@ -72,6 +73,9 @@ _LEARNER_KWARGS = {
     "pi2": {"n_rollouts", "noise_std", "noise_decay", "h", "n_basis"},
     "reps": {"n_rollouts", "noise_std", "epsilon", "n_basis"},
 }
+#: Training seeds of a grid whose config omits ``seeds`` (issue 21: enough for the report's
+#: minimal detectable difference, ``baselines.bench.power``, to be useful).
+DEFAULT_SEEDS = 10
 #: Evaluation seeds start here by default; training seeds must stay below it.
 EVAL_SEED_BASE = 1_000_000
 #: Upper limits of the counts, checked before anything runs (each message states its limit):
@@ -352,7 +356,7 @@ class BenchConfig(_Strict):
     tasks: Literal["all"] | list[TaskSpec]
     shapings: Literal["all"] | list[ShapingSpec]
     learners: list[LearnerSpec] = Field(min_length=1)
-    seeds: int | list[int]
+    seeds: int | list[int] = Field(default=DEFAULT_SEEDS, validate_default=True)
     evaluation: EvalSpec = Field(default_factory=EvalSpec)
     reference: ReferenceSpec = Field(default_factory=ReferenceSpec)
 

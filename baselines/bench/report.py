@@ -24,8 +24,15 @@ Read from the store with pandas. Per task and (learner, shaping, mode):
   tabular Q-learning, the same two on the paper's learning speed (training episodes of a run,
   fewer is better: ``poi_episodes``, ``p_episodes``).
 
+Under each task's table, per learner, the power of the table (:mod:`baselines.bench.power`):
+the smallest difference in IQM from ``none`` (and, for tabular Q-learning, in the IQM of
+training episodes to convergence) that its seeds detect with 80 % power at two-sided α = 0.05,
+at the variance pooled over the task x learner's conditions (a simulation that resamples the
+observed scores with a shift), or "no variance observed"; also in ``power.csv``.
+
 Skipped cells are listed with their reason; failed cells with the first line of their error.
-Markdown (``leaderboard.md``), CSV (``leaderboard.csv``, ``curves.csv``, ``skipped.csv``), PNGs
+Markdown (``leaderboard.md``), CSV (``leaderboard.csv``, ``power.csv``, ``curves.csv``,
+``skipped.csv``), PNGs
 (interval estimates, performance profiles with bootstrap bands, learning curves with
 normal-approximation 95 % CI bands of the mean success rate) and
 ``meta.json``. The statistics are rliable's and scipy's; only the table layout is ours.
@@ -41,6 +48,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from baselines.bench.power import METHOD as POWER_METHOD
+from baselines.bench.power import power_sentence, power_table
 from baselines.bench.reference import normalised_score
 from baselines.bench.store import Store
 from baselines.results import (
@@ -270,8 +279,10 @@ def markdown(
     failed: pd.DataFrame,
     title: str,
     policies: dict[str, Any] | None = None,
+    power: pd.DataFrame | None = None,
 ) -> str:
-    """The Markdown leaderboard (``policies``: task -> its demonstrating policy's spec)."""
+    """The Markdown leaderboard (``policies``: task -> its demonstrating policy's spec;
+    ``power``: :func:`baselines.bench.power.power_table`, one line per row under its task)."""
     policies = policies or {}
     lines = [f"# {title}", ""]
     lines += [
@@ -326,6 +337,11 @@ def markdown(
                     f"| {r.shaping} | {r.train_episodes:.1f} | {poi} | "
                     f"{_fmt(r.get('p_episodes'), 3)} |"
                 )
+        if power is not None and len(power):
+            pw = power[power.task == task]
+            if len(pw):
+                lines += ["", "Power (minimal detectable difference from `none`):", ""]
+                lines += [f"- {power_sentence(r)}" for _, r in pw.iterrows()]
         lines.append("")
     if len(skipped):
         lines += ["## Skipped cells", "", "| task | learner | shaping | cells | reason |",
@@ -514,6 +530,7 @@ def report(
     df["condition"] = [_condition(s, m) for s, m in zip(df.shaping, df["mode"], strict=True)]
     runs = _flatten(df)
     table, boots = _summarise(runs, reps, 0) if len(runs) else (pd.DataFrame(), {})
+    power = power_table(runs) if len(runs) else pd.DataFrame()
     skipped = df[df.status == "skipped"]
     failed = df[df.status == "failed"]
     title = f"lfd-bench: {experiment}"
@@ -523,7 +540,7 @@ def report(
         if isinstance(getattr(r, "reference_policy", None), dict)
     }
     text = (
-        markdown(table, skipped, failed, title, policies)
+        markdown(table, skipped, failed, title, policies, power)
         if len(table)
         else f"# {title}\n\nno results\n"
     )
@@ -532,6 +549,7 @@ def report(
         text = f"{head}\n\n" + "".join(f"> **{n}**\n>\n" for n in versions_note) + f"\n{rest}"
     atomic_write_text(os.path.join(out, "leaderboard.md"), text)
     atomic_write_text(os.path.join(out, "leaderboard.csv"), table.to_csv(index=False))
+    atomic_write_text(os.path.join(out, "power.csv"), power.to_csv(index=False))
     atomic_write_text(
         os.path.join(out, "skipped.csv"),
         skipped[["task", "learner", "condition", "seed", "reason"]].to_csv(index=False),
@@ -568,6 +586,7 @@ def report(
             "cell_git_revisions": revisions,
             "versions_differ": versions_note,
             "bootstrap_reps": reps,
+            "power": POWER_METHOD,
             "normalised_score": "final evaluation success rate in [0, 1]; for a Gymnasium "
             "MuJoCo task (no success test) the final evaluation return scaled between a "
             "uniform random policy (0) and the demonstrating policy (1) on the evaluation seeds",

@@ -110,3 +110,13 @@ def test_table4_configs_hold_the_fifth_row_and_the_greedy_reading():
         assert len(cells) == 5 * n and {c.mode for c in cells} == {"paper"}
         greedy = {c.learner_kwargs.get("convergence", "exploring") for c in cells}
         assert greedy == {"greedy" if name.startswith("greedy") else "exploring"}
+
+
+def test_seeds_default_to_ten_when_omitted():
+    from baselines.bench.config import DEFAULT_SEEDS
+
+    cfg = _base()
+    del cfg["seeds"]
+    assert DEFAULT_SEEDS == 10
+    assert load_config(cfg).seeds == list(range(10))
+    assert load_config(_base(seeds=[3, 4])).seeds == [3, 4]  # an explicit list stays

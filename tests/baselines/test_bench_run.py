@@ -107,12 +107,18 @@ def test_report_and_cli(one_worker, tmp_path, capsys):
     row = table[(table.learner == "ppo") & (table.shaping == "euclidean [potential]")].iloc[0]
     assert 0.0 <= row.poi_low <= row.poi <= row.poi_high <= 1.0
     assert "## Skipped cells" in text and "DQN needs a Discrete" in text
-    for name in ("leaderboard.md", "leaderboard.csv", "curves.csv", "skipped.csv", "meta.json",
+    for name in ("leaderboard.md", "leaderboard.csv", "power.csv", "curves.csv", "skipped.csv",
+                 "meta.json",
                  "SitUpJoint-v0_intervals.png", "SitUpJoint-v0_profiles.png",
                  "SitUpJoint-v0_curves.png"):  # fmt: skip
         assert os.path.getsize(tmp_path / "out" / name) > 0, name
     meta = json.loads((tmp_path / "out" / "meta.json").read_text())
     assert meta["cells"] == {"done": 12, "skipped": 12}
+    assert "minimal detectable difference" in meta["power"]
+    power = (tmp_path / "out" / "power.csv").read_text()
+    assert power.startswith("task,learner,measure,seeds,")
+    assert "Power (minimal detectable difference from `none`):" in text
+    assert "ppo: with 2 seeds per condition" in text
     assert main(["report", "tiny", "--store", str(path), "--out", str(tmp_path / "o2"),
                  "--reps", "100", "--no-plots"]) == 0  # fmt: skip
     assert "lfd_gym/SitUpJoint-v0" in capsys.readouterr().out
