@@ -1,6 +1,6 @@
 """The runner's overhead and its parallel efficiency, measured side by side in one run.
 
-Two measurements (issue 12's "Speed"):
+Three measurements (issue 12's "Speed", issue 21's "Throughput of a cell"):
 
 1. **SB3 PPO frames per second next to the bare env step rate**, on ``lfd_gym/SitUpJoint-v0``,
    ``lfd_gym/WalkJoint-v0`` and Gymnasium's ``HumanoidStandup-v5``: the bare rate is
@@ -16,18 +16,38 @@ Two measurements (issue 12's "Speed"):
    ``baselines.bench.runner.run`` into fresh stores with ``workers=1`` and ``workers=2``;
    parallel efficiency = T1 / (2 T2) (the issue's target: >= 0.85). Both runs give the same
    rows (the cells are deterministic), which the script checks.
+3. **A cell's overhead**: a PPO cell (``--ppo-steps``) and a SAC cell (``--sac-steps``) of
+   ``lfd_gym/SitUpJoint-v0``, shaping ``none``, seed 0, built as ``lfd-bench run`` builds them
+   (``load_config`` -> ``expand`` -> the runner's payload) and run by
+   ``baselines.bench.cells.run_cell``, against the bare learner: ``baselines.sb3.make_model``
+   with the cell's hyperparameters and seed, then ``model.learn(total_timesteps=steps)``
+   (model construction included on both sides), both with one torch thread, in this process.
+   Cell and bare runs alternate (ABAB, BABA, ...) for ``--rounds`` rounds; the table gives
+   the medians, runner / bare (the issue's target: < 1.2) and the runner's time split into
+   evaluation (every call of ``cells.evaluate``: ``--eval-episodes`` episodes at step 0 and
+   at ``--eval-points`` budgets, the leaderboard's 10 and 4 by default) and the rest
+   (training, shaping wrapper, bookkeeping). Runner without evaluation / bare is the cost of
+   the runner's training loop alone. A third side, "uncached", runs the cell with
+   ``cells``' evaluation cache off (every point evaluated, as before issue 21: a model
+   unchanged since the last point, SAC before ``learning_starts``, is otherwise not evaluated
+   again). One untimed warm-up pair of 64-step cells comes first.
 
 Usage: ``python benchmarks/runner.py [--steps 3072] [--cells 8] [--rounds 3] [--skip-fps]
-[--skip-grid]``. Needs 2 free cores for a meaningful efficiency.
+[--skip-grid] [--skip-cell] [--ppo-steps 4096] [--sac-steps 2000] [--eval-episodes 10]
+[--eval-points 4]``. Needs 2 free cores for a meaningful efficiency; the cell measurement alone
+(``--skip-fps --skip-grid``) needs one.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import statistics
 import tempfile
 import time
+from collections.abc import Iterator
+from typing import Any
 
 import gymnasium as gym
 import yaml
@@ -131,6 +151,144 @@ def measure_grid(cells: int, steps: int) -> None:
     print(f"  same curves with 1 and 2 workers: {same}")
 
 
+CELL_TASK = "lfd_gym/SitUpJoint-v0"
+
+
+def _cells(ppo_steps: int, sac_steps: int, episodes: int, points: int) -> list[Any]:
+    """The PPO and SAC cells of a one-seed ``none`` grid, resolved as ``lfd-bench run`` does."""
+    from baselines.bench.config import expand, load_config
+
+    config = load_config(
+        {
+            "experiment": "cell-throughput",
+            "tasks": [{"id": CELL_TASK}],
+            "shapings": [{"name": "none"}],
+            "learners": [{"name": "ppo", "steps": ppo_steps}, {"name": "sac", "steps": sac_steps}],
+            "seeds": 1,
+            "evaluation": {"episodes": episodes, "points": points},
+        }
+    )
+    return expand(config)
+
+
+@contextlib.contextmanager
+def _timed_evaluation(spent: list[float]) -> Iterator[None]:
+    """Within the block, every ``cells.evaluate`` call adds its wall time to ``spent[0]``."""
+    from baselines.bench import cells
+
+    inner = cells.evaluate
+
+    def evaluate(*args: Any, **kwargs: Any) -> tuple[float, float]:
+        t0 = time.perf_counter()
+        try:
+            return inner(*args, **kwargs)
+        finally:
+            spent[0] += time.perf_counter() - t0
+
+    cells.evaluate = evaluate
+    try:
+        yield
+    finally:
+        cells.evaluate = inner
+
+
+def runner_cell(cell: Any, cache: bool = True) -> tuple[float, float]:
+    """Wall time of ``run_cell`` on the runner's payload for ``cell``, and its evaluation part;
+    ``cache=False`` evaluates every point, also those of a model unchanged since the last."""
+    from baselines.bench import cells
+
+    payload = {"cell": cell, "reference": None, "tensorboard": None, "git_revision": None}
+    spent = [0.0]
+    fingerprint = cells._fingerprint
+    if not cache:
+        cells._fingerprint = lambda model, vecnorm: os.urandom(16)
+    try:
+        with _timed_evaluation(spent):
+            t0 = time.perf_counter()
+            row = cells.run_cell(payload)
+            wall = time.perf_counter() - t0
+    finally:
+        cells._fingerprint = fingerprint
+    if row["status"] != "done":
+        raise RuntimeError(f"{cell.label}: {row.get('traceback')}")
+    return wall, spent[0]
+
+
+def bare_cell(cell: Any) -> float:
+    """Wall time of ``make_model`` + ``model.learn`` with the cell's learner, steps and seed."""
+    import torch
+
+    torch.set_num_threads(1)  # as run_cell
+    t0 = time.perf_counter()
+    model = make_model(
+        cell.learner,
+        cell.task,
+        seed=cell.seed,
+        env_kwargs=cell.task_kwargs,
+        sensors=cell.sensors,
+        overrides=cell.learner_kwargs,
+    )
+    model.learn(total_timesteps=cell.steps)
+    wall = time.perf_counter() - t0
+    model.get_env().close()
+    return wall
+
+
+def measure_cell(ppo_steps: int, sac_steps: int, rounds: int, episodes: int, points: int) -> None:
+    """Print a markdown table: bare vs runner wall time per cell, and the runner's split."""
+    import torch
+
+    torch.set_num_threads(1)
+    for cell in _cells(64, 64, 1, 1):  # warm-up (imports, first torch calls): not timed
+        bare_cell(cell)
+        runner_cell(cell)
+    grid = _cells(ppo_steps, sac_steps, episodes, points)
+    times: dict[str, dict[str, list[float]]] = {
+        c.learner: {"bare": [], "runner": [], "eval": [], "uncached": [], "uncached eval": []}
+        for c in grid
+    }
+    for r in range(rounds):
+        for cell in grid:
+            t = times[cell.learner]
+            sides = ("bare", "runner", "uncached")
+            for side in sides if r % 2 == 0 else sides[::-1]:
+                if side == "bare":
+                    t["bare"].append(bare_cell(cell))
+                else:
+                    wall, ev = runner_cell(cell, cache=side == "runner")
+                    t[side].append(wall)
+                    t["eval" if side == "runner" else "uncached eval"].append(ev)
+            print(
+                f"  round {r + 1} {cell.learner}: bare {t['bare'][-1]:.2f} s, runner "
+                f"{t['runner'][-1]:.2f} s (evaluation {t['eval'][-1]:.2f} s), runner without "
+                f"the evaluation cache {t['uncached'][-1]:.2f} s "
+                f"(evaluation {t['uncached eval'][-1]:.2f} s)",
+                flush=True,
+            )
+    med = statistics.median
+    print(
+        f"\ncell overhead on {CELL_TASK} (shaping none, seed 0, one thread; evaluation "
+        f"{episodes} episodes x {points + 1} points; median of {rounds} interleaved rounds)\n"
+    )
+    print(
+        "| learner | steps | bare s | runner s | runner / bare | evaluation s | "
+        "evaluation share | runner w/o evaluation / bare | uncached / bare | uncached "
+        "evaluation s |"
+    )
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for cell in grid:
+        t = times[cell.learner]
+        ratios = [w / b for w, b in zip(t["runner"], t["bare"], strict=True)]
+        shares = [e / w for e, w in zip(t["eval"], t["runner"], strict=True)]
+        rest = [(w - e) / b for w, e, b in zip(t["runner"], t["eval"], t["bare"], strict=True)]
+        unc = [w / b for w, b in zip(t["uncached"], t["bare"], strict=True)]
+        print(
+            f"| {cell.learner} | {cell.steps} | {med(t['bare']):.2f} | {med(t['runner']):.2f} | "
+            f"{med(ratios):.3f} | {med(t['eval']):.2f} | {med(shares):.1%} | {med(rest):.3f} | "
+            f"{med(unc):.3f} | {med(t['uncached eval']):.2f} |"
+        )
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--steps", type=int, default=3072, help="steps per PPO run / grid cell")
@@ -138,15 +296,26 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--rounds", type=int, default=3, help="alternating bare/PPO rounds")
     p.add_argument("--skip-fps", action="store_true")
     p.add_argument("--skip-grid", action="store_true")
+    p.add_argument("--skip-cell", action="store_true")
+    p.add_argument("--ppo-steps", type=int, default=4096, help="steps of the PPO cell")
+    p.add_argument("--sac-steps", type=int, default=2000, help="steps of the SAC cell")
+    p.add_argument("--eval-episodes", type=int, default=10, help="evaluation episodes a point")
+    p.add_argument("--eval-points", type=int, default=4, help="evaluation points after step 0")
     args = p.parse_args(argv)
-    for name in ("steps", "cells", "rounds"):
+    names = ("steps", "cells", "rounds", "ppo_steps", "sac_steps", "eval_episodes", "eval_points")
+    for name in names:
         if getattr(args, name) < 1:
-            p.error(f"--{name} must be a positive int, got {getattr(args, name)}")
+            flag = name.replace("_", "-")
+            p.error(f"--{flag} must be a positive int, got {getattr(args, name)}")
     print(f"load average before: {os.getloadavg()[0]:.2f}; cpus: {os.cpu_count()}")
     if not args.skip_fps:
         measure_fps(args.steps, args.rounds)
     if not args.skip_grid:
         measure_grid(args.cells, args.steps)
+    if not args.skip_cell:
+        measure_cell(
+            args.ppo_steps, args.sac_steps, args.rounds, args.eval_episodes, args.eval_points
+        )
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 

@@ -4,7 +4,9 @@ Every learner is evaluated the same way: ``eval_episodes`` episodes of the *unsh
 same env id and kwargs, so returns are comparable across shapings) on the fixed seeds
 ``eval_seed, eval_seed + 1, ...`` (disjoint from training seeds, which the config keeps below
 ``eval_seed``), with the deterministic policy (greedy Q, SB3 ``deterministic=True``; the random
-learner stays random, seeded), at step 0 and at ``eval_points`` evenly spaced budgets. The row
+learner stays random, seeded), at step 0 and at ``eval_points`` evenly spaced budgets (an SB3
+model unchanged since the last point, e.g. SAC before ``learning_starts``, keeps that point's
+result instead of replaying the same deterministic episodes). The row
 holds that learning curve, the final success rate and return, the training episodes and
 environment steps to the first successful training episode, the normalised area under the
 success curve (trapezoid over the budget, in [0, 1]), the wall time and the CPU time of the
@@ -251,6 +253,24 @@ def _run_episodic(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> 
     return curve, track, {"iterations": iterations}, OpenLoopPolicy(mean.copy())
 
 
+def _fingerprint(model: Any, vecnorm: Any) -> bytes:
+    """A digest of everything an SB3 model's deterministic evaluation depends on: the policy's
+    parameters and buffers and, with ``VecNormalize``, its observation statistics."""
+    import hashlib
+
+    h = hashlib.blake2b(digest_size=16)
+    for name, tensor in model.policy.state_dict().items():
+        h.update(name.encode())
+        h.update(tensor.detach().cpu().numpy().tobytes())
+    if vecnorm is not None:
+        rms = vecnorm.obs_rms
+        for k in sorted(rms) if isinstance(rms, dict) else [None]:
+            r = rms if k is None else rms[k]
+            h.update(np.asarray(r.mean, dtype=np.float64).tobytes())
+            h.update(np.asarray(r.var, dtype=np.float64).tobytes())
+    return h.digest()
+
+
 def _run_sb3(
     cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int], tensorboard: str | None
 ) -> tuple:
@@ -276,8 +296,19 @@ def _run_sb3(
         action, _ = model.predict(obs, deterministic=True)
         return action.item() if isinstance(eval_env.action_space, gym.spaces.Discrete) else action
 
+    last: list[Any] = [None, None]  # the fingerprint last evaluated and its result
+
+    def evaluated() -> tuple[float, float]:
+        """``evaluate`` of the model as it is now; a model unchanged since the last point (SAC,
+        TD3, DQN before ``learning_starts``) keeps that point's result without re-running its
+        deterministic episodes on the same seeds (issue 21: the same numbers, fewer steps)."""
+        key = _fingerprint(model, vecnorm)
+        if key != last[0]:
+            last[:] = [key, evaluate(eval_env, policy, seeds)]
+        return last[1]
+
     marks = checkpoints(cell.steps, cell.eval_points)
-    curve = [(0, *evaluate(eval_env, policy, seeds))]
+    curve = [(0, *evaluated())]
     track = _Tracker()
 
     class _Curve(BaseCallback):
@@ -289,7 +320,7 @@ def _run_sb3(
                 if "episode" in info:  # Monitor marks the end of an episode
                     track.episode_end(bool(info.get("is_success", False)))
             while self.k < len(marks) and self.num_timesteps >= marks[self.k]:
-                curve.append((marks[self.k], *evaluate(eval_env, policy, seeds)))
+                curve.append((marks[self.k], *evaluated()))
                 self.k += 1
             return True
 
@@ -297,7 +328,7 @@ def _run_sb3(
     name = cell.label.replace(" ", "_").replace("=", "")
     model.learn(total_timesteps=cell.steps, callback=callback, tb_log_name=name)
     while callback.k < len(marks):  # the last rollout may stop short of the budget by rounding
-        curve.append((marks[callback.k], *evaluate(eval_env, policy, seeds)))
+        curve.append((marks[callback.k], *evaluated()))
         callback.k += 1
     model.get_env().close()
     return curve, track, {}, policy
