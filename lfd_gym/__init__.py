@@ -8,10 +8,13 @@ Example:
     >>> import lfd_gym
     >>> env = gym.make("lfd_gym/SitUp-v0", supported=True)
     >>> obs, info = env.reset(seed=0)
-    >>> info["sensor_trace"].shape
-    (1, 11)
+    >>> info["sensor_trace"].shape, info["sensor_trace_len"]
+    ((140, 11), 1)
 
-``gym.make_vec(id, n)`` pads the sensor traces of its sub-environments (``lfd_gym.vector``).
+Every sensor trace is NaN-padded to the env's ``max_trace_samples`` rows, the first
+``info["sensor_trace_len"]`` of them recorded (``lfd_gym.wrappers.valid_trace``), so that vector
+envs, ``gym.make_vec`` or built by hand, stack them; envs and wrappers pickle and deep-copy
+exactly (a copy continues as the original would).
 """
 
 from __future__ import annotations

@@ -36,7 +36,7 @@ import numpy as np
 
 from lfd_gym._optional import optional_import
 from lfd_gym.progress import progress
-from lfd_gym.wrappers import SensorTrace, make_traced
+from lfd_gym.wrappers import SensorTrace, make_traced, valid_trace
 
 SCHEMA_VERSION = 1
 
@@ -530,13 +530,13 @@ def _find_sensor_trace(env: gym.Env) -> Any:
 
 def _record_episode(env: gym.Env, policy: Policy, seed: int) -> Demo:
     obs, info = env.reset(seed=seed)
-    traces, observations, actions, rewards = [info["sensor_trace"]], [obs], [], []
+    traces, observations, actions, rewards = [valid_trace(info)], [obs], [], []
     terminated = truncated = False
     step = 0
     while not (terminated or truncated):
         action = policy(obs, {**info, "_step": step})
         obs, reward, terminated, truncated, info = env.step(action)
-        traces.append(info["sensor_trace"])
+        traces.append(valid_trace(info))
         observations.append(obs)
         actions.append(action)
         rewards.append(reward)

@@ -1,21 +1,20 @@
-"""Vector environments that keep the sensor-trace contract: ``gym.make_vec(id, n)``.
+"""Vector environments of the lfd-gym ids: ``gym.make_vec(id, n)``.
 
-Every lfd-gym id is registered with a ``vector_entry_point`` (:class:`PaddedVectorEntryPoint`),
-so Gymnasium's default vectorization mode builds a ``SyncVectorEnv`` whose sub-environments are
-wrapped in :class:`lfd_gym.wrappers.PadSensorTrace`: ragged sensor traces (a reset's single
-sample beside a full step) are NaN-padded to ``max_trace_samples`` rows and their true lengths
-reported in ``info["sensor_trace_len"]``, so ``unpad_traces(info)`` gives back exactly the
-single-environment traces, across autoresets.
+Every lfd-gym env reports its sensor traces in one shape, NaN-padded to ``max_trace_samples``
+rows with their lengths in ``info["sensor_trace_len"]`` (issue 19), so Gymnasium's vector envs
+stack them however they are built: ``gym.make_vec`` in any mode, or by hand
+(``gym.vector.SyncVectorEnv([lambda: gym.make(id)] * n)``, ``AsyncVectorEnv`` likewise, with
+any wrappers), and ``unpad_traces(info)`` gives back exactly the single-environment traces,
+across autoresets.
 
+Every id is registered with a ``vector_entry_point`` (:class:`PaddedVectorEntryPoint`, by name,
+so that specs serialise), which Gymnasium's default vectorization mode calls: a
+``SyncVectorEnv`` of plain sub-environments (:func:`make_padded_vec`; they were wrapped in
+:class:`lfd_gym.wrappers.PadSensorTrace` before the envs padded their traces themselves).
 Gymnasium refuses the ``wrappers=`` argument in that mode ("Cannot use `vector_entry_point`
-vectorization mode with the wrappers argument"), and its explicit ``"sync"``/``"async"`` modes
-build plain sub-environments, whose traces Gymnasium cannot stack. For either, name the mode
-and put ``PadSensorTrace`` last in ``wrappers``::
+vectorization mode with the wrappers argument"): name the mode::
 
-    gym.make_vec(id, n, vectorization_mode="async", wrappers=[MyWrapper, PadSensorTrace])
-
-Hand-written because the padding is this project's sensor-trace contract; the vector env itself
-is Gymnasium's.
+    gym.make_vec(id, n, vectorization_mode="async", wrappers=[MyWrapper])
 
 Example
 -------
@@ -34,8 +33,6 @@ from typing import Any
 
 import gymnasium as gym
 
-from lfd_gym.wrappers import PadSensorTrace
-
 __all__ = ["PaddedVectorEntryPoint", "entry_point_name", "make_padded_vec"]
 
 
@@ -47,7 +44,7 @@ def make_padded_vec(
     max_episode_steps: int | None = None,
     **env_kwargs: Any,
 ) -> gym.vector.VectorEnv:
-    """A vector env of ``num_envs`` copies of ``env_id``, each inside ``PadSensorTrace``.
+    """A vector env of ``num_envs`` sub-envs ``gym.make(env_id, **env_kwargs)``.
 
     Parameters
     ----------
@@ -73,7 +70,7 @@ def make_padded_vec(
         env_kwargs["max_episode_steps"] = max_episode_steps
 
     def make_one() -> gym.Env:
-        return PadSensorTrace(gym.make(env_id, **env_kwargs))
+        return gym.make(env_id, **env_kwargs)
 
     return vectors[vectorization_mode]([make_one for _ in range(num_envs)])
 

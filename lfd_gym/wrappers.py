@@ -1,53 +1,102 @@
-"""Sensor-trace wrappers: ``SensorTrace`` for any MuJoCo env, padding for vector envs.
+"""Sensor-trace wrappers and helpers: ``SensorTrace`` for any MuJoCo env, the valid rows.
 
 ``SensorTrace`` gives any Gymnasium ``MujocoEnv`` (Hopper-v5, Humanoid-v5, a user's own) the
-sensor-trace contract of this project (``sensor_names``, ``sensor_dt``, ``info["sensor_trace"]``
-with a sample per physics sub-step), so that the demonstration-based shapings, ``demos.collect``
-and ``lfd-bench`` work on it; ``make_traced`` is ``gym.make`` plus that wrapper where needed.
+sensor-trace contract of this project (``sensor_names``, ``sensor_dt``, ``max_trace_samples``,
+``info["sensor_trace"]`` with a sample per physics sub-step and ``info["sensor_trace_len"]``), so
+that the demonstration-based shapings, ``demos.collect`` and ``lfd-bench`` work on it;
+``make_traced`` is ``gym.make`` plus that wrapper where needed.
 
+The contract: ``info["sensor_trace"]`` of every ``reset`` and ``step`` has the same shape,
+``(max_trace_samples, len(sensor_names))``; its first ``info["sensor_trace_len"]`` rows are the
+samples the call recorded (1 after ``reset``, the lead-in plus a step on the sit-up's first
+step, fewer when a physics blow-up cut the step short), the rows after them NaN. One shape is
+what Gymnasium's ``SyncVectorEnv`` and ``AsyncVectorEnv`` need: they stack every array-valued
+info key into one array shaped by the first environment's value, so traces of different lengths
+in one vector step would either raise (``could not broadcast input array from shape (4,7) into
+shape (1,7)``) or, worse, be broadcast (a one-row reset trace silently copied over every row of
+a step's slot). So any vector env of lfd-gym ids stacks the traces safely, also one built by
+hand (``gym.vector.SyncVectorEnv([lambda: gym.make(id)] * n)``) or with Gymnasium's explicit
+``"sync"``/``"async"`` modes. ``valid_trace(info)`` gives one env's recorded rows,
+``unpad_traces(info)`` those of every sub-env of a vector env.
 
-``info["sensor_trace"]`` (the sensor-trace contract) has as many rows as the step recorded: 1
-after ``reset``, the lead-in plus a step on the sit-up's first step, fewer when a physics blow-up
-cut the step short. Gymnasium's ``SyncVectorEnv`` and ``AsyncVectorEnv`` stack every array-valued
-info key into one array shaped by the first environment's value (they assume "all instances of
-the np.array info are of the same shape"), so traces of different lengths in one vector step
-either raise or, worse, are broadcast: a one-row reset trace is silently copied over all 80 rows
-of a walk step's slot. ``PadSensorTrace`` makes every trace ``max_trace_samples`` rows long
-(NaN padding) and records the true length, so that vector environments stack traces safely;
-``unpad_traces`` gives the per-environment traces back.
+``PadSensorTrace`` padded the traces of an env before the envs did it themselves; it is kept for
+old call sites and changes nothing on an lfd-gym env (it re-pads only to another
+``max_samples``, or an env that still reports unpadded traces).
 
 Hand-written because it is the sensor-trace contract of this project; everything else is
-Gymnasium's (and MuJoCo's ``mj_step``). Apply shaping wrappers (``reward_shaping``) inside
-``PadSensorTrace``: they need the true trace.
+Gymnasium's (and MuJoCo's ``mj_step``). The shaping wrappers (``reward_shaping``) read the valid
+rows of the trace and pass the info on unchanged.
 
 Example
 -------
 >>> import gymnasium as gym
 >>> import lfd_gym
->>> from lfd_gym.wrappers import PadSensorTrace, unpad_traces
->>> envs = gym.make_vec("lfd_gym/Walk-v0", 4)  # the registered vector entry point pads
+>>> from lfd_gym.wrappers import unpad_traces, valid_trace
+>>> env = gym.make("lfd_gym/Walk-v0")
+>>> _, info = env.reset(seed=0)
+>>> info["sensor_trace"].shape, info["sensor_trace_len"], valid_trace(info).shape
+((80, 7), 1, (1, 7))
+>>> envs = gym.vector.SyncVectorEnv([lambda: gym.make("lfd_gym/Walk-v0")] * 2)
 >>> _, info = envs.reset(seed=0)
->>> [t.shape for t in unpad_traces(info)]
-[(1, 7), (1, 7), (1, 7), (1, 7)]
->>> envs = gym.make_vec("lfd_gym/Walk-v0", 2, vectorization_mode="sync",
-...                     wrappers=[PadSensorTrace])  # explicit mode: pad with the wrapper
->>> [t.shape for t in unpad_traces(envs.reset(seed=0)[1])]
-[(1, 7), (1, 7)]
+>>> info["sensor_trace"].shape, [t.shape for t in unpad_traces(info)]
+((2, 80, 7), [(1, 7), (1, 7)])
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from types import MethodType
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-__all__ = ["DEFAULT_SENSORS", "PadSensorTrace", "SensorTrace", "make_traced", "unpad_traces"]
+__all__ = [
+    "DEFAULT_SENSORS",
+    "PadSensorTrace",
+    "SensorTrace",
+    "make_traced",
+    "unpad_traces",
+    "valid_trace",
+]
+
+
+def valid_trace(info: dict[str, Any]) -> np.ndarray:
+    """The samples one ``reset`` or ``step`` recorded: ``info["sensor_trace"]``'s valid rows.
+
+    ``info["sensor_trace"][:info["sensor_trace_len"]]`` (a view); the whole trace when the info
+    has no ``sensor_trace_len`` (an env that reports unpadded traces).
+
+    Raises
+    ------
+    KeyError
+        If the info has no ``sensor_trace``.
+    ValueError
+        If the trace is not 2-D or ``sensor_trace_len`` is not a row count of it.
+    """
+    if "sensor_trace" not in info:
+        raise KeyError("info has no 'sensor_trace' (the sensor-trace contract)")
+    trace = np.asarray(info["sensor_trace"])
+    if trace.ndim != 2:
+        raise ValueError(
+            f"info['sensor_trace'] must have shape (rows, n_channels), got {trace.shape} (for a "
+            "vector env's info use unpad_traces)"
+        )
+    n = info.get("sensor_trace_len")
+    if n is None:
+        return trace
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 0 <= n <= len(trace):
+        raise ValueError(f"info['sensor_trace_len'] must be an int in [0, {len(trace)}], got {n!r}")
+    return trace[: int(n)]
 
 
 class PadSensorTrace(gym.Wrapper):
-    """Pad ``info["sensor_trace"]`` to a fixed number of rows; add ``info["sensor_trace_len"]``.
+    """Kept for old call sites: pad ``info["sensor_trace"]`` to ``max_samples`` rows.
+
+    The lfd-gym envs and :class:`SensorTrace` report every trace padded to
+    ``max_trace_samples`` rows with ``info["sensor_trace_len"]`` (see the module docstring), so
+    on them this wrapper returns the info unchanged. It re-pads (the valid rows, NaN after them)
+    only for another ``max_samples`` or an env that still reports unpadded traces.
 
     Parameters
     ----------
@@ -81,7 +130,10 @@ class PadSensorTrace(gym.Wrapper):
         self._n_channels = len(base.sensor_names)
 
     def _pad(self, info: dict[str, Any]) -> dict[str, Any]:
-        trace = np.asarray(info["sensor_trace"], dtype=np.float64)
+        rows = np.shape(info["sensor_trace"])[0]
+        if "sensor_trace_len" in info and rows == self.max_samples:
+            return info  # padded by the env already
+        trace = np.asarray(valid_trace(info), dtype=np.float64)
         k = trace.shape[0]
         if k > self.max_samples:
             raise ValueError(
@@ -102,14 +154,14 @@ class PadSensorTrace(gym.Wrapper):
 
 
 def unpad_traces(info: dict[str, Any]) -> list[np.ndarray]:
-    """Per-environment sensor traces of a vector env's (or one ``PadSensorTrace``'s) info.
+    """Per-environment sensor traces (the valid rows) of a vector env's (or one env's) info.
 
     Parameters
     ----------
     info : dict
-        The info of a vector step or reset whose environments are wrapped in
-        ``PadSensorTrace`` (``sensor_trace`` shape ``(n_envs, max_samples, C)``), or of one
-        wrapped environment (shape ``(max_samples, C)``).
+        The info of a vector step or reset of lfd-gym envs (``sensor_trace`` shape
+        ``(n_envs, max_trace_samples, C)``, ``sensor_trace_len`` shape ``(n_envs,)``), or of one
+        env (shape ``(max_trace_samples, C)``).
 
     Returns
     -------
@@ -117,7 +169,10 @@ def unpad_traces(info: dict[str, Any]) -> list[np.ndarray]:
         ``trace[:sensor_trace_len]`` for each environment (one element for a single env).
     """
     if "sensor_trace_len" not in info:
-        raise KeyError("info has no 'sensor_trace_len': wrap each env in PadSensorTrace")
+        raise KeyError(
+            "info has no 'sensor_trace_len': the envs report unpadded traces (wrap each in "
+            "PadSensorTrace)"
+        )
     traces = np.asarray(info["sensor_trace"])
     lengths = np.atleast_1d(np.asarray(info["sensor_trace_len"]))
     if traces.ndim == 2:
@@ -259,9 +314,13 @@ class SensorTrace(gym.Wrapper, gym.utils.RecordConstructorArgs):
     env (``tests/envs/test_sensor_trace.py`` checks bit-identical rollouts).
 
     After wrapping, ``env.unwrapped`` carries the contract: ``sensor_names`` (one name per
-    channel), ``sensor_dt`` (the model's timestep, s) and ``max_trace_samples`` (the frame skip,
-    for ``PadSensorTrace``); ``info["sensor_trace"]`` of a step has shape
-    ``(frame_skip, n_channels)``, of ``reset`` ``(1, n_channels)``.
+    channel), ``sensor_dt`` (the model's timestep, s) and ``max_trace_samples`` (the frame
+    skip); ``info["sensor_trace"]`` of a step and of ``reset`` has shape
+    ``(frame_skip, n_channels)``, with ``info["sensor_trace_len"]`` valid rows: ``frame_skip``
+    after a step, 1 after ``reset`` (the rows after them NaN; ``valid_trace(info)``).
+
+    The sub-step loop is a method of this wrapper installed on the env (not a closure), so the
+    wrapped env pickles and deep-copies with it, and the copy samples its own ``MjData``.
 
     Parameters
     ----------
@@ -298,11 +357,11 @@ class SensorTrace(gym.Wrapper, gym.utils.RecordConstructorArgs):
     >>> from lfd_gym.wrappers import SensorTrace
     >>> env = SensorTrace(gym.make("Hopper-v5"), sensors=["qpos:thigh_joint", "xpos:torso:z"])
     >>> _, info = env.reset(seed=0)
-    >>> env.unwrapped.sensor_names, info["sensor_trace"].shape
-    (('qpos:thigh_joint', 'xpos:torso:z'), (1, 2))
+    >>> env.unwrapped.sensor_names, info["sensor_trace"].shape, info["sensor_trace_len"]
+    (('qpos:thigh_joint', 'xpos:torso:z'), (4, 2), 1)
     >>> info = env.step(env.action_space.sample())[-1]
-    >>> info["sensor_trace"].shape, env.unwrapped.sensor_dt
-    ((4, 2), 0.002)
+    >>> info["sensor_trace"].shape, info["sensor_trace_len"], env.unwrapped.sensor_dt
+    ((4, 2), 4, 0.002)
     """
 
     def __init__(self, env: gym.Env, sensors: Sequence[str] | None = None) -> None:
@@ -356,17 +415,64 @@ class SensorTrace(gym.Wrapper, gym.utils.RecordConstructorArgs):
         )
         self._scratch = mujoco.MjData(model) if self._needs else None
         self._pending: list[np.ndarray] = []
-        one_frame = base._step_mujoco_simulation  # the env's own (bound) sub-step
+        # The env's own sub-step, as a function of the env: a bound method would pickle by
+        # name, and the name is about to be the instance attribute set here.
+        own = base.__dict__.get("_step_mujoco_simulation")  # None: the class's method
+        if own is not None and not isinstance(own, MethodType):
+            raise TypeError(
+                "SensorTrace: the env's _step_mujoco_simulation is already replaced by "
+                f"{own!r}; wrap the env before patching it"
+            )
+        self._one_frame = None if own is None else own.__func__
+        self._names = tuple(names)
+        self._install(base)
 
-        def step_each_frame(ctrl: Any, n_frames: int) -> None:
-            for _ in range(int(n_frames)):
-                one_frame(ctrl, 1)
-                self._pending.append(self._sample())
-
-        base._step_mujoco_simulation = step_each_frame  # instance attribute: this env only
-        base.sensor_names = tuple(names)
-        base.sensor_dt = float(model.opt.timestep)
+    def _install(self, base: Any) -> None:
+        """Put the contract on the env: the sub-step loop and its three attributes."""
+        base._step_mujoco_simulation = self._step_each_frame  # instance attribute: this env
+        base.sensor_names = self._names
+        base.sensor_dt = float(base.model.opt.timestep)
         base.max_trace_samples = int(base.frame_skip)
+
+    def __getstate__(self) -> dict[str, Any]:
+        """The wrapper's state plus the env's simulation state (``MjModel``, ``MjData``, the
+        generator, the spec): Gymnasium's MuJoCo envs pickle by their constructor arguments
+        (``EzPickle``), so a copy of the env alone would be a fresh one, at its initial state
+        and without the contract."""
+        base = self.env.unwrapped
+        base.np_random  # noqa: B018 (creates the generator if there is none yet)
+        state = self.__dict__.copy()
+        state["_env_state"] = {
+            "model": base.model,
+            "data": base.data,
+            "np_random": base._np_random,
+            "np_random_seed": base._np_random_seed,
+            "spec": base.spec,
+        }
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        saved = state.pop("_env_state")
+        self.__dict__.update(state)
+        base = self.env.unwrapped
+        if base.data is not saved["data"]:  # rebuilt from its constructor arguments
+            base.model, base.data = saved["model"], saved["data"]
+            renderer = getattr(base, "mujoco_renderer", None)
+            if renderer is not None:
+                renderer.close()
+                renderer.model, renderer.data = base.model, base.data
+            base._np_random, base._np_random_seed = saved["np_random"], saved["np_random_seed"]
+            base.spec = saved["spec"]
+            self._install(base)
+
+    def _step_each_frame(self, ctrl: Any, n_frames: int) -> None:
+        """The env's ``_step_mujoco_simulation`` while wrapped: ``n_frames`` sub-steps of one
+        frame each, sampled after each."""
+        base = self.env.unwrapped
+        one_frame = self._one_frame or type(base)._step_mujoco_simulation
+        for _ in range(int(n_frames)):
+            one_frame(base, ctrl, 1)
+            self._pending.append(self._sample())
 
     def _sample(self) -> np.ndarray:
         """One row of every channel, of the current state of the env's ``MjData``."""
@@ -392,20 +498,30 @@ class SensorTrace(gym.Wrapper, gym.utils.RecordConstructorArgs):
                 row[cols] = getattr(self._scratch, src).ravel()[idx]
         return row
 
-    def _trace(self) -> np.ndarray:
+    def _trace(self) -> dict[str, Any]:
+        """The info entries of the samples taken since the last call (padded, and their count)."""
         rows, self._pending = self._pending, []
-        n = len(self.env.unwrapped.sensor_names)
-        return np.array(rows, dtype=np.float64).reshape(len(rows), n)
+        base = self.env.unwrapped
+        n, k = len(base.sensor_names), len(rows)
+        if k > base.max_trace_samples:
+            raise ValueError(
+                f"{type(base).__name__} stepped {k} frames in one step, more than its "
+                f"frame_skip ({base.max_trace_samples} = max_trace_samples)"
+            )
+        trace = np.full((base.max_trace_samples, n), np.nan)
+        if k:
+            trace[:k] = rows
+        return {"sensor_trace": trace, "sensor_trace_len": k}
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
         self._pending = [self._sample()]
-        return obs, {**info, "sensor_trace": self._trace()}
+        return obs, {**info, **self._trace()}
 
     def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
         self._pending = []
         obs, reward, terminated, truncated, info = self.env.step(action)
-        return obs, reward, terminated, truncated, {**info, "sensor_trace": self._trace()}
+        return obs, reward, terminated, truncated, {**info, **self._trace()}
 
 
 def make_traced(env_id: str, sensors: Sequence[str] | None = None, **kwargs: Any) -> gym.Env:

@@ -48,8 +48,12 @@ Stable-Baselines3's; the paper's Q-learning (Eq. (1)) uses ``lambda = 0.9``, so 
 Sensor-trace contract
 ---------------------
 The wrapped env exposes ``env.unwrapped.sensor_names`` (one name per channel) and returns
-``info["sensor_trace"]``, a float64 array of shape ``(k, len(sensor_names))`` with the samples
-taken during the step (``reset`` returns the first sample, ``k == 1``). The wrapper appends them to
+``info["sensor_trace"]``, a float64 array of shape ``(rows, len(sensor_names))`` whose first
+``k = info["sensor_trace_len"]`` rows are the samples taken during the step (``reset`` returns
+the first sample, ``k == 1``) and the rest NaN padding (the lfd-gym envs pad every trace to
+``max_trace_samples`` rows, so that vector envs stack them); an env without
+``info["sensor_trace_len"]`` reports the ``k`` samples alone (``rows == k``). The wrapper reads
+the ``k`` valid rows, passes the info on unchanged, and appends the samples to
 a buffer (amortised doubling, reused across episodes, so memory is bounded by the longest
 episode), evaluates ``g`` after every ``reset`` and ``step`` (i.e. at every agent decision), adds
 ``scale * term`` to the reward and writes ``info["subgoal"]`` (``g``, also on reset) and
@@ -278,6 +282,18 @@ class SubgoalShaping(gym.Wrapper, gym.utils.RecordConstructorArgs):
                 f"info['sensor_trace'] from {where} must have shape (k, {self.n_channels}), "
                 f"got {samples.shape}"
             )
+        k = info.get("sensor_trace_len")
+        if k is not None:  # padded: the first k rows are the samples
+            if (
+                isinstance(k, bool)
+                or not isinstance(k, int | np.integer)
+                or not (0 <= k <= samples.shape[0])
+            ):
+                raise ValueError(
+                    f"info['sensor_trace_len'] from {where} must be an int in "
+                    f"[0, {samples.shape[0]}] (the rows of info['sensor_trace']), got {k!r}"
+                )
+            samples = samples[: int(k)]
         if where == "reset" and samples.shape[0] == 0:
             raise ValueError("info['sensor_trace'] from reset must hold the first sample, got k=0")
         if not np.isfinite(samples).all():

@@ -28,8 +28,13 @@ from gymnasium import spaces
 from gymnasium.envs.mujoco import MujocoEnv
 
 from lfd_gym.envs.child_humanoid import ASSET_DIR
-from lfd_gym.envs.physics import WARNING_SLICE, check_box_action, instability_error
-from lfd_gym.envs.sampling import sample_clock
+from lfd_gym.envs.physics import (
+    WARNING_SLICE,
+    ExactCopy,
+    check_box_action,
+    instability_error,
+)
+from lfd_gym.envs.sampling import pad_trace, sample_clock
 
 #: The arm's axes, in actuator order (S-L-U-R-B-T, as on the Motoman UP6).
 ARM_JOINTS: tuple[str, ...] = ("s", "l", "u", "r", "b", "t")
@@ -80,7 +85,7 @@ def _quat_z_to(direction: np.ndarray) -> np.ndarray:
     return q
 
 
-class AppleReachEnv(MujocoEnv):
+class AppleReachEnv(ExactCopy, MujocoEnv):
     """Reach to grasp an apple hanging from a tree with a six-axis industrial arm.
 
     ## Description
@@ -143,8 +148,10 @@ class AppleReachEnv(MujocoEnv):
     ``sensor_names`` = ``APPLE_REACH_SENSORS``: the six joint encoders (rad), the two finger
     encoders (m) and the wrist force (N) and torque (N m) in the sensor frame (the gripper
     body's: x the approach axis; untared, so it carries the gripper's 0.9 kg), every
-    ``sensor_dt = 0.005`` s (physics step 1 ms); ``info["sensor_trace"]`` has shape
-    ``(control_dt / 0.005, 14)``.
+    ``sensor_dt = 0.005`` s (physics step 1 ms). ``info["sensor_trace"]`` of every reset and
+    step has shape ``(max_trace_samples, 14)``, ``max_trace_samples = control_dt / 0.005``: its
+    first ``info["sensor_trace_len"]`` rows are the samples recorded (all of a step's, fewer
+    after a physics blow-up, 1 at a reset), the rows after them NaN.
 
     ## Rewards
     ``reward = reward_reach + reward_orient + reward_grasp + reward_success + reward_damage +
@@ -198,7 +205,8 @@ class AppleReachEnv(MujocoEnv):
     | ``render_mode``, ``width``, ``height``, ``camera_name`` | None, 480, 480, "side" | |
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version. Issue 19 (same id, same results): ``info["sensor_trace"]`` padded to
+      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact.
     """
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"]}  # noqa: RUF012
@@ -333,15 +341,7 @@ class AppleReachEnv(MujocoEnv):
             raise RuntimeError("apple_reach.xml: the arm's joints must be the first six dofs")
         self._jac = np.zeros((6, m.nv))
         self._ik_y = np.empty(6)
-        # Views of MjData arrays of fixed size, read in the hot loop.
-        d = self.data
-        self._sensordata = d.sensordata
-        self._warning_counts = d.warning.number[WARNING_SLICE]
-        self._qpos_arm, self._qvel_arm = d.qpos[:6], d.qvel[:6]
-        self._grasp_xpos = d.site_xpos[self._grasp_site]
-        self._grasp_xmat = d.site_xmat[self._grasp_site].reshape(3, 3)
-        self._apple_xpos = d.xpos[self._apple_body]
-        self._apple_xmat = d.xmat[self._apple_body].reshape(3, 3)
+        self._bind_views()  # _sensordata, _grasp_xpos, ...: views of self.data (_mj_views)
         self._obs = np.zeros(35)
         self._ik_reg = self.ik_damping**2 * np.eye(6)
         self._twist_scale = np.repeat([self.max_linear_speed, self.max_angular_speed], 3)
@@ -354,6 +354,21 @@ class AppleReachEnv(MujocoEnv):
         self._options: Mapping[str, Any] | None = None
         self._break_time: float | None = None
         self._clock_start = 0.0
+
+    def _mj_views(self) -> dict[str, Any]:
+        """Views of MjData arrays of fixed size, read in the hot loop (``ExactCopy`` rebuilds
+        them on a copy's ``MjData``)."""
+        d = self.data
+        return {
+            "_sensordata": d.sensordata,
+            "_warning_counts": d.warning.number[WARNING_SLICE],
+            "_qpos_arm": d.qpos[:6],
+            "_qvel_arm": d.qvel[:6],
+            "_grasp_xpos": d.site_xpos[self._grasp_site],
+            "_grasp_xmat": d.site_xmat[self._grasp_site].reshape(3, 3),
+            "_apple_xpos": d.xpos[self._apple_body],
+            "_apple_xmat": d.xmat[self._apple_body].reshape(3, 3),
+        }
 
     # ------------------------------------------------------------------ contract
     @property
@@ -594,7 +609,8 @@ class AppleReachEnv(MujocoEnv):
 
     def _get_reset_info(self) -> dict[str, Any]:
         return {
-            "sensor_trace": self.data.sensordata[None, :-1].copy(),
+            "sensor_trace": pad_trace(self._sensordata[None, :-1].copy(), self.max_trace_samples),
+            "sensor_trace_len": 1,
             "is_success": False,
             "grasped": False,
             "stem_attached": True,
@@ -632,7 +648,8 @@ class AppleReachEnv(MujocoEnv):
         dist, angle = self.grasp_errors()
         terms, grasped, success, lost = self._reward(a, flags, dist, angle, error is None)
         info: dict[str, Any] = {
-            "sensor_trace": trace,
+            "sensor_trace": pad_trace(trace, self.max_trace_samples),
+            "sensor_trace_len": len(trace),
             **terms,
             "is_success": success,
             "grasped": grasped,

@@ -34,8 +34,13 @@ from gymnasium.envs.mujoco import MujocoEnv
 
 from lfd_gym.box_teacher import DEMONSTRATIONS, BoxLiftTeacher, TeachingScene
 from lfd_gym.envs.child_humanoid import ASSET_DIR
-from lfd_gym.envs.physics import WARNING_SLICE, check_box_action, instability_error
-from lfd_gym.envs.sampling import sample_clock
+from lfd_gym.envs.physics import (
+    WARNING_SLICE,
+    ExactCopy,
+    check_box_action,
+    instability_error,
+)
+from lfd_gym.envs.sampling import pad_trace, sample_clock
 
 SIDES: tuple[str, ...] = ("right", "left")
 #: Arm axes of each side (KUKA LWR A1..A7).
@@ -177,7 +182,7 @@ def _sensor_names(m: mujoco.MjModel) -> tuple[str, ...]:
     return tuple(names)
 
 
-class BoxLiftEnv(MujocoEnv):
+class BoxLiftEnv(ExactCopy, MujocoEnv):
     """Grasp a box with both hands and lift it: two 7-axis arms, five-fingered hands.
 
     ## Description
@@ -244,7 +249,10 @@ class BoxLiftEnv(MujocoEnv):
     ``sensor_names``: per side (right then left) the 7 arm encoders (rad), 15 finger encoders
     (rad), 15 finger joint torques (N m, the servo torque at the joint), the wrist force (N)
     and torque (N m) in the flange frame (untared), every ``sensor_dt = 0.005`` s (physics
-    step 2.5 ms); ``info["sensor_trace"]`` has shape (20, 86).
+    step 2.5 ms). ``info["sensor_trace"]`` of every reset and step has shape (20, 86)
+    (``max_trace_samples``): its first ``info["sensor_trace_len"]`` rows are the samples
+    recorded (20 in a step, fewer after a physics blow-up, 1 at a reset), the rows after them
+    NaN.
 
     ## Phases
     ``info["phase"]`` (ground truth for evaluation; no learner needs it), the paper's Fig. 3:
@@ -323,7 +331,8 @@ class BoxLiftEnv(MujocoEnv):
     left), ``"oblique"`` and ``"top"``.
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version. Issue 19 (same id, same results): ``info["sensor_trace"]`` padded to
+      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact.
     """
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"]}  # noqa: RUF012
@@ -528,9 +537,16 @@ class BoxLiftEnv(MujocoEnv):
         self._vel6 = np.zeros(6)
         self._ref_block = np.zeros((6, 6))
         self._ref_block[:3, :3], self._ref_block[3:, 3:] = self._ref_mat[0].T, self._ref_mat[1].T
-        self._sensordata = self.data.sensordata
-        self._warning_counts = self.data.warning.number[WARNING_SLICE]
+        self._bind_views()  # _sensordata, _warning_counts: views of self.data (_mj_views)
         self._obs = np.zeros(121)
+
+    def _mj_views(self) -> dict[str, Any]:
+        """Views of MjData arrays read in the hot loop (``ExactCopy`` rebuilds them on a copy's
+        ``MjData``)."""
+        return {
+            "_sensordata": self.data.sensordata,
+            "_warning_counts": self.data.warning.number[WARNING_SLICE],
+        }
 
     def _home_posture(self) -> dict[str, np.ndarray]:
         """Arm angles (rad) that put each palm on its reference site (damped least squares).
@@ -852,7 +868,8 @@ class BoxLiftEnv(MujocoEnv):
 
     def _get_reset_info(self) -> dict[str, Any]:
         return {
-            "sensor_trace": self.data.sensordata[None, :-1].copy(),
+            "sensor_trace": pad_trace(self._sensordata[None, :-1].copy(), self.max_trace_samples),
+            "sensor_trace_len": 1,
             "is_success": False,
             "phase": self.phase(self._contacts),
             "object_pose": np.array([*self._object_start[:2], self._object_yaw0]),
@@ -894,7 +911,8 @@ class BoxLiftEnv(MujocoEnv):
         phase = self.phase(contacts)
         terms, success, fallen, height = self._reward(a.ravel(), phase, dists, error is None)
         info: dict[str, Any] = {
-            "sensor_trace": trace,
+            "sensor_trace": pad_trace(trace, self.max_trace_samples),
+            "sensor_trace_len": len(trace),
             **terms,
             "is_success": success,
             "phase": phase,

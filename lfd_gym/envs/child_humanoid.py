@@ -16,7 +16,9 @@ This module holds what every humanoid task shares and nothing task-specific:
   task time);
 * the physics loop, which steps MuJoCo ``substeps`` times per sensor sample and records the
   task's sensor channels every ``sensor_dt`` seconds (the sensor-trace contract of lfd-gym:
-  ``sensor_names``, ``sensor_dt`` and ``info["sensor_trace"]``, shape ``(k, len(sensor_names))``);
+  ``sensor_names``, ``sensor_dt`` and ``info["sensor_trace"]``, shape
+  ``(max_trace_samples, len(sensor_names))`` at every reset and step, its first
+  ``info["sensor_trace_len"]`` rows the samples recorded and the rest NaN);
 * the keyframe trajectory generator (minimum-jerk interpolation of joint targets, as the iCub's
   position controller moves a joint to a commanded angle);
 * named physics readouts (``head_euler()``, ``head_height()``, ``joint_angles()``);
@@ -28,7 +30,9 @@ operations per sample so that an environment runs at >= 90 % of raw ``mj_step`` 
 (``benchmarks/env_step.py``). For the same reason the per-step and per-reset bookkeeping avoids
 numpy's slow paths on tiny arrays: ``take`` instead of fancy indexing, Python scalars for
 bounds and warning counters, cached views of the ``MjData`` arrays, reused sample buffers and one
-``mj_resetData`` per reset (``MujocoEnv.reset`` would add a second one).
+``mj_resetData`` per reset (``MujocoEnv.reset`` would add a second one). The views come from one
+hook, ``_mj_views``, so that ``lfd_gym.envs.physics.ExactCopy`` rebuilds them on a pickled or
+deep-copied env's own ``MjData``: copies continue exactly as the original would.
 """
 
 from __future__ import annotations
@@ -46,8 +50,8 @@ from gymnasium import Env, spaces
 from gymnasium.envs.mujoco import MujocoEnv
 from gymnasium.spaces import Space
 
-from lfd_gym.envs.physics import WARNING_SLICE, instability_error
-from lfd_gym.envs.sampling import sample_clock
+from lfd_gym.envs.physics import WARNING_SLICE, ExactCopy, instability_error
+from lfd_gym.envs.sampling import pad_trace, sample_clock
 
 ASSET_DIR = os.path.join(os.path.dirname(os.path.dirname(__file__)), "assets")
 
@@ -156,7 +160,7 @@ class SensorChannel:
     component: int
 
 
-class ChildHumanoidEnv(MujocoEnv):
+class ChildHumanoidEnv(ExactCopy, MujocoEnv):
     """Base class of the child-humanoid tasks; see the task classes for the manuals.
 
     A task sets the class attributes ``_SCENE`` (the MJCF file in ``assets/``), ``_CHANNELS``
@@ -272,21 +276,8 @@ class ChildHumanoidEnv(MujocoEnv):
         self._obs_sensors = np.r_[
             self._quat_cols, np.arange(self._head_gyro_adr.start, self._head_gyro_adr.stop)
         ]
-        # Views of the MjData arrays the per-step code reads (MuJoCo never reallocates them), and
-        # the instability counters since the last reset (``mj_resetData`` zeroes them).
-        d = self.data
-        self._qpos, self._qvel, self._sensordata = d.qpos, d.qvel, d.sensordata
-        self._xpos, self._xquat, self._ctrl = d.xpos, d.xquat, d.ctrl
-        self._head_xpos = d.xpos[self._head_id]
-        # The observation's state part as three views (one concatenate per step, no gathers):
-        # the scenes list the hinges in JOINT_NAMES order and the head gyro after the quaternion.
-        self._obs_state = (
-            _range_view(d.qpos, self._qpos_adr, "the hinges' qpos"),
-            _range_view(d.qvel, self._qvel_adr, "the hinges' qvel"),
-            _range_view(d.sensordata, self._obs_sensors, "head_quat and head_gyro"),
-        )
+        self._bind_views()  # _qpos, _sensordata, ...: views of self.data (see _mj_views)
         self._obs_time = np.zeros(1)  # task_time() / end_time, written by _get_obs
-        self._warnings = d.warning.number[WARNING_SLICE]
         self._sample_buffers: dict[int, np.ndarray] = {}
         self._action_bounds: tuple[Space, list[float], list[float]] | None = None
         self._ctrl_ref = np.zeros(m.nu)
@@ -298,6 +289,30 @@ class ChildHumanoidEnv(MujocoEnv):
         self._home_targets = np.array(self._home_posture(), dtype=np.float64)
         self._configure_servos()
         self._init_task()
+
+    def _mj_views(self) -> dict[str, Any]:
+        """Views of the MjData arrays the per-step code reads and writes (MuJoCo never
+        reallocates them; ``ExactCopy`` rebuilds them on a copy's ``MjData``), and the
+        instability counters since the last reset (``mj_resetData`` zeroes them)."""
+        d = self.data
+        return {
+            "_qpos": d.qpos,
+            "_qvel": d.qvel,
+            "_sensordata": d.sensordata,
+            "_xpos": d.xpos,
+            "_xquat": d.xquat,
+            "_ctrl": d.ctrl,
+            "_head_xpos": d.xpos[self._head_id],
+            # The observation's state part as three views (one concatenate per step, no
+            # gathers): the scenes list the hinges in JOINT_NAMES order and the head gyro after
+            # the quaternion.
+            "_obs_state": (
+                _range_view(d.qpos, self._qpos_adr, "the hinges' qpos"),
+                _range_view(d.qvel, self._qvel_adr, "the hinges' qvel"),
+                _range_view(d.sensordata, self._obs_sensors, "head_quat and head_gyro"),
+            ),
+            "_warnings": d.warning.number[WARNING_SLICE],
+        }
 
     # ------------------------------------------------------------------ task hooks
     def _home_posture(self) -> np.ndarray:
@@ -595,15 +610,23 @@ class ChildHumanoidEnv(MujocoEnv):
         return self._get_obs()
 
     def _get_reset_info(self) -> dict[str, Any]:
-        info: dict[str, Any] = {"sensor_trace": self._current_sample(), "is_success": False}
+        info: dict[str, Any] = {
+            "sensor_trace": pad_trace(self._current_sample(), self.max_trace_samples),
+            "sensor_trace_len": 1,
+            "is_success": False,
+        }
         if self.teacher is not None:
             info["teacher"] = self.teacher.params()
         return info
 
     def _step_info(self, trace: np.ndarray, error: str | None, **items: Any) -> dict[str, Any]:
-        """The info dict of a step (``sensor_trace`` first, ``physics_error`` when there was
-        one); renders the frame in ``render_mode="human"``."""
-        info: dict[str, Any] = {"sensor_trace": trace, **items}
+        """The info dict of a step (``sensor_trace``, padded, and ``sensor_trace_len`` first,
+        ``physics_error`` when there was one); renders the frame in ``render_mode="human"``."""
+        info: dict[str, Any] = {
+            "sensor_trace": pad_trace(trace, self.max_trace_samples),
+            "sensor_trace_len": len(trace),
+            **items,
+        }
         if error is not None:
             info["physics_error"] = error
         if self.render_mode == "human":

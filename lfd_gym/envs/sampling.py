@@ -1,7 +1,9 @@
 """The sample clock every lfd-gym env shares: physics steps per sensor sample, samples per step.
 
 Each env steps MuJoCo ``substeps`` times per sensor sample (``sensor_dt``) and records
-``samples_per_step`` samples per env step (``control_dt``); both must divide exactly.
+``samples_per_step`` samples per env step (``control_dt``); both must divide exactly. Every
+``info["sensor_trace"]`` has ``max_trace_samples`` rows (:func:`pad_trace`), the first
+``info["sensor_trace_len"]`` of them recorded.
 """
 
 from __future__ import annotations
@@ -26,3 +28,26 @@ def sample_clock(timestep: float, sensor_dt: float, control_dt: float) -> tuple[
             f"control_dt={control_dt} must be a positive multiple of sensor_dt={sensor_dt}"
         )
     return substeps, samples
+
+
+def pad_trace(trace: np.ndarray, rows: int) -> np.ndarray:
+    """``trace`` (``k <= rows`` samples) NaN-padded to ``rows`` rows; ``trace`` itself if full.
+
+    The sensor-trace contract: every reset and step reports ``rows`` (``max_trace_samples``)
+    rows, so that vector envs stack the traces of their sub-envs, and ``info["sensor_trace_len"]
+    = k``. Raises ``ValueError`` when ``k > rows``.
+
+    >>> pad_trace(np.ones((1, 2)), 3)
+    array([[ 1.,  1.],
+           [nan, nan],
+           [nan, nan]])
+    """
+    k = trace.shape[0]
+    if k == rows:
+        return trace
+    if k > rows:
+        raise ValueError(f"a sensor trace of {k} samples does not fit max_trace_samples={rows}")
+    out = np.empty((rows, trace.shape[1]))
+    out[:k] = trace
+    out[k:] = np.nan
+    return out

@@ -193,8 +193,11 @@ class SitUpEnv(SitUpBase):
     ## Sensor trace
     ``sensor_names`` are the 11 sit-up rows of Table I (force x at the four limb roots, hip and
     shoulder pitch encoders, torso pitch encoder, head inertial pitch, head gyro y), sampled every
-    ``sensor_dt = 0.005`` s; each step's samples are in ``info["sensor_trace"]``, shape (140, 11)
-    for the first step (lead-in included) and (120, 11) for the second.
+    ``sensor_dt = 0.005`` s. ``info["sensor_trace"]`` of every reset and step has shape
+    (140, 11) (``max_trace_samples``): its first ``info["sensor_trace_len"]`` rows are the
+    samples recorded, 140 in the first step (lead-in included), 120 in the second and 1 at a
+    reset, the rows after them NaN (so that vector envs stack the traces;
+    ``lfd_gym.wrappers.valid_trace(info)`` gives the samples).
     ``pts_config`` gives Table I's RSST windows (w, n) and labels.
 
     ## Rewards
@@ -221,7 +224,8 @@ class SitUpEnv(SitUpBase):
     | ``render_mode``, ``width``, ``height`` | None, 480, 480 | rendering |
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version. Issue 19 (same id, same results): ``info["sensor_trace"]`` padded to
+      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact.
     """
 
     #: Decision times t_j (s) of the paper's protocol.

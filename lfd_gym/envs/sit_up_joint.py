@@ -39,6 +39,12 @@ class SitUpJointEnv(JointTargetControl, SitUpBase):
     ## Observation Space
     As ``SitUp-v0``: ``Box(-inf, inf, (60,), float64)``.
 
+    ## Sensor trace
+    The channels of ``SitUp-v0``. ``info["sensor_trace"]`` of every reset and step has shape
+    (``max_trace_samples``, 11) = (24, 11) at the default ``control_dt``: its first
+    ``info["sensor_trace_len"]`` rows are the samples recorded, 24 in the first step (lead-in
+    included), 4 in each later one and 1 at a reset, the rows after them NaN.
+
     ## Rewards
     ``reward = reward_height + reward_success + reward_ctrl`` with ``reward_type="dense"``:
     ``reward_height = (head height - lying head height) / 0.31 m`` (about 1 when sitting),
@@ -66,7 +72,8 @@ class SitUpJointEnv(JointTargetControl, SitUpBase):
     | ``render_mode``, ``width``, ``height`` | None, 480, 480 | rendering |
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version. Issue 19 (same id, same results): ``info["sensor_trace"]`` padded to
+      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact.
     """
 
     def __init__(

@@ -505,7 +505,10 @@ class WalkEnv(WalkBase):
     ## Sensor trace
     ``sensor_names`` are the 7 walk rows of Table I (torso roll encoder, right and left hip pitch
     encoders, right and left hip roll encoders, left and right leg force z), sampled every
-    ``sensor_dt = 0.005`` s; each step's samples are in ``info["sensor_trace"]``, shape (80, 7).
+    ``sensor_dt = 0.005`` s. ``info["sensor_trace"]`` of every reset and step has shape (80, 7)
+    (``max_trace_samples``): its first ``info["sensor_trace_len"]`` rows are the samples
+    recorded, 80 in a step and 1 at a reset, the rows after them NaN (so that vector envs stack
+    the traces; ``lfd_gym.wrappers.valid_trace(info)`` gives the samples).
     ``pts_config`` gives Table I's RSST windows (w, n) and labels 0-6.
 
     ## Rewards
@@ -537,7 +540,8 @@ class WalkEnv(WalkBase):
     | ``render_mode``, ``width``, ``height`` | None, 480, 480 | rendering |
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version. Issue 19 (same id, same results): ``info["sensor_trace"]`` padded to
+      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact.
     """
 
     def __init__(

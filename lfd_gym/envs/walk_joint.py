@@ -40,6 +40,12 @@ class WalkJointEnv(JointTargetControl, WalkBase):
     ## Observation Space
     As ``Walk-v0``: ``Box(-inf, inf, (63,), float64)``.
 
+    ## Sensor trace
+    The channels of ``Walk-v0``. ``info["sensor_trace"]`` of every reset and step has shape
+    (``max_trace_samples``, 7) = (4, 7) at the default ``control_dt``: its first
+    ``info["sensor_trace_len"]`` rows are the samples recorded, 4 in a step and 1 at a reset,
+    the rows after them NaN.
+
     ## Rewards
     ``reward = reward_forward + reward_upright + reward_success + reward_ctrl`` with
     ``reward_type="dense"``:
@@ -74,7 +80,8 @@ class WalkJointEnv(JointTargetControl, WalkBase):
     | ``render_mode``, ``width``, ``height`` | None, 480, 480 | rendering |
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version. Issue 19 (same id, same results): ``info["sensor_trace"]`` padded to
+      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact.
     """
 
     def __init__(

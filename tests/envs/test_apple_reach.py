@@ -189,8 +189,9 @@ def test_sensor_trace_holds_encoders_and_wrist_force_torque():
     assert u.sensor_names == APPLE_REACH_SENSORS and len(u.sensor_names) == 14
     _, info = env.reset(seed=0)
     np.testing.assert_allclose(info["sensor_trace"][0, :6], u.joint_angles())
+    assert info["sensor_trace"].shape == (10, 14) and info["sensor_trace_len"] == 1
     obs, _, _, _, info = env.step(env.action_space.sample())
-    assert info["sensor_trace"].shape == (10, 14)
+    assert info["sensor_trace"].shape == (10, 14) and info["sensor_trace_len"] == 10
     # MuJoCo reads the sensors at the start of the last 1 ms physics step of each sample.
     np.testing.assert_allclose(info["sensor_trace"][-1, :6], obs[:6], atol=1e-3 * 6)
     # At rest the wrist sensor carries the gripper's weight (0.9 kg) and nothing else.

@@ -58,12 +58,16 @@ def test_a_third_task_is_one_small_class():
     assert env.sensor_names == ("torso_pitch",)
     check_env(env, skip_render_check=True)
     obs, info = env.reset(seed=0)
-    assert info["sensor_trace"].shape == (1, 1) and not info["is_success"]
+    # every trace has max_trace_samples rows, the first sensor_trace_len of them recorded
+    assert env.max_trace_samples == 4 and info["sensor_trace"].shape == (4, 1)
+    assert info["sensor_trace_len"] == 1 and np.isnan(info["sensor_trace"][1:]).all()
+    assert not info["is_success"]
     np.testing.assert_allclose(obs[-1], 0.0)  # t = 0 at the reset (no lead-in)
     head = env.head_height()
     for k in range(1, 4):
         obs, reward, terminated, truncated, info = env.step(0)
         assert info["sensor_trace"].shape == (4, 1)  # 0.02 s of 0.005 s samples
+        assert info["sensor_trace_len"] == 4 and np.isfinite(info["sensor_trace"]).all()
         assert obs[-2] == env.head_height() and obs[-1] == pytest.approx(0.02 * k / 0.2)
         assert reward <= 0.0 and info["reward_still"] == reward
     assert abs(env.head_height() - head) < 0.01  # it holds still on the bed

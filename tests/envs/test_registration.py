@@ -10,6 +10,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import lfd_gym
 from lfd_gym import ENV_IDS
+from lfd_gym.wrappers import valid_trace
 
 
 def test_env_ids_are_registered():
@@ -75,33 +76,37 @@ def test_sensor_trace_contract(env_id):
     u = env.unwrapped
     assert isinstance(u.sensor_names, tuple) and all(isinstance(n, str) for n in u.sensor_names)
     assert u.sensor_dt == pytest.approx(0.005)
-    _, info = env.reset(seed=0)
-    assert info["sensor_trace"].shape == (1, len(u.sensor_names))
-    assert info["sensor_trace"].dtype == np.float64
     k = round(u.dt / u.sensor_dt)
     lead = round(getattr(u, "lead_in", 0.0) / u.sensor_dt)
-    for first in (True, False):
-        _, _, _, _, info = env.step(env.action_space.sample())
-        assert info["sensor_trace"].shape == (k + lead * first, len(u.sensor_names))
-    assert np.isfinite(info["sensor_trace"]).all()
+    assert u.max_trace_samples == k + lead  # the first step, lead-in included, is the longest
+    shape = (u.max_trace_samples, len(u.sensor_names))  # of every trace, reset and step alike
+    _, info = env.reset(seed=0)
+    for first in (None, True, False):
+        if first is not None:
+            _, _, _, _, info = env.step(env.action_space.sample())
+        n = 1 if first is None else k + lead * first
+        assert info["sensor_trace"].shape == shape and info["sensor_trace"].dtype == np.float64
+        assert info["sensor_trace_len"] == n and type(info["sensor_trace_len"]) is int
+        assert np.isfinite(info["sensor_trace"][:n]).all()
+        assert np.isnan(info["sensor_trace"][n:]).all()
+        assert valid_trace(info).shape == (n, len(u.sensor_names))
     assert isinstance(info["is_success"], bool)
     env.close()
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_async_vector_env_runs(env_id):
-    # Both sub-envs get the same seed and actions so that their episodes end together:
-    # Gymnasium stacks info["sensor_trace"] across sub-envs, which needs equal k (a reset trace,
-    # k = 1, next to a step trace fails); lfd_gym.wrappers.PadSensorTrace lifts that
-    # (tests/envs/test_wrappers.py).
+    # Gymnasium's explicit async mode with plain sub-envs; their traces stack because every
+    # trace has the same shape (tests/envs/test_vector_handmade.py runs hand-built vector envs
+    # through autoresets).
     envs = gym.make_vec(env_id, num_envs=2, vectorization_mode="async")
-    obs, _ = envs.reset(seed=[0, 0])
+    obs, _ = envs.reset(seed=[0, 1])
     assert obs.shape[0] == 2
     envs.single_action_space.seed(0)
     for _ in range(3):
-        a = envs.single_action_space.sample()
-        obs, reward, terminated, truncated, info = envs.step(np.stack([a, a]))
+        obs, reward, terminated, truncated, info = envs.step(envs.action_space.sample())
     assert np.isfinite(obs).all() and reward.shape == (2,)
+    assert info["sensor_trace"].shape[:2] == (2, envs.get_attr("max_trace_samples")[0])
     envs.close()
 
 
@@ -147,7 +152,7 @@ def test_physics_blow_up_truncates_cleanly(env_id):
     assert truncated and not terminated
     assert "physics_error" in info and "MuJoCo" in info["physics_error"]
     assert np.isfinite(obs).all()
-    assert np.isfinite(info["sensor_trace"]).all()
+    assert np.isfinite(valid_trace(info)).all()
     env.close()
 
 

@@ -12,7 +12,13 @@ from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 
 import reward_shaping
 from lfd_gym.demos import collect
-from lfd_gym.wrappers import DEFAULT_SENSORS, PadSensorTrace, SensorTrace, make_traced
+from lfd_gym.wrappers import (
+    DEFAULT_SENSORS,
+    PadSensorTrace,
+    SensorTrace,
+    make_traced,
+    unpad_traces,
+)
 
 _PENDULUM = os.path.join(os.path.dirname(__file__), "assets", "sensor_pendulum.xml")
 
@@ -74,15 +80,18 @@ def test_trace_has_a_sample_per_substep_matching_the_state():
     assert base.sensor_dt == base.model.opt.timestep == 0.002
     assert base.max_trace_samples == base.frame_skip == 4
     obs, info = env.reset(seed=0)
-    assert info["sensor_trace"].shape == (1, 6)
+    # the reset's one sample, NaN-padded to max_trace_samples rows like every trace
+    assert info["sensor_trace"].shape == (4, 6) and info["sensor_trace_len"] == 1
+    assert np.isnan(info["sensor_trace"][1:]).all()
     # Hopper's observation is qpos[1:] then qvel: thigh, leg, foot are obs[2:5], their
     # velocities obs[8:11]
     np.testing.assert_array_equal(info["sensor_trace"][0], np.r_[obs[2:5], obs[8:11]])
-    previous = info["sensor_trace"][-1]
+    previous = info["sensor_trace"][0]
     for _ in range(5):
         obs, _, _, _, info = env.step(np.full(3, 0.8))
         trace = info["sensor_trace"]
         assert trace.shape == (4, 6) and trace.dtype == np.float64
+        assert info["sensor_trace_len"] == 4
         np.testing.assert_array_equal(trace[-1], np.r_[obs[2:5], obs[8:11]])
         # the sub-step samples lie between the steps' samples: every row differs
         assert not np.any(np.all(np.diff(np.vstack([previous, trace]), axis=0) == 0, axis=1))
@@ -156,14 +165,19 @@ def test_wrong_envs_and_arguments_are_refused():
         make_traced("lfd_gym/Walk-v0", ["qpos:x"])
 
 
-def test_pad_sensor_trace_and_vector_envs_accept_the_wrapper():
-    envs = gym.vector.SyncVectorEnv(
-        [lambda: PadSensorTrace(SensorTrace(gym.make("Hopper-v5")))] * 2
-    )
+@pytest.mark.parametrize("pad", [False, True])
+def test_vector_envs_stack_the_traces_with_or_without_pad_sensor_trace(pad):
+    def make() -> gym.Env:
+        env = SensorTrace(gym.make("Hopper-v5"))
+        return PadSensorTrace(env) if pad else env
+
+    envs = gym.vector.SyncVectorEnv([make] * 2)
     _, info = envs.reset(seed=0)
     assert info["sensor_trace"].shape == (2, 4, 6)
+    assert list(info["sensor_trace_len"]) == [1, 1]
     _, _, _, _, info = envs.step(np.zeros((2, 3)))
     assert list(info["sensor_trace_len"]) == [4, 4]
+    assert [t.shape for t in unpad_traces(info)] == [(4, 6), (4, 6)]
     envs.close()
 
 

@@ -1,4 +1,7 @@
-"""``gym.make_vec(id, n)``: padded traces equal to the single-env traces, across autoresets."""
+"""``gym.make_vec(id, n)``: padded traces equal to the single-env traces, across autoresets.
+
+Hand-built vector envs (CleanRL's way) are in ``test_vector_handmade.py``.
+"""
 
 from __future__ import annotations
 
@@ -9,7 +12,7 @@ import pytest
 import lfd_gym  # noqa: F401  (registers the ids)
 from lfd_gym import ENV_IDS
 from lfd_gym.vector import PaddedVectorEntryPoint, make_padded_vec
-from lfd_gym.wrappers import PadSensorTrace, unpad_traces
+from lfd_gym.wrappers import PadSensorTrace, unpad_traces, valid_trace
 
 _SEEDS = (0, 1)
 _LIMIT = 3  # max_episode_steps: every sub-env autoresets within the test's steps
@@ -20,7 +23,7 @@ def _single_env_run(env_id: str, seed: int, actions: list, **kwargs) -> list[tup
     end is a reset (no seed: the env's generator goes on), reported with reward 0."""
     env = gym.make(env_id, **kwargs)
     obs, info = env.reset(seed=seed)
-    out = [(obs, 0.0, info["sensor_trace"])]
+    out = [(obs, 0.0, valid_trace(info))]
     done = False
     for a in actions:
         if done:
@@ -29,7 +32,7 @@ def _single_env_run(env_id: str, seed: int, actions: list, **kwargs) -> list[tup
         else:
             obs, reward, terminated, truncated, info = env.step(a)
             done = terminated or truncated
-        out.append((obs, float(reward), info["sensor_trace"]))
+        out.append((obs, float(reward), valid_trace(info)))
     env.close()
     return out
 
@@ -82,11 +85,14 @@ def test_make_vec_passes_env_kwargs_and_rejects_typos():
 def test_wrappers_argument_with_default_mode_gets_gymnasiums_message_and_the_fix_works():
     with pytest.raises(gym.error.Error, match="wrappers"):
         gym.make_vec("lfd_gym/SitUp-v0", 2, wrappers=[PadSensorTrace])
-    # the fix shown in the README and lfd_gym.vector: name the mode, PadSensorTrace last
-    envs = gym.make_vec("lfd_gym/SitUp-v0", 2, vectorization_mode="sync", wrappers=[PadSensorTrace])
-    _, info = envs.reset(seed=[0, 1])
-    assert [t.shape for t in unpad_traces(info)] == [(1, 11), (1, 11)]
-    envs.close()
+    # the fix shown in the README and lfd_gym.vector: name the mode (the envs pad their traces,
+    # PadSensorTrace is no longer needed and changes nothing where old code still has it)
+    for wrappers in ([gym.wrappers.RecordEpisodeStatistics], [PadSensorTrace]):
+        envs = gym.make_vec("lfd_gym/SitUp-v0", 2, vectorization_mode="sync", wrappers=wrappers)
+        _, info = envs.reset(seed=[0, 1])
+        assert info["sensor_trace"].shape == (2, 140, 11)
+        assert [t.shape for t in unpad_traces(info)] == [(1, 11), (1, 11)]
+        envs.close()
 
 
 def test_async_padded_vec_equals_sync():

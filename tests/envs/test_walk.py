@@ -20,6 +20,7 @@ from lfd_gym.envs.walk import (
     paper_keyframe,
 )
 from lfd_gym.teachers import WalkTeacher
+from lfd_gym.wrappers import valid_trace
 
 
 def _episode(env: WalkEnv, actions, seed: int):
@@ -182,10 +183,10 @@ def test_command_noise_makes_most_noisy_walks_fail(open_loop_wins):
 def test_motion_segment_ends_after_the_third_step(open_loop_wins):
     env = WalkEnv()
     env.reset(seed=0)
-    traces = [env.reset(seed=0)[1]["sensor_trace"]]
+    traces = [valid_trace(env.reset(seed=0)[1])]
     for a in open_loop_wins[0]:
         _, _, terminated, _, info = env.step(a)
-        traces.append(info["sensor_trace"])
+        traces.append(valid_trace(info))
         if terminated:
             break
     trace = np.concatenate(traces)

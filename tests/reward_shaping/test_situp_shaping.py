@@ -12,6 +12,7 @@ import lfd_gym  # noqa: F401
 import reward_shaping
 from lfd_gym.demos import collect
 from lfd_gym.envs.sit_up import SITUP_PTS_CONFIG
+from lfd_gym.wrappers import valid_trace
 from reward_shaping import g_pts, select_reference
 from reward_shaping.pts import PTSConfig, phase_transfer_sequence
 
@@ -34,10 +35,10 @@ def test_wrapper_subgoal_equals_offline_pts_on_the_whole_episode(supported):
     o_r = phase_transfer_sequence(ref.sensor_trace, CONFIG)
     env = reward_shaping.make("pts-lcs", gym.make("lfd_gym/SitUp-v0"), reference=ref)
     _, info = env.reset(seed=3)
-    traces = [info["sensor_trace"]]
+    traces = [valid_trace(info)]
     for a in (1, 1):
         _, reward, terminated, _, info = env.step(a)
-        traces.append(info["sensor_trace"])
+        traces.append(valid_trace(info))
     whole = np.concatenate(traces)
     expected = g_pts(o_r, phase_transfer_sequence(whole, CONFIG))
     assert info["subgoal"] == expected

@@ -419,6 +419,52 @@ def test_subproc_vec_env():
     assert all("subgoal" in info for infos in got for info in infos)
 
 
+class _Padded(gym.Wrapper):
+    """Reports the stub's traces as the lfd-gym envs do: NaN-padded to ``rows`` rows, their
+    length in ``info["sensor_trace_len"]``."""
+
+    def __init__(self, env: gym.Env, rows: int = 8) -> None:
+        super().__init__(env)
+        self.rows = rows
+
+    def _pad(self, info):
+        trace = info["sensor_trace"]
+        padded = np.full((self.rows, trace.shape[1]), np.nan)
+        padded[: len(trace)] = trace
+        return {**info, "sensor_trace": padded, "sensor_trace_len": len(trace)}
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        return obs, self._pad(info)
+
+    def step(self, action):
+        *out, info = self.env.step(action)
+        return (*out, self._pad(info))
+
+
+@pytest.mark.parametrize("name", sorted(SHAPINGS))
+def test_padded_traces_give_the_subgoals_of_the_valid_rows(fake_pts, name):
+    reference = np.linspace(0, 1, 10)[:, None] * np.ones((1, 2))
+    plain = reward_shaping.make(name, StubSensorEnv(n_steps=4), reference=reference)
+    padded = reward_shaping.make(name, _Padded(StubSensorEnv(n_steps=4)), reference=reference)
+    assert run_episode(padded, [0, 1, 2, 1]) == run_episode(plain, [0, 1, 2, 1])
+    assert np.array_equal(padded.trace, plain.trace)  # the NaN rows were never appended
+    _, info = padded.reset(seed=0)
+    assert info["sensor_trace"].shape == (8, 2) and info["sensor_trace_len"] == 1  # passed on
+
+
+def test_a_bad_sensor_trace_len_is_named():
+    env = NoShaping(StubSensorEnv())
+    env.env.reset = lambda **kw: (
+        np.zeros(2),
+        {"sensor_trace": np.zeros((3, 2)), "sensor_trace_len": 4},
+    )
+    with pytest.raises(
+        ValueError, match=r"sensor_trace_len'\] from reset must be an int in \[0, 3\]"
+    ):
+        env.reset(seed=0)
+
+
 # --- errors -------------------------------------------------------------------------------
 def test_channel_mismatch_names_both():
     with pytest.raises(ValueError, match=r"reference has 3 channels.*sensor_names has 2"):
