@@ -243,7 +243,7 @@ class Execution:
 
     @property
     def tracking_error(self) -> float:
-        """Largest |measured - via point| over the 24 via points (mm)."""
+        """Largest ``|measured - via point|`` over the 24 via points (mm)."""
         return float(np.linalg.norm(self.measured - self.via_points, axis=1).max())
 
 

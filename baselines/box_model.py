@@ -13,13 +13,15 @@ distribution." Section II-C: the spectral clustering that initialises EM uses th
 
 The state here (``BoxFeatures.state``, 45 dims, ``STATE_COLUMNS`` names them):
 
-| columns | content (``BoxLift-v0`` observation indices) |
-|---|---|
-| 0-6 | box centre (m) and quaternion (obs 0-6) |
-| 7-12 | right and left palm positions (m, obs 13-18) |
-| 13-25 | contact features (0/1, obs 97-109): modelled absolutely |
-| 26-33 | finger PCA: right angles (2), right torques (2), left angles (2), left torques (2) |
-| 34-44 | fingertip-to-box distances (10) and box-to-table distance (obs 110-120) |
+=======  ===================================================================================
+columns  content (``BoxLift-v0`` observation indices)
+=======  ===================================================================================
+0-6      box centre (m) and quaternion (obs 0-6)
+7-12     right and left palm positions (m, obs 13-18)
+13-25    contact features (0/1, obs 97-109): modelled absolutely
+26-33    finger PCA: right angles (2), right torques (2), left angles (2), left torques (2)
+34-44    fingertip-to-box distances (10) and box-to-table distance (obs 110-120)
+=======  ===================================================================================
 
 Choice where the paper is silent: the distances are part of the state (the paper lists them as
 features only) so that a state sampled from the model carries its own features: the forward

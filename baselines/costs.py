@@ -20,9 +20,9 @@ position respectively"; Δa_max "the overall maxima of the change in acceleratio
 
 * **Per axis.** Each maximum is taken separately for each axis j (the costs are indexed by j),
   over all roll-outs of the batch and, for the summed terms, over all samples i.
-* **Same quantity in numerator and maximum.** a_max = max |a|, Δpd_max = max |p − d|,
-  Δpg_max = max |p(N) − g| and Δa_max = max |(a(i) − a(i−1)) / (T / (N − 1))| (the rate of change
-  exactly as it appears in Eq. (6)). So every normalised per-sample quantity — a²/a_max²,
+* **Same quantity in numerator and maximum.** a_max = ``max |a|``, Δpd_max = ``max |p − d|``,
+  Δpg_max = ``max |p(N) − g|`` and Δa_max = ``max |(a(i) − a(i−1)) / (T / (N − 1))|`` (the rate
+  of change exactly as it appears in Eq. (6)). So every normalised per-sample quantity — a²/a_max²,
   (p − d)²/Δpd_max², (p(N) − g)²/Δpg_max² — lies in [0, 1] and reaches 1 in the batch, and each
   summed term of Eq. (5)/(6) lies in [0, 1]. (The MCA sum has N − 1 terms over N, as printed.)
 * **Which roll-outs.** By default the batch passed in: during learning, the ten roll-outs of the
@@ -66,11 +66,11 @@ class CostScales:
     Attributes
     ----------
     acceleration : array, shape (n_dims,)
-        a_max (MSA) or Δa_max (MCA): max |a| or max |Δa / Δt|.
+        a_max (MSA) or Δa_max (MCA): ``max |a|`` or ``max |Δa / Δt|``.
     goal : array, shape (n_dims,)
-        Δpg_max = max |p(N) − g|.
+        Δpg_max = ``max |p(N) − g|``.
     demo : array, shape (n_dims,)
-        Δpd_max = max |p(i) − d(i)|.
+        Δpd_max = ``max |p(i) − d(i)|``.
     """
 
     acceleration: np.ndarray

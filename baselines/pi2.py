@@ -152,7 +152,7 @@ def noise_scale(dmp: DMP, units: str) -> np.ndarray | None:
     units : {"weight", "displacement"}
         ``"weight"``: σ is on the weights w of Eq. (3) themselves (returns None, scale 1).
         ``"displacement"``: σ is in position units (mm) of path change: a change of 1 in
-        weight b moves the sampled path by at most c_b = max_i |∂p(t_i)/∂w_b| (one column of
+        weight b moves the sampled path by at most ``c_b = max_i |∂p(t_i)/∂w_b|`` (one column of
         ``DMP.linear_map().position``), so weight b is explored with σ / c_b and a one-σ change
         of any single weight moves the path by exactly σ at its peak.
 
@@ -658,7 +658,7 @@ class KinematicResult:
 
     @property
     def goal_distance(self) -> tuple[float, float]:
-        """Euclidean |p(N) − g| (position units), initial and learned."""
+        """Euclidean ``|p(N) − g|`` (position units), initial and learned."""
         return (
             float(np.linalg.norm(self.trajectory_initial[-1] - self.goal)),
             float(np.linalg.norm(self.trajectory_learned[-1] - self.goal)),

@@ -115,9 +115,10 @@ class BoxLiftTeacher:
     first_hand : int
         0: the right hand touches first ("right-first", phases 1-2-3-4); 1: the left
         ("left-first", phases 1-5-3-4).
-    onset, peak_speed, contact_duration, dwell, squeeze_depth, squeeze_duration, closure,
-    lift_height, lift_duration, height_offset, along_offset : float
-        The demonstration's variation (units in the module constants).
+    onset, peak_speed, contact_duration, dwell, squeeze_depth, squeeze_duration : float
+        The demonstration's variation (units in the module constants), with:
+    closure, lift_height, lift_duration, height_offset, along_offset : float
+        The rest of it.
     max_speed, max_yaw_rate : float
         The robot's target-speed limits (m/s, rad/s; the environment sets them to 90 % of its
         action's limits): segments are slowed down to respect them, so no action is clipped.

@@ -59,7 +59,7 @@ class Demo:
         Samples contributed by the reset (1) and by each step.
     segment : tuple of int
         ``(start, stop)`` sample indices of the motion segment in ``full_trace``.
-    actions : array, shape (n_steps, *action_shape)
+    actions : array, shape (n_steps,) + action_shape
     observations : array, shape (n_steps + 1, obs_dim)
     rewards : array, shape (n_steps,)
     terminated, truncated : bool

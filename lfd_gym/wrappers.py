@@ -271,13 +271,13 @@ class SensorTrace(gym.Wrapper, gym.utils.RecordConstructorArgs):
         Channel specs, in order; default :data:`DEFAULT_SENSORS` for the env's id, else the
         encoders of the actuated joints and the model's MJCF sensors. Forms:
 
-        ============================  ===============================================
-        ``qpos:<joint>[:<i>]``        joint position (rad or m; free joint 7, ball 4)
-        ``qvel:<joint>[:<i>]``        joint velocity (rad/s or m/s; free 6, ball 3)
-        ``xpos:<body>[:x|y|z]``       body origin in the world frame (m)
-        ``xquat:<body>[:w|x|y|z]``    body orientation (unit quaternion)
-        ``sensor:<name>`` / ``<name>`` an MJCF ``<sensor>`` (``<name>:<i>`` one component)
-        ============================  ===============================================
+        ==============================  ==================================================
+        ``qpos:<joint>[:<i>]``          joint position (rad or m; free joint 7, ball 4)
+        ``qvel:<joint>[:<i>]``          joint velocity (rad/s or m/s; free 6, ball 3)
+        ``xpos:<body>[:x|y|z]``         body origin in the world frame (m)
+        ``xquat:<body>[:w|x|y|z]``      body orientation (unit quaternion)
+        ``sensor:<name>`` / ``<name>``  an MJCF ``<sensor>`` (``<name>:<i>`` one component)
+        ==============================  ==================================================
 
         A spec with several components gives one channel each (``xpos:torso:x``, ...). Body
         readouts and MJCF sensors of a sample are computed on a scratch copy of the state

@@ -1352,7 +1352,7 @@ class GroupPCA:
         return self
 
     def transform(self, X: np.ndarray) -> np.ndarray:
-        """Project ``X`` (shape (T, C)) to shape (T, n_features_out_)."""
+        """Project ``X`` (shape (T, C)) to shape (T, ``n_features_out_``)."""
         if not hasattr(self, "pcas_"):
             raise RuntimeError("GroupPCA is not fitted; call fit() first")
         X = _as_list(X, "X")[0]

@@ -4,4 +4,5 @@ import sys
 
 from baselines.bench.cli import main
 
-sys.exit(main())
+if __name__ == "__main__":  # importing the module (as autosummary does) runs nothing
+    sys.exit(main())

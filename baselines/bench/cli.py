@@ -2,30 +2,35 @@
 
 Usage::
 
-    lfd-bench run configs/quick.yaml [--workers N] [--backend local|ray] [--address ADDR]
+    lfd-bench run NAME|CONFIG.yaml [--workers N] [--backend local|ray] [--address ADDR]
                   [--store PATH] [--tensorboard DIR] [--quiet] [--no-report]
     lfd-bench report EXPERIMENT [--store PATH] [--out DIR] [--reps 2000] [--no-plots]
     lfd-bench site RESULTS_DIR --out DIR [--no-videos] [--video-seconds 15]
                    [--reproductions DIR] [--quiet]
     lfd-bench list
+    lfd-bench docs --out DIR [--source DIR] [--nitpicky] [--quiet]
     lfd-bench reproduce NAME [ARGS ...]     # e.g. lfd-bench reproduce situp-table4 --runs 10
 
-``run`` validates the whole config first (one message naming each bad key and the allowed
-values), skips the cells already finished in the store, retries failed ones, and then writes
-and prints the report. ``site`` turns a report folder into a static web site (sortable tables,
-env cards, plots, rollout videos; ``baselines.bench.site``). ``reproduce`` calls a paper
+``run`` takes a shipped config's name (``lfd-bench list`` shows them; they are package data,
+``baselines.bench.configs``) or the path of a YAML file, validates the whole config first (one
+message naming each bad key and the allowed values), skips the cells already finished in the
+store, retries failed ones, and then writes and prints the report. ``site`` turns a report
+folder into a static web site (sortable tables, env cards, plots, rollout videos;
+``baselines.bench.site``). ``reproduce`` calls a paper
 experiment's own ``main`` with ``ARGS``, which writes its ``results/`` folder as
-``python -m baselines.experiments.<module>`` does.
+``python -m baselines.experiments.<module>`` does. ``docs`` builds the documentation site
+(Sphinx, warnings as errors; one page per task generated from the env classes and the registry,
+``baselines.bench.docs``) from a checkout's ``docs/``.
 """
 
 from __future__ import annotations
 
 import argparse
-import glob
 import importlib
 import inspect
 import os
 import sys
+import textwrap
 from collections.abc import Sequence
 
 from baselines.bench import DEFAULT_STORE
@@ -54,10 +59,11 @@ def _store(path: str):
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from baselines.bench.config import ConfigError, load_config
+    from baselines.bench.configs import resolve
     from baselines.bench.runner import run
 
     try:
-        config = load_config(args.config)
+        config = load_config(resolve(args.config))
     except (ConfigError, FileNotFoundError) as err:
         print(f"lfd-bench: {err}", file=sys.stderr)
         return 2
@@ -129,10 +135,20 @@ def _cmd_site(args: argparse.Namespace) -> int:
     return 0
 
 
+def _description(path: os.PathLike[str]) -> str:
+    """A config file's ``description`` (read, not validated: listing stays cheap)."""
+    import yaml
+
+    with open(path) as f:
+        raw = yaml.safe_load(f)
+    return str(raw.get("description", "")) if isinstance(raw, dict) else ""
+
+
 def _cmd_list(args: argparse.Namespace) -> int:
     import lfd_gym
     import reward_shaping
     from baselines.bench.config import LEARNERS, MODES
+    from baselines.bench.configs import shipped
 
     print("env ids (lfd_gym.ENV_IDS):")
     for i in lfd_gym.ENV_IDS:
@@ -146,14 +162,30 @@ def _cmd_list(args: argparse.Namespace) -> int:
     print("paper experiments (lfd-bench reproduce NAME):")
     for name, (_, _, what) in EXPERIMENTS.items():
         print(f"  {name:15s} {what}")
-    print("configs:")
-    for path in sorted(glob.glob(os.path.join("configs", "*.yaml"))):
-        print(f"  {path}")
+    print("configs (lfd-bench run NAME):")
+    for name, path in shipped().items():
+        print(f"  {name:24s} {textwrap.shorten(_description(path), 72)}")
     if os.path.exists(args.store):
         print(f"experiments in {args.store}:")
         with _store(args.store) as store:
             for _, r in store.experiments().iterrows():
                 print(f"  {r.experiment}: {r.done} done, {r.failed} failed, {r.skipped} skipped")
+    return 0
+
+
+def _cmd_docs(args: argparse.Namespace) -> int:
+    os.environ.setdefault("MUJOCO_GL", "egl")  # the task frames render headless
+    from baselines.bench.docs import DocsError, build_docs
+
+    try:
+        meta = build_docs(args.out, source=args.source, nitpicky=args.nitpicky, quiet=args.quiet)
+    except DocsError as err:
+        print(f"lfd-bench: {err}", file=sys.stderr)
+        return 1
+    print(
+        f"docs: {meta['pages']} pages in {args.out}/ ({meta['wall_time_s']:.0f} s), no warnings; "
+        f"open {meta['index']}"
+    )
     return 0
 
 
@@ -177,7 +209,7 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="lfd-bench", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("run", help="run a config's grid (resumable)")
-    p.add_argument("config", help="a YAML config, e.g. configs/quick.yaml")
+    p.add_argument("config", help="a shipped config's name (lfd-bench list), or a YAML file")
     p.add_argument("--workers", type=int, default=None, help="processes (default: one a core)")
     p.add_argument("--backend", choices=("local", "ray"), default="local")
     p.add_argument("--address", default=None, help="Ray cluster address (--backend ray)")
@@ -209,6 +241,14 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("list", help="ids, shapings, learners, experiments, configs")
     p.add_argument("--store", default=DEFAULT_STORE)
     p.set_defaults(func=_cmd_list)
+    p = sub.add_parser("docs", help="build the documentation site (Sphinx) into a folder")
+    p.add_argument("--out", required=True, help="where the site goes, e.g. build/docs")
+    p.add_argument(
+        "--source", default=None, help="the docs' sources (default: the checkout's docs/)"
+    )
+    p.add_argument("--nitpicky", action="store_true", help="warn on every missing reference (-n)")
+    p.add_argument("--quiet", action="store_true", help="no progress, only warnings")
+    p.set_defaults(func=_cmd_docs)
     p = sub.add_parser("reproduce", help="run a paper experiment of baselines.experiments")
     p.add_argument("name", choices=tuple(EXPERIMENTS))
     p.add_argument("args", nargs=argparse.REMAINDER, help="passed to the experiment")

@@ -13,11 +13,11 @@ the env's action check happy and documented here.)
 **The parameters** of axis d are the n_basis forcing-term weights w of Eq. (3) *and* the goal g of
 Eq. (1), as the multi-phase paper's REPS learns both (Section III-B), so that a learned policy
 can end away from the neutral action. They are in *path units*: parameter b is the DMP weight
-divided by the peak |Δy| a unit change of it produces, so θ_b = 1 moves the pre-squash path by at
-most 1 (the ``"displacement"`` reading of ``baselines.pi2.noise_scale``, here in action units);
-the exploration noise σ (``noise_std``) is therefore in the units of y. The path is affine in θ,
-y_d = X θ_d with X the exact weights → path map of ``baselines.dmp.dmp_linear_map`` (start 0,
-zero start velocity), computed once per cell.
+divided by the peak ``|Δy|`` a unit change of it produces, so θ_b = 1 moves the pre-squash
+path by at most 1 (the ``"displacement"`` reading of ``baselines.pi2.noise_scale``, here in
+action units); the exploration noise σ (``noise_std``) is therefore in the units of y. The path
+is affine in θ, y_d = X θ_d with X the exact weights → path map of
+``baselines.dmp.dmp_linear_map`` (start 0, zero start velocity), computed once per cell.
 
 **The start**: θ = 0, a zero forcing term with start and goal at the neutral action a = 0 (the
 centre of every lfd-gym action box). No task gives a better start without a demonstration in
@@ -160,7 +160,7 @@ class OpenLoopDMP:
     ----------
     X : array, shape (horizon, n_basis + 1)
         Path of one axis per unit parameter (forcing weights, then the goal), each column
-        scaled to peak |value| 1.
+        scaled to peak ``|value|`` 1.
     phi, psi : array, shape (horizon, n_basis + 1)
         PI²'s basis vectors g_i (in the same parameter units) and time-average activations.
 

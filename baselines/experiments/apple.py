@@ -26,6 +26,7 @@ Markdown + CSV (or PNG) and ``meta.json`` into its own directory under ``results
 ``noise_units`` Table 1 for σ in ``NOISE_SWEEP`` in each unit of the exploration noise
             (``baselines.pi2.noise_scale``: on the weights, or in mm of path change), with a
             PNG of the four terms against σ and the paper's values marked.
+
 ``all``     table1, table2, figures and success with their defaults.
 
 Robot start y0: the grasp site at the arm's home posture; goal g: the apple's centre (where the

@@ -15,8 +15,9 @@ Writes into ``--out`` (default ``results/boxlift/``):
 ``objects.csv``         Per object: the right-first demonstration on ``--object-seeds`` seeds
                         (successes) and a one-hand push at the grasp height (tilt, slide).
 ``phase_<k>.png``       A rendered frame of each phase k = 1..5 (cameras "front" and "top"
-                        side by side; the robot's right hand is on the left of both), and
-``demonstrations.png``  phase label and box height against time for both demonstrations.
+                        side by side; the robot's right hand is on the left of both).
+
+``demonstrations.png``  Phase label and box height against time for both demonstrations.
 ``summary.md``          The figures in one table; ``meta.json`` (command, seeds, revision).
 
 Usage: ``MUJOCO_GL=egl python -m baselines.experiments.boxlift_world [--quiet]``

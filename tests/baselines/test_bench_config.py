@@ -6,6 +6,7 @@ import pytest
 
 import lfd_gym
 import reward_shaping
+from baselines.bench import configs
 from baselines.bench.config import ConfigError, cell_hash, expand, load_config
 
 
@@ -94,8 +95,8 @@ def test_every_problem_is_reported_at_once():
 
 
 def test_shipped_configs_validate():
-    quick = expand(load_config("configs/quick.yaml"))
-    board = load_config("configs/leaderboard.yaml")
+    quick = expand(load_config(configs.path("quick")))
+    board = load_config(configs.path("leaderboard"))
     assert len(quick) > 0
     assert [t.id for t in board.tasks] == list(lfd_gym.ENV_IDS)
     assert {s.name for s in board.shapings} == set(reward_shaping.SHAPINGS)
@@ -104,7 +105,7 @@ def test_shipped_configs_validate():
 
 def test_table4_configs_hold_the_fifth_row_and_the_greedy_reading():
     for name, n in (("10", 10), ("100", 100), ("greedy_100", 100)):
-        config = load_config(f"configs/situp_table4_{name}.yaml")
+        config = load_config(configs.path(f"situp_table4_{name}"))
         cells = expand(config)
         assert [s.name for s in config.shapings][-1] == "phase-likelihood"
         assert len(cells) == 5 * n and {c.mode for c in cells} == {"paper"}

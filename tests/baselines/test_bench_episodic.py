@@ -7,6 +7,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from baselines.bench import configs
 from baselines.bench.cells import run_cell
 from baselines.bench.cli import main
 from baselines.bench.config import ConfigError, expand, load_config
@@ -169,11 +170,11 @@ def test_list_shows_the_episodic_learners(tmp_path, capsys):
 
 
 def test_the_leaderboard_runs_both_on_the_box_ids_in_both_modes():
-    """Every Box id but the box lift (left out for its cost, configs/leaderboard.yaml), every
+    """Every Box id but the box lift (left out for its cost, the leaderboard config), every
     shaping in both modes; the Discrete ids are listed so that the report gives the reason."""
     import lfd_gym
 
-    config = load_config("configs/leaderboard.yaml")
+    config = load_config(configs.path("leaderboard"))
     cells = expand(config)
     box = {i for i in lfd_gym.ENV_IDS if isinstance(gym.make(i).action_space, gym.spaces.Box)}
     shapings = {s.name for s in config.shapings}

@@ -7,6 +7,7 @@ import os
 import numpy as np
 import pytest
 
+from baselines.bench import configs
 from baselines.bench.config import ConfigError, expand, load_config
 from baselines.bench.report import report
 from baselines.bench.runner import run
@@ -86,7 +87,7 @@ def test_tiny_foreign_grid_end_to_end(tmp_path):
 
 
 def test_committed_foreign_config_is_the_issues_grid():
-    cells = expand(load_config("configs/foreign.yaml"))
+    cells = expand(load_config(configs.path("foreign")))
     assert {c.task for c in cells} == {"Hopper-v5", "Walker2d-v5"}
     assert {c.learner for c in cells} == {"ppo", "sac"}
     import reward_shaping

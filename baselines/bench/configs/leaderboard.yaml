@@ -1,5 +1,5 @@
 # The lfd-gym leaderboard: every registered id x every shaping x the learners that apply x 5 seeds.
-#   lfd-bench run configs/leaderboard.yaml --workers 2      # writes results/leaderboard/
+#   lfd-bench run leaderboard --workers 2      # writes results/leaderboard/
 # Sized to finish in under 2 hours on 2 cores (the timed run is in configs/README.md). Cells that
 # do not apply (DQN on a Box action space, Q-learning without state_index, shaping on a task
 # without a teacher) are listed as skipped with their reason. A2C and TD3 are learners of the

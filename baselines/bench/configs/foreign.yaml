@@ -4,7 +4,7 @@
 # a PPO policy trained without shaping (20000 steps, seed 0, deterministic predict), trained once
 # and cached beside the store (<store dir>/policies/); its score is the evaluation return scaled
 # between a uniform random policy (0) and that policy (1).
-#   lfd-bench run configs/foreign.yaml --workers 2
+#   lfd-bench run foreign --workers 2
 # Cost, measured with `nice -n 5` on this 2-core machine while it was loaded (load average ~8,
 # so wall times were ~3x the CPU times below; CPU s is the cell's process_time):
 #   Hopper-v5 reference build (PPO 20000 steps + 10 demos of 1000 steps + medoid + bounds):

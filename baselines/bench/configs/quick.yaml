@@ -1,6 +1,6 @@
 # lfd-bench quick slice: the paper's sit-up learner (tabular Q, Table IV protocol) and SB3 PPO on
 # the joint-torque sit-up, without and with each sub-goal shaping. About 2-3 minutes on 2 cores:
-#   lfd-bench run configs/quick.yaml
+#   lfd-bench run quick
 experiment: quick
 description: >-
   Sit-up slice: tabular Q-learning on SitUp-v0 (40 episodes of 2 keyframe decisions, stop after

@@ -11,7 +11,7 @@
 # p-value.
 # The fifth row, phase-likelihood (ours, issue 11), fits a STARHMM on the same supported
 # demonstrations (their whole episodes), g = expected progress along the demonstrated phases.
-#   lfd-bench run configs/situp_table4_greedy_100.yaml --workers 1
+#   lfd-bench run situp_table4_greedy_100 --workers 1
 experiment: situp_table4_greedy_100
 description: Table IV of the PTS paper, 100 runs per reward, convergence judged by greedy evaluation episodes
 output: results/bench_situp_table4_greedy_100
