@@ -20,8 +20,8 @@ versions differ: rounding moves these rollouts by at most 6.6e-10 (MuJoCo 4.1.0)
 behaviour change moves them by far more (``test_the_tolerance_catches_a_behaviour_change``:
 gravity changed by 0.1 % moves every case beyond ``RTOL``/``ATOL``; MuJoCo 4.2.0 moves the
 supported sit-up's observation by 0.02 and fails here, naming the version). Integer and boolean
-arrays (episode ends, trace lengths, info keys) must match exactly under every version. Regenerate the file only for a deliberate behaviour change, and say
-so in the commit.
+arrays (episode ends, trace lengths, info keys) must match exactly under every version.
+Regenerate the file only for a deliberate behaviour change, and say so in the commit.
 
 Since issue 19 every trace is NaN-padded to ``max_trace_samples`` rows with its length in
 ``info["sensor_trace_len"]``; the rollout keeps the valid rows (``valid_trace``), which are the
