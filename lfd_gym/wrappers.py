@@ -21,7 +21,7 @@ hand (``gym.vector.SyncVectorEnv([lambda: gym.make(id)] * n)``) or with Gymnasiu
 
 ``PadSensorTrace`` padded the traces of an env before the envs did it themselves; it is kept for
 old call sites and changes nothing on an lfd-gym env (it re-pads only to another
-``max_samples``, or an env that still reports unpadded traces).
+``max_samples``, or for an env that still reports unpadded traces).
 
 Hand-written because it is the sensor-trace contract of this project; everything else is
 Gymnasium's (and MuJoCo's ``mj_step``). The shaping wrappers (``reward_shaping``) read the valid
@@ -319,8 +319,11 @@ class SensorTrace(gym.Wrapper, gym.utils.RecordConstructorArgs):
     ``(frame_skip, n_channels)``, with ``info["sensor_trace_len"]`` valid rows: ``frame_skip``
     after a step, 1 after ``reset`` (the rows after them NaN; ``valid_trace(info)``).
 
-    The sub-step loop is a method of this wrapper installed on the env (not a closure), so the
-    wrapped env pickles and deep-copies with it, and the copy samples its own ``MjData``.
+    Pickle and ``copy.deepcopy`` of the wrapped env are exact: the sub-step loop is a method of
+    this wrapper installed on the env (not a closure), so a copy samples its own ``MjData``, and
+    the wrapper carries the env's ``MjModel``, ``MjData``, generator and spec over (Gymnasium's
+    MuJoCo envs pickle by their constructor arguments, ``EzPickle``: alone they would come back
+    fresh, at their initial state).
 
     Parameters
     ----------

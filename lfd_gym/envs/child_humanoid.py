@@ -492,7 +492,8 @@ class ChildHumanoidEnv(ExactCopy, MujocoEnv):
         """Per-sample values of a monitored sensor over the last step, shape (k, sensor dim).
 
         ``name`` is ``"head_quat"`` or one of the task's ``_MONITORED`` sensors; the rows are
-        the samples of the last step's ``info["sensor_trace"]`` (none after a reset).
+        the samples of the last step's ``info["sensor_trace"]``, its ``sensor_trace_len`` valid
+        rows (none after a reset).
         """
         part = self._monitor_index.get(name)
         if part is None:
