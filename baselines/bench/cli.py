@@ -179,7 +179,7 @@ def _cmd_docs(args: argparse.Namespace) -> int:
 
     try:
         meta = build_docs(args.out, source=args.source, nitpicky=args.nitpicky, quiet=args.quiet)
-    except DocsError as err:
+    except (DocsError, ImportError) as err:  # ImportError: no Sphinx, it names the extra
         print(f"lfd-bench: {err}", file=sys.stderr)
         return 1
     print(

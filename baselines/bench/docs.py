@@ -451,23 +451,24 @@ def build_docs(
 
     Raises
     ------
+    ImportError
+        Without Sphinx (the ``[docs]`` extra).
     DocsError
         If there are no sources (an installed wheel has none: build from a checkout), the
         build gave a warning or an error (the message carries Sphinx's warnings), or a page
         links to a file of the site that does not exist (:func:`broken_links`).
     """
-    try:
-        from sphinx.application import Sphinx
-        from sphinx.errors import SphinxError
-    except ImportError:
-        raise ImportError("the docs need Sphinx: pip install 'lfd-gym[docs]'") from None
-
     src = Path(source) if source is not None else SOURCE
     if not (src / "conf.py").is_file():
         raise DocsError(
             f"no docs sources at {src} (no conf.py): the docs build from a checkout of lfd-gym "
             "(its docs/ folder; --source DIR names another)"
         )
+    try:
+        from sphinx.application import Sphinx
+        from sphinx.errors import SphinxError
+    except ImportError:
+        raise ImportError("the docs need Sphinx: pip install 'lfd-gym[docs]'") from None
     out = Path(out)
     t0 = time.perf_counter()
     warnings = _Tee(sys.stderr)
