@@ -2,9 +2,10 @@
 
 rl-zoo3's yml files write some settings as Python source (``policy_kwargs: "dict(log_std_init=-2,
 activation_fn=nn.ReLU, net_arch=dict(pi=[256], vf=[256]))"``, ``normalize: "dict(norm_obs=True,
-norm_reward=False)"``, ``monitor_kwargs``), and rl-zoo3 ``eval``s them. lfd-bench reads the same
-files and the users' configs, so any string there could run code (``"__import__('os').system(
-...)"``). Configs are data: :func:`parse_expression` reads such a string without evaluating it.
+norm_reward=False)"``, ``monitor_kwargs``), and rl-zoo3 passes them to ``eval``. lfd-bench reads
+the same files and the users' configs, so any string there could run code
+(``"__import__('os').system(...)"``). Configs are data: :func:`parse_expression` reads such a
+string without evaluating it.
 
 It is hand-written because :func:`ast.literal_eval` cannot express what the files hold: neither
 ``dict(key=value)`` calls nor names such as ``nn.ReLU``. The string is parsed with

@@ -13,7 +13,7 @@ trains. :class:`DemoShaping` is the ``env_wrapper`` entry: it wraps the env in a
 per cell: the same hyperparameters, the cell's shaping, its budget and seed. Nothing here
 re-implements SB3: it only reads the yml the way rl-zoo3 does (``normalize``, ``noise_type``,
 ``policy_kwargs`` strings, ``lin_`` schedules) so that rl-zoo3 is not needed at run time, except
-that the strings rl-zoo3 ``eval``s are read as data here (:func:`read_expressions`,
+that the strings rl-zoo3 passes to ``eval`` are read as data here (:func:`read_expressions`,
 :mod:`baselines.safe_literal`): nothing in a yml or a config is ever executed.
 """
 
@@ -54,8 +54,8 @@ _ZOO_KEYS = (
     "n_timesteps", "policy", "n_envs", "normalize", "env_wrapper", "monitor_kwargs",
     "noise_type", "noise_std", "frame_stack", "callback", "vec_env_wrapper", "env_kwargs",
 )  # fmt: skip
-#: Entries that rl-zoo3 writes as Python expressions (and ``eval``s), with the types they must
-#: stand for; :func:`read_expressions` reads them as data.
+#: Entries that rl-zoo3 writes as Python expressions (and passes to ``eval``), with the types
+#: they must stand for; :func:`read_expressions` reads them as data.
 EXPRESSION_KEYS: dict[str, tuple[type, ...]] = {
     "policy_kwargs": (dict,),
     "replay_buffer_class": (type,),
@@ -127,7 +127,7 @@ def _schedule(value: Any) -> Any:
 def read_expressions(hp: dict[str, Any], where: str) -> dict[str, Any]:
     """A copy of ``hp`` whose :data:`EXPRESSION_KEYS` are the objects they stand for.
 
-    rl-zoo3 ``eval``s these strings; here they are read as data
+    rl-zoo3 passes these strings to ``eval``; here they are read as data
     (:func:`baselines.safe_literal.resolve`: literals, ``dict(...)``, ``nn.ReLU``-like names),
     and a YAML mapping is accepted as well as a string.
 

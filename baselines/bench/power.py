@@ -15,11 +15,12 @@ success rate with few distinct values is neither normal nor the mean. So: draw `
 of samples of ``n1`` and ``n2`` seeds, with replacement, from the pooled residuals (scaled by
 sqrt(N / (N - k)) so that their variance is the unbiased pooled variance of N seeds in k
 conditions), and take D0 = IQM(X) - IQM(Y), the null distribution of the IQM difference. The
-test rejects when |D| exceeds c, the 1 - α quantile of |D0|. Shifting one condition's scores by
-δ shifts its IQM by exactly δ (the trimmed mean is shift-equivariant), so D = D0 + δ and the
-power at δ is P(|D0 + δ| > c); the MDE is the smallest δ >= 0 where it reaches 1 - β, found by
-bisection. With a mean and normal residuals this is the formula above (the tests check it), and
-with the IQM of normal scores it matches the trimmed mean's asymptotic variance.
+test rejects when ``|D|`` exceeds c, the 1 - α quantile of ``|D0|``. Shifting one condition's
+scores by δ shifts its IQM by exactly δ (the trimmed mean is shift-equivariant), so D = D0 + δ
+and the power at δ is ``P(|D0 + δ| > c)``; the MDE is the smallest δ >= 0 where it reaches
+1 - β, found by bisection. With a mean and normal residuals this is the formula above (the
+tests check it), and with the IQM of normal scores it matches the trimmed mean's asymptotic
+variance.
 
 Where every seed of every condition gave the same value, the observed variance is zero and a
 simulation would claim that any difference is detected; the row says so instead of giving 0.
@@ -80,7 +81,7 @@ def mde(
 
     By simulation (see the module docstring): ``reps`` pairs of samples drawn with replacement
     from ``residuals``, D0 = stat(X) - stat(Y), critical value c = the 1 - ``alpha`` quantile of
-    |D0| (two-sided), MDE = the smallest δ >= 0 with P(|D0 + δ| > c) >= ``power``.
+    ``|D0|`` (two-sided), MDE = the smallest δ >= 0 with ``P(|D0 + δ| > c)`` >= ``power``.
     ``statistic``: ``"iqm"`` (rliable's) or ``"mean"`` (for which this is the normal
     approximation's (z_{1-α/2} + z_{1-β}) σ sqrt(1/n1 + 1/n2) when the residuals are normal).
     Returns ``nan`` when the residuals have no variance (every value the same).

@@ -68,7 +68,7 @@ def resolve(arg: str | os.PathLike[str]) -> Path:
         shipped names.
     """
     given = Path(arg)
-    if given.is_file():
+    if given.exists():  # a file, or something that is not one: reading it names what is wrong
         return given
     text = os.fspath(arg)
     if given.parent == Path(".") and os.sep not in text and "/" not in text:
