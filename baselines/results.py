@@ -27,21 +27,21 @@ from datetime import datetime, timezone
 from typing import Any
 
 
+def _git(*args: str, cwd: str) -> str:
+    """The stripped output of ``git ARGS`` in ``cwd``; raises if git fails or is missing."""
+    run = subprocess.run(["git", *args], cwd=cwd, capture_output=True, text=True, check=True)
+    return run.stdout.strip()
+
+
 def git_revision(cwd: str | None = None) -> dict[str, Any]:
     """``{"revision": sha or None, "dirty": bool or None}`` of the repository at ``cwd``."""
     cwd = cwd or os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     try:
-        sha = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True, check=True
-        ).stdout.strip()
-        status = subprocess.run(
-            # results/ itself is excluded: the command writing them makes it "dirty"
-            ["git", "status", "--porcelain", "--untracked-files=no", "--", ".", ":!results"],
-            cwd=cwd,
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout.strip()
+        sha = _git("rev-parse", "HEAD", cwd=cwd)
+        # results/ itself is excluded: the command writing them makes it "dirty"
+        status = _git(
+            "status", "--porcelain", "--untracked-files=no", "--", ".", ":!results", cwd=cwd
+        )
     except (OSError, subprocess.CalledProcessError):
         return {"revision": None, "dirty": None}
     return {"revision": sha, "dirty": bool(status)}
@@ -127,13 +127,7 @@ def repository_root(start: str | os.PathLike | None = None) -> str:
     while not os.path.isdir(probe):
         probe = os.path.dirname(probe)
     try:
-        return subprocess.run(
-            ["git", "rev-parse", "--show-toplevel"],
-            cwd=probe,
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout.strip()
+        return _git("rev-parse", "--show-toplevel", cwd=probe)
     except (OSError, subprocess.CalledProcessError):
         return os.getcwd()
 
