@@ -178,7 +178,7 @@ def _timed_evaluation(spent: list[float]) -> Iterator[None]:
 
     inner = cells.evaluate
 
-    def evaluate(*args: Any, **kwargs: Any) -> tuple[float, float]:
+    def evaluate(*args: Any, **kwargs: Any) -> tuple[float, float, float]:
         t0 = time.perf_counter()
         try:
             return inner(*args, **kwargs)

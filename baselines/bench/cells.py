@@ -58,9 +58,10 @@ def checkpoints(steps: int, points: int) -> list[int]:
     return [0] + [round(steps * k / points) for k in range(1, points + 1)]
 
 
-def evaluate(env: gym.Env, policy: Policy, seeds: list[int]) -> tuple[float, float]:
-    """Success rate and mean return of ``policy`` over one episode per seed."""
-    successes, returns = [], []
+def evaluate(env: gym.Env, policy: Policy, seeds: list[int]) -> tuple[float, float, float]:
+    """Success rate, mean return and mean final ``info["task_progress"]`` (NaN where an env
+    reports none, as a Gymnasium MuJoCo id) of ``policy`` over one episode per seed."""
+    successes, returns, progress = [], [], []
     for seed in seeds:
         obs, info = env.reset(seed=seed)
         total, done = 0.0, False
@@ -70,7 +71,8 @@ def evaluate(env: gym.Env, policy: Policy, seeds: list[int]) -> tuple[float, flo
             done = terminated or truncated
         successes.append(bool(info.get("is_success", False)))
         returns.append(total)
-    return float(np.mean(successes)), float(np.mean(returns))
+        progress.append(float(info.get("task_progress", np.nan)))
+    return float(np.mean(successes)), float(np.mean(returns)), float(np.mean(progress))
 
 
 def _shaped(cell: Cell, env: gym.Env, ref: dict[str, Any] | None, gamma: float) -> gym.Env:
@@ -335,16 +337,35 @@ def _run_sb3(
 
 
 def _score_bounds(cell: Cell, ref: dict[str, Any] | None) -> dict[str, Any]:
-    """For a Gymnasium MuJoCo task (no success test), the returns of its normalised score's 0
-    and 1 (``baselines.bench.reference.build_foreign_reference``) and the policy behind the 1."""
-    if not cell.foreign or ref is None:
+    """What the cell's normalised score's 0 and 1 are: for an lfd-gym id, the final task
+    progress of a random policy and of the demonstrator (``lfd_gym.scores``, ``score_of:
+    "progress"``); for a Gymnasium MuJoCo task (no success test), the returns of a random
+    policy and of the demonstrating policy (``baselines.bench.reference.
+    build_foreign_reference``, ``score_of: "return"``) and that policy."""
+    if not cell.foreign:
+        from lfd_gym.scores import REF_DEMONSTRATOR, REF_RANDOM
+
+        if cell.task not in REF_RANDOM or cell.task_kwargs:  # references are of the defaults
+            return {}
+        return {
+            "score_of": "progress",
+            "score_random": REF_RANDOM[cell.task],
+            "score_teacher": REF_DEMONSTRATOR[cell.task],
+        }
+    if ref is None:
         return {}
     info = ref["info"]
     return {
+        "score_of": "return",
         "score_random": info["score_random"],
         "score_teacher": info["score_teacher"],
         "reference_policy": info["policy"],
     }
+
+
+def _finite(value: float) -> float | None:
+    """``value``, or None for NaN (the store's JSON holds no NaN)."""
+    return None if np.isnan(value) else float(value)
 
 
 def versions() -> dict[str, str]:
@@ -404,6 +425,7 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
             metrics={
                 "success_rate": curve[-1][1],
                 "return": curve[-1][2],
+                "progress": _finite(curve[-1][3]),
                 "auc": auc,
                 "train_steps": track.steps,
                 "train_episodes": track.episodes,
@@ -413,7 +435,7 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
                 **extra,
                 **_score_bounds(cell, ref),
             },
-            curve=[[int(s), float(sr), float(r)] for s, sr, r in curve],
+            curve=[[int(s), float(sr), float(r), _finite(p)] for s, sr, r, p in curve],
         )
         if payload.get("keep_policy"):
             row["policy"] = policy

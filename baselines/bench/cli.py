@@ -84,10 +84,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
             tensorboard=args.tensorboard,
             quiet=args.quiet,
             stale_after=args.stale_after,
+            resume_committed=args.resume_committed,
         )
         shared = "".join(
             f", {summary[k]} {what}"
-            for k, what in (("others", "by other drivers"), ("taken_over", "taken over"))
+            for k, what in (
+                ("others", "by other drivers"),
+                ("taken_over", "taken over"),
+                ("imported", "of those in the store imported from the committed raw cells"),
+            )
             if summary[k]
         )
         print(
@@ -230,6 +235,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--tensorboard", default=None, metavar="DIR", help="SB3 TensorBoard logs")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--no-report", action="store_true", help="do not write/print the report")
+    p.add_argument(
+        "--resume-committed",
+        action="store_true",
+        help="first import the committed raw cells of the config's results folder "
+        "(cells.jsonl.gz) that the store lacks, and run only the rest",
+    )
     p.add_argument(
         "--stale-after",
         type=float,

@@ -144,10 +144,10 @@ def build_foreign_reference(
     index, scales = medoid_and_scales(demos, None, all_count=True)
     env = make_traced(task, sensors, **kwargs)
     try:
-        _, teacher = evaluate(env, lambda obs, info: act(obs), eval_seeds)
+        teacher = evaluate(env, lambda obs, info: act(obs), eval_seeds)[1]
         space = env.action_space
         space.seed(int(eval_seeds[0]))
-        _, random = evaluate(env, lambda obs, info: space.sample(), eval_seeds)
+        random = evaluate(env, lambda obs, info: space.sample(), eval_seeds)[1]
     finally:
         env.close()
     return medoid_record(

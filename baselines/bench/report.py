@@ -5,9 +5,14 @@ Read from the store with pandas. Per task and (learner, shaping, mode):
 * ``success_rate``: mean over seeds of the final evaluation's success rate;
 * ``iqm`` [``iqm_low``, ``iqm_high``]: the interquartile mean of the *normalised score* over
   seeds with its 95 % stratified bootstrap CI (rliable's percentile bootstrap, vectorised here; one
-  task per table, so the strata are that task's runs). The normalised score is the final
-  success rate in [0, 1] (0: never succeeds on the evaluation seeds, 1: always); returns are
-  reported but not normalised, since shaping and tasks change their scale. A Gymnasium MuJoCo
+  task per table, so the strata are that task's runs). The normalised score of an lfd-gym id
+  (cells since issue 21, ``score_of: "progress"``) is graded: the evaluation episodes' mean
+  final ``info["task_progress"]`` normalised between a uniform random policy (0) and the task's
+  demonstrator (1) (``lfd_gym.scores``, as D4RL normalises returns), so that a policy that
+  almost succeeds scores above one that never moves; its ``auc`` is the area under that score's
+  curve and ``success_rate`` stays beside it. Rows stored before (no progress) keep the final
+  success rate in [0, 1] as their score; returns are reported but not normalised, since
+  shaping and tasks change their scale. A Gymnasium MuJoCo
   task (``Hopper-v5``, no success test) is scored instead by its final evaluation return scaled
   between a uniform random policy (0) and the policy whose demonstrations gave its reference
   (1), both measured on the same evaluation seeds (issue 13: "return scaled between a random
@@ -16,7 +21,7 @@ Read from the store with pandas. Per task and (learner, shaping, mode):
 * ``steps_to_first_success``: median over seeds of the training steps to the first successful
   training episode (``first_success`` seeds of ``seeds`` ever succeeded; the median is over
   those);
-* ``auc``: mean normalised area under the success-rate learning curve (in [0, 1]);
+* ``auc``: mean normalised area under the score's learning curve (success rate: in [0, 1]);
 * ``wall_time_s``, ``cpu_time_s``: mean wall and CPU time of a cell;
 * ``poi`` [``poi_low``, ``poi_high``]: rliable's probability of improvement of the shaping
   over ``none`` for the same learner (P(score_shaping > score_none) + P(=)/2) with its 95 %
@@ -51,7 +56,7 @@ import pandas as pd
 from baselines.bench.power import METHOD as POWER_METHOD
 from baselines.bench.power import power_sentence, power_table
 from baselines.bench.reference import normalised_score
-from baselines.bench.store import Store
+from baselines.bench.store import RAW_CELLS, Store, write_raw_cells
 from baselines.results import (
     atomic_write_text,
     portable_path,
@@ -105,20 +110,37 @@ def _flatten(df: pd.DataFrame) -> pd.DataFrame:
     keep = ["task", "learner", "shaping", "mode", "seed", "wall_time_s", "curve"]
     out = pd.concat([done[keep], metrics], axis=1)
     out["condition"] = [_condition(s, m) for s, m in zip(out.shaping, out["mode"], strict=True)]
-    if "score_random" not in out:
-        out["score_random"] = out["score_teacher"] = np.nan
-    foreign = out.score_random.notna().to_numpy()
+    for col in ("score_random", "score_teacher", "score_of", "progress"):
+        if col not in out:
+            out[col] = np.nan
     out["score"] = out.success_rate.astype(float)
-    out["score_curve"] = [[[s, sr] for s, sr, _ in c] for c in out.curve]
-    for i in np.flatnonzero(foreign):
+    out["score_curve"] = [[[c[0], c[1]] for c in curve] for curve in out.curve]
+    for i in np.flatnonzero(out.score_random.notna().to_numpy()):
         bounds = {"score_random": out.score_random[i], "score_teacher": out.score_teacher[i]}
-        curve = [[s, normalised_score(ret, bounds)] for s, _, ret in out.curve[i]]
+        # a row from before issue 21 holds no score_of: its bounds were of the return
+        of_progress = out.score_of[i] == "progress"
+        column = 3 if of_progress else 2
+        curve = [[c[0], normalised_score(c[column], bounds)] for c in out.curve[i]]
         steps, y = np.array(curve, dtype=float).T
-        out.at[i, "score"] = normalised_score(out["return"][i], bounds)
+        out.at[i, "score"] = curve[-1][1]
         out.at[i, "score_curve"] = curve
         out.at[i, "auc"] = float(np.trapezoid(y, steps / steps[-1]))
-        out.at[i, "success_rate"] = np.nan  # no success test
+        if not of_progress:
+            out.at[i, "success_rate"] = np.nan  # no success test
     return out
+
+
+def _score_of(df: pd.DataFrame) -> str | None:
+    """What the rows' normalised score is of (``"progress"``, ``"return"``), None for the
+    success rate."""
+    if "score_of" not in df or not df.score_of.notna().any():
+        return None
+    return str(df.score_of.dropna().iloc[0])
+
+
+def _point_progress(point: list[Any]) -> float:
+    """A curve point's mean final task progress (NaN where the cell recorded none)."""
+    return np.nan if len(point) < 4 or point[3] is None else float(point[3])
 
 
 def _boot_counts(x: np.ndarray, reps: int, rng: np.random.Generator) -> tuple:
@@ -237,6 +259,8 @@ def _summarise(runs: pd.DataFrame, reps: int, seed: int) -> tuple[pd.DataFrame, 
             "cpu_time_s": g.cpu_time_s.mean() if "cpu_time_s" in g else np.nan,
             "score_random": g.score_random.mean(),
             "score_teacher": g.score_teacher.mean(),
+            "score_of": _score_of(g),
+            "progress": g["progress"].astype(float).mean() if "progress" in g else np.nan,
         }
         base = scores.get((task, learner, "none"))
         if condition != "none" and base is not None:
@@ -287,7 +311,8 @@ def markdown(
     lines = [f"# {title}", ""]
     lines += [
         "Score = final success rate on the evaluation seeds (deterministic policy, unshaped "
-        "task). IQM with its 95% stratified bootstrap CI (rliable). P(improve) = rliable's "
+        "task), or the graded score where a task's section says so. IQM with its 95% "
+        "stratified bootstrap CI (rliable). P(improve) = rliable's "
         "probability of improvement of the shaping over `none` for the same learner [95% CI], "
         "p = two-sided Mann-Whitney U. Steps to first success: median over the seeds that "
         "succeeded in training (k/n). AUC: normalised area under the success curve.",
@@ -295,7 +320,18 @@ def markdown(
     ]
     for task, t in table.groupby("task", sort=False):
         lines += [f"## {task}", ""]
-        if t.score_random.notna().any():
+        of_progress = t.get("score_of", pd.Series(None, index=t.index)) == "progress"
+        if of_progress.any():
+            r0 = t[of_progress].iloc[0]
+            lines += [
+                'Score = the evaluation episodes\' final task progress (`info["task_progress"]`,'
+                " in [0, 1], 1 on success) normalised between a uniform random policy (0: "
+                f"progress {r0.score_random:.2f}) and the task's demonstrator (1: progress "
+                f"{r0.score_teacher:.2f}), as D4RL normalises returns (`lfd_gym.scores`); AUC is "
+                "the area under that score's curve; success is the success rate beside it.",
+                "",
+            ]
+        elif t.score_random.notna().any():
             r0 = t.iloc[0]
             lines += [
                 f"Gymnasium MuJoCo task, no success test: score = final evaluation return scaled "
@@ -388,8 +424,14 @@ def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, boots: dict) -> li
     written = []
     for task, t in table.groupby("task", sort=False):
         name = task.split("/")[-1]
+        # a normalised score (of the return or of the task progress) may leave [0, 1]
         foreign = bool(t.score_random.notna().any())
-        metric = "normalised return" if foreign else "success rate"
+        graded = _score_of(t) == "progress"
+        metric = (
+            "normalised score (task progress)"
+            if graded
+            else ("normalised return" if foreign else "success rate")
+        )
         labels = [f"{r.learner} / {r.shaping}" for _, r in t.iterrows()]
         point = {lab: np.array([v]) for lab, v in zip(labels, t.iqm, strict=True)}
         ci = {
@@ -401,7 +443,7 @@ def _plots(runs: pd.DataFrame, table: pd.DataFrame, out: str, boots: dict) -> li
             xlabel_y_coordinate=-0.5 if len(labels) < 6 else -0.1,
         )  # fmt: skip
         for ax in np.atleast_1d(axes):
-            if not foreign:  # success rates; a normalised return may leave [0, 1]
+            if not foreign:  # success rates
                 ax.set_xlim(-0.02, 1.02)
         path = os.path.join(out, f"{name}_intervals.png")
         fig.savefig(path, dpi=100, bbox_inches="tight")
@@ -555,15 +597,19 @@ def report(
         skipped[["task", "learner", "condition", "seed", "reason"]].to_csv(index=False),
     )
     curve_rows = [
-        (r.task, r.learner, r.condition, r.seed, s, sr, ret, sc)
+        (r.task, r.learner, r.condition, r.seed, c[0], c[1], c[2], _point_progress(c), sc)
         for r in runs.itertuples()
-        for (s, sr, ret), (_, sc) in zip(r.curve, r.score_curve, strict=True)
+        for c, (_, sc) in zip(r.curve, r.score_curve, strict=True)
     ]
     curves = pd.DataFrame(
         curve_rows,
-        columns=["task", "learner", "shaping", "seed", "step", "success_rate", "return", "score"],
-    )
+        columns=[
+            "task", "learner", "shaping", "seed", "step", "success_rate", "return", "progress",
+            "score",
+        ],
+    )  # fmt: skip
     atomic_write_text(os.path.join(out, "curves.csv"), curves.to_csv(index=False))
+    write_raw_cells(os.path.join(out, RAW_CELLS), store.raw_rows(experiment))
     pngs = _plots(runs, table, out, boots) if plots and len(table) else []
     revisions = sorted({str(r) for r in df.git_revision.dropna().unique()})
     report_s = time.perf_counter() - t0
@@ -587,14 +633,18 @@ def report(
             "versions_differ": versions_note,
             "bootstrap_reps": reps,
             "power": POWER_METHOD,
-            "normalised_score": "final evaluation success rate in [0, 1]; for a Gymnasium "
-            "MuJoCo task (no success test) the final evaluation return scaled between a "
-            "uniform random policy (0) and the demonstrating policy (1) on the evaluation seeds",
+            "normalised_score": "lfd-gym ids: the final evaluation episodes' task progress "
+            "normalised between a uniform random policy (0) and the task's demonstrator (1) "
+            "(lfd_gym.scores; rows stored without progress: the final success rate); a "
+            "Gymnasium MuJoCo task (no success test): the final evaluation return scaled "
+            "between a uniform random policy (0) and the demonstrating policy (1) on the "
+            "evaluation seeds",
             "score_bounds": {
                 task: {
                     "random": float(g.score_random.iloc[0]),
                     "teacher": float(g.score_teacher.iloc[0]),
                     "policy": policies.get(task),
+                    "of": _score_of(g) or "return",
                 }
                 for task, g in runs.groupby("task")
                 if g.score_random.notna().any()

@@ -42,7 +42,9 @@ POLL_S = 1.0
 class RunSummary(dict):
     """Counts of a run: ``total``, ``already_done`` (finished before it started), ``done``,
     ``failed``, ``skipped`` (by this driver), ``others`` (finished meanwhile by other drivers
-    sharing the store) and ``taken_over`` (claims of dead drivers this one took over); then
+    sharing the store), ``taken_over`` (claims of dead drivers this one took over) and
+    ``imported`` (of ``already_done``, the rows taken from the results folder's committed raw
+    cells, :data:`baselines.bench.store.RAW_CELLS`); then
     ``total == already_done + done + failed + skipped + others`` unless ``max_cells`` stopped
     it."""
 
@@ -266,6 +268,18 @@ def _git_revision() -> str | None:
     return rev["revision"] + ("+dirty" if rev["dirty"] else "")
 
 
+def _import_raw_cells(store: Store, config: BenchConfig, cells: list[Cell]) -> int:
+    """Import the committed raw cells of ``config``'s results folder (``cells.jsonl.gz``) that
+    belong to its grid and are not finished in ``store``; return how many."""
+    from baselines.bench.store import RAW_CELLS, read_raw_cells
+
+    path = os.path.join(config.output_dir, RAW_CELLS)
+    if not os.path.isfile(path):
+        return 0
+    rows = [r for r in read_raw_cells(path) if r["experiment"] == config.experiment]
+    return store.import_rows(rows, keys={c.key for c in cells})
+
+
 def run(
     config: BenchConfig,
     store: Store,
@@ -277,6 +291,7 @@ def run(
     quiet: bool = False,
     max_cells: int | None = None,
     stale_after: float = STALE_AFTER_S,
+    resume_committed: bool = False,
 ) -> RunSummary:
     """Run every cell of ``config`` that is not finished in ``store``, sharing the grid with
     other drivers on the same store; return when every cell is finished (by any driver).
@@ -302,6 +317,10 @@ def run(
         Seconds without a heartbeat after which another driver's claim on a cell is taken over
         (that driver is taken for dead); this driver heartbeats every ``min(2, stale_after /
         5)`` s.
+    resume_committed : bool
+        First import the committed raw cells of the config's results folder
+        (``<output>/cells.jsonl.gz``) that ``store`` lacks, so that only the rest runs (a new
+        machine resuming a committed grid, or recomputing its statistics).
 
     Returns
     -------
@@ -324,11 +343,12 @@ def run(
     t0 = time.perf_counter()
     cells = expand(config)
     store.set_experiment(config.experiment, config.model_dump())
+    imported = _import_raw_cells(store, config, cells) if resume_committed else 0
     seen = store.attempts(config.experiment)
     todo = [c for c in cells if seen.get(c.key, ("", 0))[0] not in ("done", "skipped")]
     summary = RunSummary(
         total=len(cells), already_done=len(cells) - len(todo), done=0, failed=0, skipped=0,
-        others=0, taken_over=0,
+        others=0, taken_over=0, imported=imported,
     )  # fmt: skip
     facts = _task_facts(todo)
     revision = _git_revision()

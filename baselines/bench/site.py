@@ -78,12 +78,13 @@ _COLUMNS: tuple[tuple[str, str, str, str], ...] = (
 _OPTIONAL = ("poi_episodes", "p_episodes")
 _TITLES = {
     "success_rate": "mean over seeds of the final evaluation's success rate",
-    "iqm": "interquartile mean of the final success rate over seeds, 95% stratified "
-    "bootstrap CI (rliable)",
+    "iqm": "interquartile mean of the final normalised score over seeds (lfd-gym ids: task "
+    "progress between a random policy and the demonstrator; older rows: the success rate), "
+    "95% stratified bootstrap CI (rliable)",
     "return": "mean final evaluation return (unshaped task)",
     "steps_to_first_success": "median training steps to the first successful episode over "
     "the k of n seeds that had one",
-    "auc": "normalised area under the success-rate learning curve",
+    "auc": "normalised area under the score's learning curve",
     "poi": "rliable's probability of improvement of the shaping over none, same learner",
     "p_mwu": "two-sided Mann-Whitney U p-value against none",
     "poi_episodes": "P(a run takes fewer training episodes than with none): the paper's "
@@ -481,9 +482,9 @@ def _figure(src: str, alt: str) -> str:
 
 
 _FIGURES = (
-    ("intervals", "IQM of the final success rate with 95% CIs (rliable)"),
+    ("intervals", "IQM of the final normalised score with 95% CIs (rliable)"),
     ("profiles", "performance profiles with 95% bootstrap bands (rliable)"),
-    ("curves", "learning curves: evaluation success rate, 95% CI of the mean"),
+    ("curves", "learning curves: evaluation score, 95% CI of the mean"),
 )
 
 

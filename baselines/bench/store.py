@@ -21,6 +21,14 @@ are claimed the same way (scope :data:`REFS`), so one driver builds each.
 
 Opening a file that is not a store (not SQLite, or SQLite without the store's tables) raises
 :class:`StoreError` and leaves the file as it is.
+
+Raw cells travel with a results folder (issue 21, as Open RL Benchmark publishes raw runs): the
+report writes the experiment's rows, tracebacks left out, to ``<results>/cells.jsonl.gz``
+(:data:`RAW_CELLS`, :func:`write_raw_cells`), and ``lfd-bench run <config> --resume-committed``
+first imports the done and skipped rows of that file whose cells its grid has and its store
+lacks (:meth:`Store.import_rows`), so a run on a new machine resumes from the committed cells
+and anyone can recompute the statistics without running what the file holds. Without the flag
+a run ignores the file (the README's main job runs its cells for real).
 """
 
 from __future__ import annotations
@@ -180,6 +188,57 @@ def _check(con: sqlite3.Connection, path: str) -> None:
             raise StoreError(
                 path, f"an SQLite database whose table {table} lacks {', '.join(lacking)}"
             )
+
+
+def _is_nan(v: Any) -> bool:
+    return isinstance(v, float) and v != v
+
+
+#: Name of the raw cells file in a results folder (:func:`write_raw_cells`).
+RAW_CELLS = "cells.jsonl.gz"
+
+
+def write_raw_cells(path: str | os.PathLike, rows: list[dict[str, Any]]) -> None:
+    """Write ``rows`` (:meth:`Store.raw_rows`) to ``path`` as gzip-compressed JSON lines,
+    byte-for-byte the same for the same rows (no time stamp in the gzip header), atomically."""
+    import gzip
+
+    text = "".join(json.dumps(r, sort_keys=True, default=_json_default) + "\n" for r in rows)
+    tmp = f"{os.fspath(path)}.tmp{os.getpid()}"
+    with open(tmp, "wb") as f, gzip.GzipFile(fileobj=f, mode="wb", mtime=0, filename="") as z:
+        z.write(text.encode())
+    os.replace(tmp, path)
+
+
+def read_raw_cells(path: str | os.PathLike) -> list[dict[str, Any]]:
+    """The rows of a raw cells file (:func:`write_raw_cells`).
+
+    Raises
+    ------
+    StoreError
+        The file is not gzip-compressed JSON lines of cell rows.
+    """
+    import gzip
+
+    try:
+        with gzip.open(path, "rt") as f:
+            rows = [json.loads(line) for line in f if line.strip()]
+    except (OSError, EOFError, json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise StoreError(os.fspath(path), f"not a raw cells file ({err})") from None
+    need = {"experiment", "key", "status", "task", "shaping", "mode", "learner", "seed", "config"}
+    for i, r in enumerate(rows):
+        if not isinstance(r, dict) or not need <= set(r):
+            missing = sorted(need - set(r)) if isinstance(r, dict) else "a JSON object"
+            raise StoreError(
+                os.fspath(path), f"line {i + 1}: expected a cell row, missing {missing}"
+            )
+    return rows
+
+
+def _json_default(v: Any) -> Any:
+    if isinstance(v, np.generic):
+        return v.item()
+    raise TypeError(f"{type(v).__name__} is not JSON serialisable")
 
 
 class Store:
@@ -430,6 +489,41 @@ class Store:
             if col in df:
                 df[col] = [json.loads(v) if isinstance(v, str) else None for v in df[col]]
         return df
+
+    def raw_rows(self, experiment: str) -> list[dict[str, Any]]:
+        """The cells of ``experiment`` as they travel (:func:`write_raw_cells`): every column but
+        ``traceback``, ``owner`` and ``attempts``; a failed cell keeps its error's last line in
+        ``reason``. Sorted by key."""
+        df = self.frame(experiment)
+        rows = []
+        for r in df.sort_values("key").to_dict("records"):
+            tb = r.pop("traceback", None)
+            for col in ("owner", "attempts"):
+                r.pop(col, None)
+            if r["status"] == "failed" and tb:
+                r["reason"] = tb.strip().splitlines()[-1]
+            rows.append({k: (None if _is_nan(v) else v) for k, v in r.items()})
+        return rows
+
+    def import_rows(self, rows: Iterable[dict[str, Any]], keys: set[str] | None = None) -> int:
+        """Write the done and skipped ``rows`` (:meth:`raw_rows`) whose cell this store does not
+        hold finished (and whose key is in ``keys``, if given); return how many were written.
+        A failed row is not imported: its cell runs again."""
+        have: dict[str, set[str]] = {}
+        new = []
+        for r in rows:
+            if r.get("status") not in ("done", "skipped") or (
+                keys is not None and r["key"] not in keys
+            ):
+                continue
+            exp = r["experiment"]
+            if exp not in have:
+                have[exp] = {k for k, st in self.statuses(exp).items() if st in ("done", "skipped")}
+            if r["key"] not in have[exp]:
+                new.append(r)
+        if new:
+            self.write_many(new)
+        return len(new)
 
     def set_experiment(self, experiment: str, config: dict[str, Any]) -> None:
         with self._transaction():

@@ -35,6 +35,7 @@ from lfd_gym.envs.physics import (
     instability_error,
 )
 from lfd_gym.envs.sampling import pad_trace, sample_clock
+from lfd_gym.envs.task_progress import fraction_toward
 
 #: The arm's axes, in actuator order (S-L-U-R-B-T, as on the Motoman UP6).
 ARM_JOINTS: tuple[str, ...] = ("s", "l", "u", "r", "b", "t")
@@ -598,6 +599,7 @@ class AppleReachEnv(ExactCopy, MujocoEnv):
         self._stem_dir = stem
         self._apple_start = pos
         mujoco.mj_forward(m, d)
+        self._errors0 = self.grasp_errors()
         self._clock_start = float(d.time)
         pull, moment = self.junction_load()
         if pull >= self.tear_force or moment >= self.detach_moment:
@@ -612,6 +614,7 @@ class AppleReachEnv(ExactCopy, MujocoEnv):
             "sensor_trace": pad_trace(self._sensordata[None, :-1].copy(), self.max_trace_samples),
             "sensor_trace_len": 1,
             "is_success": False,
+            "task_progress": self.task_progress(False),
             "grasped": False,
             "stem_attached": True,
             "stem_intact": True,
@@ -652,6 +655,7 @@ class AppleReachEnv(ExactCopy, MujocoEnv):
             "sensor_trace_len": len(trace),
             **terms,
             "is_success": success,
+            "task_progress": self.task_progress(grasped, dist, angle),
             "grasped": grasped,
             "stem_attached": self.stem_attached,
             "stem_intact": self.stem_intact,
@@ -665,6 +669,23 @@ class AppleReachEnv(ExactCopy, MujocoEnv):
             self.render()
         reward = float(sum(terms.values()))
         return self._get_obs(flags), reward, terminated, error is not None, info
+
+    def task_progress(
+        self, grasped: bool, dist: float | None = None, angle: float | None = None
+    ) -> float:
+        """Graded progress towards the success test, in [0, 1]: the mean of its three
+        conditions, the grasp site's way from the reset to within ``position_tolerance`` of the
+        apple, its orientation error's way to within ``orientation_tolerance``
+        (``fraction_toward``), and ``grasped`` (both fingers on the apple, stem intact). 1
+        exactly on success."""
+        if dist is None or angle is None:
+            dist, angle = self.grasp_errors()
+        d0, a0 = self._errors0
+        return (
+            fraction_toward(dist, d0, high=self.position_tolerance)
+            + fraction_toward(angle, a0, high=self.orientation_tolerance)
+            + float(grasped)
+        ) / 3.0
 
     def _reward(
         self, a: np.ndarray, flags: np.ndarray, dist: float, angle: float, ok: bool

@@ -41,6 +41,7 @@ from lfd_gym.envs.physics import (
     instability_error,
 )
 from lfd_gym.envs.sampling import pad_trace, sample_clock
+from lfd_gym.envs.task_progress import fraction_toward
 
 SIDES: tuple[str, ...] = ("right", "left")
 #: Arm axes of each side (KUKA LWR A1..A7).
@@ -864,13 +865,56 @@ class BoxLiftEnv(ExactCopy, MujocoEnv):
             self.teacher.max_yaw_rate = 0.9 * self.yaw_step / self.control_dt
         dists = self.object_distances()
         self._contacts = self.finger_contacts(dists)
+        self._reach0 = self.palm_reach()
+        self._progress_left = 0.0
         return self._get_obs(self._contacts, dists)
+
+    def palm_reach(self) -> np.ndarray:
+        """Each palm's distance from the object's centre less its half width (m, >= 0; right,
+        left), the grasp task's ``reward_reach`` distances."""
+        pos = self.data.xpos[self._obj_body]
+        reach = np.sqrt(np.square(self.data.site_xpos[self._palm_site] - pos).sum(axis=1))
+        return np.maximum(reach - self.object_spec.half_width, 0.0)
+
+    def task_progress(self, phase: int | None = None, on_table: bool = True) -> float:
+        """Graded progress towards the task's success test, in [0, 1] (1 on success).
+
+        Per hand, 1 while it touches the object (the phase's contact test), else half the
+        fraction of its palm's way from the reset to the object (``palm_reach``,
+        ``fraction_toward``). ``"grasp"``: the mean of the two hands' values and the fraction
+        of ``hold_time`` held in phase 4; ``"lift"``: of the two hands' and, in phase 4, the
+        fraction of the 5 cm height; ``"move-left"``: the fraction of the 10 cm to the left
+        while the object is on the table (off it, the value it had when it last was).
+        """
+        phase = self.phase(self._contacts) if phase is None else phase
+        if self.task == "move-left":
+            if on_table:
+                dy = float(self.data.xpos[self._obj_body, 1]) - float(self._object_start[1])
+                self._progress_left = fraction_toward(dy, 0.0, low=0.10)
+            return self._progress_left
+        touch = (phase in (2, 3, 4), phase in (5, 3, 4))
+        hands = sum(
+            1.0 if t else 0.5 * fraction_toward(r, r0, high=0.0)
+            for t, r, r0 in zip(
+                touch, self.palm_reach().tolist(), self._reach0.tolist(), strict=True
+            )
+        )
+        if self.task == "grasp":
+            held = self._lifted_time >= self.hold_time - 1e-9  # the success test's own rounding
+            third = 1.0 if held else self._lifted_time / self.hold_time
+        else:
+            h = float(self.data.xpos[self._obj_body, 2]) - (
+                TABLE_HEIGHT + self.object_spec.half_height
+            )
+            third = fraction_toward(h, 0.0, low=0.05) if phase == 4 else 0.0
+        return (hands + third) / 3.0
 
     def _get_reset_info(self) -> dict[str, Any]:
         return {
             "sensor_trace": pad_trace(self._sensordata[None, :-1].copy(), self.max_trace_samples),
             "sensor_trace_len": 1,
             "is_success": False,
+            "task_progress": self.task_progress(),
             "phase": self.phase(self._contacts),
             "object_pose": np.array([*self._object_start[:2], self._object_yaw0]),
         }
@@ -915,6 +959,7 @@ class BoxLiftEnv(ExactCopy, MujocoEnv):
             "sensor_trace_len": len(trace),
             **terms,
             "is_success": success,
+            "task_progress": self.task_progress(phase, dists[1] < CONTACT_DISTANCE),
             "phase": phase,
             "box_height": height,
             "lifted_time": self._lifted_time,
@@ -939,9 +984,7 @@ class BoxLiftEnv(ExactCopy, MujocoEnv):
         terms: dict[str, float] = {}
         if self.task == "grasp":
             success = ok and self._lifted_time >= self.hold_time - 1e-9
-            reach = np.sqrt(np.square(self.data.site_xpos[self._palm_site] - pos).sum(axis=1))
-            reach = np.maximum(reach - self.object_spec.half_width, 0.0)
-            terms["reward_reach"] = -self.reach_weight * float(reach.sum())
+            terms["reward_reach"] = -self.reach_weight * float(self.palm_reach().sum())
             terms["reward_hold"] = self.hold_reward if phase == 4 else 0.0
             terms["reward_success"] = self.success_bonus if success else 0.0
         elif self.task == "lift":

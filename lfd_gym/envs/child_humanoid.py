@@ -615,6 +615,7 @@ class ChildHumanoidEnv(ExactCopy, MujocoEnv):
             "sensor_trace": pad_trace(self._current_sample(), self.max_trace_samples),
             "sensor_trace_len": 1,
             "is_success": False,
+            "task_progress": self.task_progress(),
         }
         if self.teacher is not None:
             info["teacher"] = self.teacher.params()
@@ -627,12 +628,18 @@ class ChildHumanoidEnv(ExactCopy, MujocoEnv):
             "sensor_trace": pad_trace(trace, self.max_trace_samples),
             "sensor_trace_len": len(trace),
             **items,
+            "task_progress": self.task_progress(),
         }
         if error is not None:
             info["physics_error"] = error
         if self.render_mode == "human":
             self.render()
         return info
+
+    def task_progress(self) -> float:
+        """Graded progress towards the success test, in [0, 1] (:mod:`lfd_gym.envs.task_progress`;
+        each task defines it)."""
+        raise NotImplementedError
 
     # ------------------------------------------------------------------ input checks
     def _check_action(self, action: object) -> np.ndarray:

@@ -20,6 +20,7 @@ from lfd_gym.envs.child_humanoid import (
     check_seconds,
     keyframe_targets,
 )
+from lfd_gym.envs.task_progress import fraction_toward
 from lfd_gym.teachers import SitUpTeacher
 
 #: Sensor trace of the sit-up (Table I, sit-up rows, in the table's order).
@@ -95,10 +96,26 @@ class SitUpBase(ChildHumanoidEnv):
 
     def _init_task(self) -> None:
         self._lying_head_height = 0.0
+        self._lying_pitch = self._lying_hips = 0.0
         self._hip_adr = self._qpos_adr[[JOINT_NAMES.index(f"{s}_hip_pitch") for s in "lr"]]
 
     def _reset_task(self) -> None:
         self._lying_head_height = self.head_height()
+        self._lying_pitch = self.head_pitch()
+        self._lying_hips = min(self._qpos.take(self._hip_adr).tolist())
+
+    def task_progress(self) -> float:
+        """Mean of the three conditions of :meth:`is_sitting`, each as the fraction of the way
+        from the lying posture of the reset to its threshold (``fraction_toward``): head pitch
+        into its window, the lower hip pitch up to 70 degrees, the head 0.25 m above its lying
+        height. 1 exactly when sitting."""
+        hips = min(self._qpos.take(self._hip_adr).tolist())
+        rise = self.head_height() - self._lying_head_height
+        return (
+            fraction_toward(self.head_pitch(), self._lying_pitch, *_SIT_HEAD_PITCH)
+            + fraction_toward(hips, self._lying_hips, low=_SIT_HIP_PITCH)
+            + fraction_toward(rise, 0.0, low=_SIT_HEAD_RISE)
+        ) / 3.0
 
     # ------------------------------------------------------------------ task readouts
     def is_sitting(self) -> bool:

@@ -35,6 +35,7 @@ from lfd_gym.envs.child_humanoid import (
     check_nonnegative,
     keyframe_targets,
 )
+from lfd_gym.envs.task_progress import fraction_toward
 from lfd_gym.teachers import WalkTeacher
 
 #: Sensor trace of the walk (Table I, walk rows, in the table's order; labels 0-6).
@@ -125,6 +126,11 @@ GRID_SHAPE = (4, 3, 2)
 #: The goal s_19 = cell (ix, iy, iz) = (3, 0, 1): 0.35-0.5 m ahead of the start column, in the
 #: start's y row, head up. The robot starts in cell (0, 0, 1) = s_1.
 GOAL_CELL = (3, 0, 1)
+#: The goal cell's box (m): per axis (low, high) of the head position.
+GOAL_BOX = tuple(
+    (lo + (hi - lo) * i / n, lo + (hi - lo) * (i + 1) / n)
+    for (lo, hi), i, n in zip((GRID_X, GRID_Y, GRID_Z), GOAL_CELL, GRID_SHAPE, strict=True)
+)
 _FAIL_ANGLE = math.radians(20.0)  # rad, |head roll|, |pitch| or |yaw| beyond this is a fall
 _SIN_FAIL = math.sin(_FAIL_ANGLE)
 _SEGMENT_MARGIN = 0.1  # s, recorded before the motion starts and after the third step ends
@@ -423,12 +429,25 @@ class WalkBase(ChildHumanoidEnv):
     # ------------------------------------------------------------------ episode
     def _reset_task(self) -> None:
         self._steps = []
+        self._head_start = float(self._xpos[self._head_id, 0])
+        self._progress = 0.0
         if self.teacher is not None:
             self._reaction = {"last": None, "t0": -np.inf, "frm": None, "to": None,
                               "ctrl": self._home_targets.copy(), "pull": 0.0}  # fmt: skip
 
     def _get_reset_info(self) -> dict[str, Any]:
         return {**super()._get_reset_info(), "state_index": self.state_index()}
+
+    def task_progress(self) -> float:
+        """The fraction of the way from the head's reset x to the goal cell's near edge (x of
+        ``GOAL_BOX``, ``fraction_toward``) walked while upright (head angles within +-20
+        degrees); once the robot is not upright, the value it had when it last was. 1 on
+        success; y and z are not graded (the robot starts in the goal's row and height band),
+        so a walk that drifts out of the goal's row can reach 1 without success."""
+        if self.is_upright():
+            x = float(self._xpos[self._head_id, 0])
+            self._progress = fraction_toward(x, self._head_start, *GOAL_BOX[0])
+        return self._progress
 
 
 class WalkEnv(WalkBase):

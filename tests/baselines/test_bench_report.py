@@ -46,3 +46,45 @@ def test_identical_scores_have_no_improvement():
     x = np.full(10, 0.5)
     assert poi_ci(x, x, reps=100) == (0.5, 0.5, 0.5)
     assert iqm_ci(x, reps=100) == (0.5, 0.5, 0.5)
+
+
+def _store_row(key: str, seed: int, curve: list, metrics: dict) -> dict:
+    return {"experiment": "g", "key": key, "status": "done", "task": "lfd_gym/BoxLift-v0",
+            "shaping": "none", "mode": "paper", "learner": "ppo", "seed": seed,
+            "config": {"k": key}, "metrics": metrics, "curve": curve,
+            "wall_time_s": 1.0}  # fmt: skip
+
+
+def test_the_score_of_an_lfd_gym_id_is_its_normalised_task_progress(tmp_path):
+    """Two seeds that both fail (success 0) but get the box to different progress score apart;
+    a row stored before the graded score (3-column curve, no score_of) keeps the success rate."""
+    from baselines.bench.report import report
+    from baselines.bench.store import Store
+    from lfd_gym.scores import REF_DEMONSTRATOR, REF_RANDOM
+
+    lo, hi = REF_RANDOM["lfd_gym/BoxLift-v0"], REF_DEMONSTRATOR["lfd_gym/BoxLift-v0"]
+    bounds = {"score_of": "progress", "score_random": lo, "score_teacher": hi}
+    rows = []
+    for seed, final in ((0, 0.3), (1, 0.6)):
+        curve = [[0, 0.0, -5.0, lo], [100, 0.0, -4.0, final]]
+        m = {"success_rate": 0.0, "return": -4.0, "progress": final, "auc": 0.0,
+             "train_steps": 100, "train_episodes": 1, "steps_to_first_success": None,
+             "episodes_to_first_success": None, "cpu_time_s": 1.0, **bounds}  # fmt: skip
+        rows.append(_store_row(f"k{seed}", seed, curve, m))
+    old = {"success_rate": 0.5, "return": -4.0, "auc": 0.25, "train_steps": 100,
+           "train_episodes": 1, "steps_to_first_success": None,
+           "episodes_to_first_success": None, "cpu_time_s": 1.0}  # fmt: skip
+    old_row = _store_row("old", 2, [[0, 0.0, -5.0], [100, 0.5, -4.0]], old)
+    old_row["task"] = "lfd_gym/SitUp-v0"
+    with Store(tmp_path / "s.sqlite") as store:
+        store.write_many([*rows, old_row])
+        table, text = report(store, "g", str(tmp_path / "out"), plots=False)
+    box = table[table.task == "lfd_gym/BoxLift-v0"].iloc[0]
+    want = [(0.3 - lo) / (hi - lo), (0.6 - lo) / (hi - lo)]
+    assert box.score == pytest.approx(np.mean(want))
+    assert box.success_rate == 0.0 and box.score_of == "progress"
+    # the area under the score's curve: trapezoid from 0 (the random policy's progress)
+    assert box.auc == pytest.approx(np.mean([w / 2 for w in want]))
+    situp = table[table.task == "lfd_gym/SitUp-v0"].iloc[0]
+    assert situp.score == 0.5 and situp.auc == 0.25
+    assert "normalised between a uniform random policy (0: progress" in text

@@ -241,7 +241,8 @@ def test_run_cell_keeps_the_policy_it_evaluated() -> None:
     # the kept policy is the trained one: it scores the row's final evaluation again
     env = gym.make(cell.task)
     seeds = [cell.eval_seed + i for i in range(cell.eval_episodes)]
-    final = (kept["metrics"]["success_rate"], kept["metrics"]["return"])
+    m = kept["metrics"]
+    final = (m["success_rate"], m["return"], m["progress"])
     assert evaluate(env, kept["policy"], seeds) == final == tuple(kept["curve"][-1][1:])
 
 

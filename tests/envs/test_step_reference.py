@@ -23,6 +23,9 @@ supported sit-up's observation by 0.02 and fails here, naming the version). Inte
 arrays (episode ends, trace lengths, info keys) must match exactly under every version.
 Regenerate the file only for a deliberate behaviour change, and say so in the commit.
 
+Info entries added after the fixtures (``ADDED_INFO``: ``task_progress``, issue 21) are left out
+of the comparison, not written into the files.
+
 Since issue 19 every trace is NaN-padded to ``max_trace_samples`` rows with its length in
 ``info["sensor_trace_len"]``; the rollout keeps the valid rows (``valid_trace``), which are the
 traces the file holds, and leaves ``sensor_trace_len`` out of the numeric entries (it is
@@ -77,13 +80,21 @@ CASES: tuple[tuple[str, str, dict[str, Any], int], ...] = (
 )
 
 
+#: Info entries added after the fixtures were made, which they therefore do not hold (an added
+#: readout, no change of the existing ones; each has its own tests): ``task_progress`` (issue
+#: 21, tests/envs/test_task_progress.py). Any other new entry fails the comparison.
+ADDED_INFO = ("task_progress",)
+
+
 def _numbers(info: dict[str, Any]) -> dict[str, float]:
-    """The numeric (bool, int, float) entries of an info dict (``sensor_trace_len`` aside)."""
+    """The numeric (bool, int, float) entries of an info dict (``sensor_trace_len`` and
+    :data:`ADDED_INFO` aside)."""
     return {
         k: float(v)
         for k, v in info.items()
         if isinstance(v, bool | int | float | np.bool_ | np.integer | np.floating)
         and k != "sensor_trace_len"
+        and k not in ADDED_INFO
     }
 
 
