@@ -1,0 +1,77 @@
+"""The tuning study (baselines.bench.tune): its objective, its record, its inputs."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from baselines.bench.tune import SEARCH_SPACES, objective_of, overrides, tune, yml_entry
+from baselines.sb3 import check_kwargs, read_expressions
+from lfd_gym.scores import REF_DEMONSTRATOR, REF_RANDOM
+
+TASK = "lfd_gym/SitUpJoint-v0"
+
+
+def _row(progress: list[float], steps: list[int]) -> dict:
+    return {
+        "status": "done",
+        "curve": [[s, 0.0, 0.0, p] for s, p in zip(steps, progress, strict=True)],
+    }
+
+
+def test_the_objective_is_the_area_under_the_normalised_score():
+    lo, hi = REF_RANDOM[TASK], REF_DEMONSTRATOR[TASK]
+    fast = _row([lo, hi, hi], [0, 50, 100])  # at the demonstrator's progress from half-way
+    slow = _row([lo, lo, hi], [0, 50, 100])  # only at the end
+    got = objective_of([fast, slow], TASK)
+    assert got["auc"] == pytest.approx([0.75, 0.25])
+    assert got["final_score"] == pytest.approx([1.0, 1.0])
+    assert got["value"] == pytest.approx(0.5)
+    failed = {"status": "failed", "traceback": "Traceback ...\nValueError: boom\n"}
+    assert objective_of([fast, failed], TASK) == {"value": -math.inf, "error": "ValueError: boom"}
+
+
+def test_overrides_are_model_kwargs_the_grid_accepts():
+    for algo in SEARCH_SPACES:
+        params = {k: v[0] for k, (_, v) in SEARCH_SPACES[algo].items()}
+        if algo == "ppo":
+            params["n_steps"], params["batch_size"] = 128, 256
+        kw = overrides(algo, params)
+        check_kwargs(algo, kw)  # every name is one the learner takes
+        resolved = read_expressions(kw, "kwargs")
+        assert resolved["policy_kwargs"]["log_std_init"] == params["log_std_init"]
+        if algo == "ppo":
+            assert kw["batch_size"] == 128  # at most the rollout
+    with pytest.raises(ValueError, match="no trial finished"):
+        yml_entry({"algo": "ppo", "best": None})
+
+
+def test_bad_input_is_named():
+    with pytest.raises(ValueError, match="algo"):
+        tune("dqn", TASK, trials=1, steps=10)
+    with pytest.raises(ValueError, match="task"):
+        tune("ppo", "Hopper-v5", trials=1, steps=10)
+    with pytest.raises(ValueError, match="trials"):
+        tune("ppo", TASK, trials=0, steps=10)
+    with pytest.raises(ValueError, match="seeds"):
+        tune("ppo", TASK, trials=1, steps=10, seeds=[])
+
+
+@pytest.mark.slow
+def test_a_study_runs_grid_cells_and_keeps_the_best(tmp_path):
+    """Two trials of PPO on the keyframe sit-up: each trial is a grid cell, the record holds
+    both, the best is the one with the higher objective, and the same sampler seed draws the
+    same parameters again."""
+    kw = dict(trials=2, steps=64, eval_episodes=2, eval_points=1, quiet=True)
+    record = tune("ppo", "lfd_gym/SitUp-v0", out=str(tmp_path), **kw)
+    assert len(record["records"]) == 2 and (tmp_path / "ppo-SitUp-v0.json").exists()
+    values = [r["value"] for r in record["records"]]
+    assert all(np.isfinite(values))
+    assert record["best"]["value"] == max(values)
+    assert "log_std_init" not in record["records"][0]["params"]  # Discrete: no Gaussian
+    again = tune("ppo", "lfd_gym/SitUp-v0", trials=1, steps=64, eval_episodes=2,
+                 eval_points=1, quiet=True)  # fmt: skip
+    assert again["records"][0]["params"] == record["records"][0]["params"]
+    assert again["records"][0]["value"] == record["records"][0]["value"]
