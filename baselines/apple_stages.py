@@ -77,6 +77,7 @@ from baselines.pi2 import (
     noise_scale,
     optimise_kinematic,
 )
+from lfd_gym.apple_teacher import grasp_rotation
 
 __all__ = [
     "DURATION",
@@ -121,32 +122,6 @@ _APPLE_RADIUS_MM = 40.0
 
 
 # --------------------------------------------------------------------------- targets
-
-
-def grasp_rotation(stem_direction: np.ndarray, approach: np.ndarray) -> np.ndarray:
-    """Gripper frame for a grasp: columns up (the stem), closing, approach.
-
-    Parameters
-    ----------
-    stem_direction : array, shape (3,)
-        Stem direction (apple -> branch).
-    approach : array, shape (3,)
-        Desired approach direction; its component along the stem is removed.
-
-    Returns
-    -------
-    R : array, shape (3, 3)
-        Columns x = up, y = closing = z × x, z = approach (the ``grasp`` site's axes).
-    """
-    up = np.asarray(stem_direction, dtype=float)
-    up = up / np.linalg.norm(up)
-    a = np.asarray(approach, dtype=float)
-    a = a - (a @ up) * up
-    norm = np.linalg.norm(a)
-    if not np.isfinite(norm) or norm < 1e-6:
-        raise ValueError(f"approach must not be parallel to the stem, got {approach}")
-    a /= norm
-    return np.column_stack([up, np.cross(a, up), a])
 
 
 @dataclass(frozen=True)

@@ -106,7 +106,8 @@ class DemoSet:
 
     Iterating yields ``Demo`` objects; ``len`` is the number of episodes. ``sensors`` are the
     ``SensorTrace`` specs of a Gymnasium MuJoCo env (None for an lfd-gym task, which records its
-    own sensors).
+    own sensors). ``source`` says what the actions are when they are not what the robot did
+    under the teacher (``action_demos``: the teacher's demonstration in action space).
     """
 
     env_id: str
@@ -116,6 +117,7 @@ class DemoSet:
     demos: list[Demo] = field(default_factory=list)
     seed: int | None = None
     sensors: tuple[str, ...] | None = None
+    source: str | None = None
 
     def __len__(self) -> int:
         return len(self.demos)
@@ -164,6 +166,7 @@ class DemoSet:
             "sensor_dt": self.sensor_dt,
             "seed": self.seed,
             "sensors": None if self.sensors is None else list(self.sensors),
+            "source": self.source,
             "demos": [
                 {
                     "segment": list(map(int, d.segment)),
@@ -275,6 +278,7 @@ class DemoSet:
             demos=demos,
             seed=meta["seed"],
             sensors=None if meta.get("sensors") is None else tuple(meta["sensors"]),
+            source=meta.get("source"),
         )
 
     # ------------------------------------------------------------------ minari
@@ -560,6 +564,55 @@ def _record_episode(env: gym.Env, policy: Policy, seed: int) -> Demo:
         seed=seed,
         teacher=teacher.params() if teacher is not None else None,
     )
+
+
+def action_demos(
+    env_id: str, n_episodes: int, seed: int = 0, condition: str = "learner"
+) -> DemoSet:
+    """Demonstrations of ``env_id`` as (observation, action) pairs in its own action space.
+
+    The keyframe teacher's choices (``SitUp-v0``, ``Walk-v0``), the kinesthetic joint path as
+    normalised joint targets (``SitUpJoint-v0``, ``WalkJoint-v0``), the box teacher's impedance
+    targets (``BoxLift-v0``), the human wrist paths as Cartesian commands (``AppleReach-v0``);
+    observations as the learner's (unsupported) env returns them, or the supported env's with
+    ``condition="demonstrated"``. See :func:`lfd_gym.action_space_demos.action_demos`.
+    """
+    from lfd_gym import action_space_demos
+
+    return action_space_demos.action_demos(env_id, n_episodes, seed, condition)
+
+
+def check_action_demos(demos: object, action_space: gym.Space, name: str = "demos") -> DemoSet:
+    """Return ``demos`` if it is a usable set of (observation, action) pairs for ``action_space``.
+
+    Raises ``ValueError`` naming ``name`` and the expected form when it is not a ``DemoSet``,
+    is empty (no episode, or no step), holds an action of another shape than the space's (one
+    per step, ``action_space.shape``), a NaN or infinite action or observation, or an action
+    outside the space.
+    """
+    if not isinstance(demos, DemoSet):
+        raise ValueError(f"{name} must be a DemoSet (lfd_gym.demos.action_demos), got {demos!r}")
+    if len(demos) == 0 or all(d.n_steps == 0 for d in demos):
+        raise ValueError(f"{name} is empty: a DemoSet with at least one step is needed")
+    shape = tuple(action_space.shape or ())
+    for i, d in enumerate(demos):
+        actions = np.asarray(d.actions)
+        if actions.shape != (d.n_steps, *shape):
+            raise ValueError(
+                f"{name}[{i}].actions has shape {actions.shape}; expected (n_steps, *action "
+                f"shape) = ({d.n_steps}, {', '.join(map(str, shape))}) for {action_space}"
+            )
+        for what, arr in (("actions", actions), ("observations", d.observations)):
+            if np.asarray(arr).dtype.kind in "fc" and not np.all(np.isfinite(arr)):
+                raise ValueError(f"{name}[{i}].{what} holds NaN or infinite values")
+        outside = [t for t, a in enumerate(actions) if not action_space.contains(
+            np.asarray(a, dtype=action_space.dtype))]  # fmt: skip
+        if outside:
+            raise ValueError(
+                f"{name}[{i}].actions[{outside[0]}] = {actions[outside[0]]!r} is not in the "
+                f"action space {action_space}"
+            )
+    return demos
 
 
 def main(argv: Sequence[str] | None = None) -> None:
