@@ -40,14 +40,14 @@ its action space).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
 import lfd_gym
 from lfd_gym.apple_teacher import WristPathFollower
-from lfd_gym.demos import Demo, DemoSet, _record_episode, collect
+from lfd_gym.demos import Demo, DemoSet, _as_policy, _record_episode
 from lfd_gym.wrappers import make_traced
 
 __all__ = ["CONDITIONS", "SOURCES", "action_demos", "action_demos_with_references", "tracked"]
@@ -141,9 +141,18 @@ def _check_args(env_id: object, n_episodes: object, seed: object, condition: obj
 
 
 def action_demos_with_references(
-    env_id: str, n_episodes: int, seed: int = 0, condition: str = "learner"
+    env_id: str,
+    n_episodes: int,
+    seed: int = 0,
+    condition: str = "learner",
+    *,
+    env_kwargs: dict[str, Any] | None = None,
+    episodes: Sequence[int] | None = None,
 ) -> tuple[DemoSet, list[np.ndarray]]:
     """:func:`action_demos`, and per episode the recorded trajectory its replay should follow.
+
+    ``episodes`` (indices below ``n_episodes``) records only those episodes of the set, each
+    exactly as in the whole set (a grid cell needs one demonstration, not ten).
 
     Returns
     -------
@@ -154,15 +163,22 @@ def action_demos_with_references(
         (m; :attr:`WristPathFollower.reference`).
     """
     full = _check_args(env_id, n_episodes, seed, condition)
-    kwargs = {"supported": True} if condition == "demonstrated" else {}
+    extra = dict(env_kwargs or {})
+    if "supported" in extra:
+        raise ValueError("env_kwargs must not set supported: condition chooses it")
+    chosen = list(range(n_episodes)) if episodes is None else [int(i) for i in episodes]
+    if not chosen or any(not 0 <= i < n_episodes for i in chosen):
+        raise ValueError(f"episodes must be indices in [0, {n_episodes}), got {episodes!r}")
+    kwargs = {**extra, **({"supported": True} if condition == "demonstrated" else {})}
     env = make_traced(full, None, **kwargs)
+    seeds = np.random.SeedSequence(int(seed)).generate_state(n_episodes)
     unwrapped = env.unwrapped
     demos: list[Demo] = []
     references: list[np.ndarray] = []
     try:
         if full == "lfd_gym/AppleReach-v0":
-            seeds = np.random.SeedSequence(int(seed)).generate_state(n_episodes)
-            for i, s in enumerate(seeds):
+            for i in chosen:
+                s = seeds[i]
                 follower = WristPathFollower(
                     i, int(s), control_dt=unwrapped.dt,
                     max_linear_speed=unwrapped.max_linear_speed,
@@ -175,7 +191,12 @@ def action_demos_with_references(
                 demos.append(demo)
                 references.append(follower.reference)
         else:
-            source = collect(full, n_episodes, seed, supported=True)
+            teacher_env = make_traced(full, None, **extra, supported=True)
+            try:
+                teach = _as_policy(None, teacher_env)  # the teacher's teaching_action()
+                source = [_record_episode(teacher_env, teach, int(seeds[i])) for i in chosen]
+            finally:
+                teacher_env.close()
             for demo in source:
                 if full in ("lfd_gym/SitUp-v0", "lfd_gym/Walk-v0"):
                     actions: list[Any] = _keyframe_actions(unwrapped, demo)
@@ -202,7 +223,12 @@ def action_demos_with_references(
 
 
 def action_demos(
-    env_id: str, n_episodes: int, seed: int = 0, condition: str = "learner"
+    env_id: str,
+    n_episodes: int,
+    seed: int = 0,
+    condition: str = "learner",
+    *,
+    env_kwargs: dict[str, Any] | None = None,
 ) -> DemoSet:
     """Demonstrations of ``env_id`` as (observation, action) pairs in its own action space.
 
@@ -218,6 +244,9 @@ def action_demos(
     condition : {"learner", "demonstrated"}
         Where the actions are replayed and the observations recorded: the learner's
         (unsupported) env, or the demonstrated (supported) one.
+    env_kwargs : dict, optional
+        Further kwargs of the id (``randomize_apple=False``, ``controlled_joints``), for both
+        the demonstration and the replay; ``supported`` is ``condition``'s.
 
     Returns
     -------
@@ -233,4 +262,6 @@ def action_demos(
         An unknown id, a non-positive ``n_episodes``, a non-integer ``seed`` or an unknown
         ``condition``, each named.
     """
-    return action_demos_with_references(env_id, n_episodes, seed, condition)[0]
+    return action_demos_with_references(env_id, n_episodes, seed, condition, env_kwargs=env_kwargs)[
+        0
+    ]

@@ -14,9 +14,10 @@ the id's action space.
   u_i = i / (N − 1): the demonstrated displacement from the straight start-goal line is kept and
   the ends move to the robot's start y0 and goal g (the DMP of Eqs. (1)-(4) without a
   (g − y0) factor in f does the same to a path: a moved goal shifts it, ``baselines.dmp``).
-* **Timing**: the 24 via points are due every ``duration / 23`` s (5.75 s in all, 0.25 s per
-  via point, so the peak speed of a human reach profile stays under the arm's 0.25 m/s at
-  action 1 for the paths of ``human_demos``); between via points the reference moves linearly.
+* **Timing**: the 24 via points are due every ``duration / 23`` s (8.05 s in all, 0.35 s per
+  via point: the slowest play that leaves the 1 s closing inside the env's 10 s episode; the
+  apple paper's robot took 46 s, which no 200-step episode holds); between via points the
+  reference moves linearly.
 * **Command** per control step: the segment's velocity plus ``track_gain`` times the position
   error; the gripper turns from its home orientation to the grasp orientation
   (:func:`grasp_rotation`: up axis on the stem, approach axis the demonstration's approach made
@@ -44,7 +45,7 @@ from lfd_gym.human_demos import (
 
 __all__ = ["WristPathFollower", "grasp_rotation", "retarget_path"]
 
-FOLLOW_DURATION = 5.75  # s, the 24 via points of a path (0.25 s apart)
+FOLLOW_DURATION = 8.05  # s, the 24 via points of a path (0.35 s apart)
 TRACK_GAIN = 2.0  # 1/s, position feedback (baselines.apple_stages.TRACK_GAIN)
 ORIENT_GAIN = 2.0  # 1/s, orientation feedback
 ORIENT_FRACTION = 0.5  # the grasp orientation is reached by this fraction of the movement

@@ -567,7 +567,12 @@ def _record_episode(env: gym.Env, policy: Policy, seed: int) -> Demo:
 
 
 def action_demos(
-    env_id: str, n_episodes: int, seed: int = 0, condition: str = "learner"
+    env_id: str,
+    n_episodes: int,
+    seed: int = 0,
+    condition: str = "learner",
+    *,
+    env_kwargs: dict[str, Any] | None = None,
 ) -> DemoSet:
     """Demonstrations of ``env_id`` as (observation, action) pairs in its own action space.
 
@@ -579,7 +584,9 @@ def action_demos(
     """
     from lfd_gym import action_space_demos
 
-    return action_space_demos.action_demos(env_id, n_episodes, seed, condition)
+    return action_space_demos.action_demos(
+        env_id, n_episodes, seed, condition, env_kwargs=env_kwargs
+    )
 
 
 def check_action_demos(demos: object, action_space: gym.Space, name: str = "demos") -> DemoSet:

@@ -216,13 +216,34 @@ class OpenLoopPolicy:
         return self.actions[min(t, len(self.actions) - 1)]
 
 
+def _init_demo(cell: Cell) -> np.ndarray:
+    """The demonstration a demo-started episodic learner imitates: episode ``seed % n_demos`` of
+    ``lfd_gym.demos.action_demos(task, n_demos, demo_seed)`` (the learner's condition, the
+    cell's task kwargs), so that the seeds of a row start from the demonstrations in turn, as
+    the apple paper learns one DMP per demonstration."""
+    from lfd_gym.action_space_demos import action_demos_with_references
+    from lfd_gym.demos import check_action_demos
+
+    demos, _ = action_demos_with_references(
+        cell.task, cell.n_demos, cell.demo_seed, "learner", env_kwargs=cell.task_kwargs,
+        episodes=[cell.seed % cell.n_demos],
+    )  # fmt: skip
+    env = gym.make(cell.task, **cell.task_kwargs)
+    check_action_demos(demos, env.action_space, name="the init demonstration")
+    env.close()
+    return np.asarray(demos[0].actions)
+
+
 def _run_episodic(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> tuple:
     """PI² or REPS over an open-loop DMP policy (:mod:`baselines.bench.episodic`)."""
     from baselines.bench.episodic import EpisodicSearch, run_episode
 
     env = _shaped(cell, gym.make(cell.task, **cell.task_kwargs), ref, 0.99)
     horizon = env.spec.max_episode_steps
-    search = EpisodicSearch(cell.learner, env.action_space, horizon, cell.learner_kwargs, cell.seed)
+    search = EpisodicSearch(
+        cell.learner, env.action_space, horizon, cell.learner_kwargs, cell.seed,
+        demo_actions=_init_demo(cell) if cell.learner_kwargs.get("init") == "demo" else None,
+    )  # fmt: skip
     mean = search.mean_actions()
     indexed = _StepIndex(eval_env)
     policy: Policy = lambda obs, info: mean[info["step_index"]]  # noqa: E731

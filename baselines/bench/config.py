@@ -70,8 +70,8 @@ MODES = ("paper", "potential")
 _LEARNER_KWARGS = {
     "random": set(),
     "qlearning": {"n_consecutive", "alpha", "epsilon", "convergence"},
-    "pi2": {"n_rollouts", "noise_std", "noise_decay", "h", "n_basis"},
-    "reps": {"n_rollouts", "noise_std", "epsilon", "n_basis"},
+    "pi2": {"n_rollouts", "noise_std", "noise_decay", "h", "n_basis", "init"},
+    "reps": {"n_rollouts", "noise_std", "epsilon", "n_basis", "init"},
 }
 #: Training seeds of a grid whose config omits ``seeds`` (issue 21: enough for the report's
 #: minimal detectable difference, ``baselines.bench.power``, to be useful).
@@ -654,6 +654,17 @@ def count_cells(config: BenchConfig) -> int:
     return n
 
 
+def _learner_kwargs(learner: LearnerSpec, task: str) -> dict[str, Any]:
+    """A cell's learner kwargs: the config's, and for PI²/REPS the start ``init`` made explicit
+    (``demo``, the papers' DMP imitated from the action-space demonstration, on the lfd-gym ids,
+    which have one; ``zero`` on a Gymnasium MuJoCo id, which has none), so that it is part of
+    the cell's key."""
+    kwargs = dict(learner.kwargs)
+    if learner.name in ("pi2", "reps"):
+        kwargs.setdefault("init", "zero" if is_foreign(task) else "demo")
+    return kwargs
+
+
 def expand(config: BenchConfig) -> list[Cell]:
     """Every cell of the grid, in a fixed order (task, shaping, mode, learner, seed)."""
     cells = []
@@ -684,7 +695,7 @@ def expand(config: BenchConfig) -> list[Cell]:
                             shaping_kwargs=dict(shaping.kwargs),
                             learner=learner.name,
                             steps=steps,
-                            learner_kwargs=dict(learner.kwargs),
+                            learner_kwargs=_learner_kwargs(learner, task.id),
                             seed=seed,
                             eval_episodes=config.evaluation.episodes,
                             eval_seed=config.evaluation.seed,

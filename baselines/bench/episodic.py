@@ -19,10 +19,19 @@ action units); the exploration noise σ (``noise_std``) is therefore in the unit
 is affine in θ, y_d = X θ_d with X the exact weights → path map of
 ``baselines.dmp.dmp_linear_map`` (start 0, zero start velocity), computed once per cell.
 
-**The start**: θ = 0, a zero forcing term with start and goal at the neutral action a = 0 (the
-centre of every lfd-gym action box). No task gives a better start without a demonstration in
-action space (the sit-up and walk teachers act on keyframes, the apple and box-lift ones on a
-Cartesian target), so none is used.
+**The start** (``init``): ``"demo"`` (the default, the papers' procedure) imitates a DMP from a
+demonstration in the id's action space (``lfd_gym.demos.action_demos``): the demonstration's
+actions, held at their last value up to H steps, are unsquashed, y = artanh(u) with u the
+action scaled to [−1, 1] and clipped to ±tanh(3) (a saturated command, as the apple follower's
+at its speed limit, would otherwise ask for an infinite path), and the forcing weights of
+Eq. (3) are fitted to that path by ``baselines.dmp.dmp_imitate`` (the apple paper's "LfD
+phase": regression of the forcing term, start and goal the demonstration's first and last
+samples); the start y_0 is then fixed at the demonstration's (the path adds y_0 times the DMP's
+response to its start, not a parameter: the apple paper defines the start by the robot's
+position), the goal and the weights are θ. The multi-phase paper initialises its REPS-learned
+DMPs from the demonstrations the same way (Section III-B). ``"zero"``: θ = 0 and y_0 = 0, a zero
+forcing term with start and goal at the neutral action a = 0 (the centre of every lfd-gym
+action box), the start of the leaderboard before issue 20.
 
 **Iterations.** Each iteration draws K parameter vectors, runs each for one training episode of
 the (shaped) env from a fresh reset seed, and updates:
@@ -70,7 +79,7 @@ import gymnasium as gym
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from baselines.dmp import ALPHA_V, BETA_V, DMP, N_BASIS, dmp_linear_map
+from baselines.dmp import ALPHA_V, BETA_V, DMP, N_BASIS, dmp_imitate, dmp_linear_map
 from baselines.pi2 import PI2, H
 from baselines.reps import REPS
 
@@ -85,6 +94,9 @@ __all__ = [
 ]
 
 EPISODIC_LEARNERS = ("pi2", "reps")
+#: The learners' starts (module docstring); the first is the default.
+INITS = ("demo", "zero")
+_UNSQUASH_LIMIT = 3.0  # pre-squash units: an imitated path stays within tanh(3) = 0.995 of a bound
 #: Default kwargs of each learner; a config may set any of these keys (and only these).
 DEFAULTS: dict[str, dict[str, float]] = {
     # K = 10 as the apple paper; σ in pre-squash action units (module docstring)
@@ -92,10 +104,12 @@ DEFAULTS: dict[str, dict[str, float]] = {
     # K = 20 (module docstring); ε = 0.5 as the multi-phase paper, Section IV-B
     "reps": {"n_rollouts": 20, "noise_std": 0.5, "epsilon": 0.5, "n_basis": N_BASIS},
 }
+#: Kwargs of both learners that are not numbers: the start.
+_CHOICES = {"init": INITS}
 _INT_KEYS = ("n_rollouts", "n_basis")
 
 
-def check_kwargs(name: str, kwargs: dict[str, Any]) -> dict[str, float]:
+def check_kwargs(name: str, kwargs: dict[str, Any]) -> dict[str, Any]:
     """The learner's kwargs with defaults filled in; ``ValueError`` naming a bad key or value.
 
     Parameters
@@ -104,17 +118,23 @@ def check_kwargs(name: str, kwargs: dict[str, Any]) -> dict[str, float]:
     kwargs : dict
         Any of ``DEFAULTS[name]``'s keys: ``n_rollouts`` (int >= 2), ``n_basis`` (int >= 1),
         ``noise_std`` (> 0), ``noise_decay`` (PI², in (0, 1]), ``h`` (PI², >= 0), ``epsilon``
-        (REPS, > 0).
+        (REPS, > 0), ``init`` (``"demo"`` or ``"zero"``; not filled in: the grid's cells
+        always name it, ``baselines.bench.config``, and :class:`EpisodicSearch` starts from
+        the demonstration it is given, or from zero without one).
     """
     if name not in DEFAULTS:
         raise ValueError(f"unknown episodic learner {name!r}; allowed: {', '.join(DEFAULTS)}")
-    bad = sorted(set(kwargs) - set(DEFAULTS[name]))
+    allowed = set(DEFAULTS[name]) | set(_CHOICES)
+    bad = sorted(set(kwargs) - allowed)
     if bad:
-        raise ValueError(
-            f"{name} takes no kwargs {bad}; allowed: {', '.join(sorted(DEFAULTS[name]))}"
-        )
+        raise ValueError(f"{name} takes no kwargs {bad}; allowed: {', '.join(sorted(allowed))}")
     out = {**DEFAULTS[name], **kwargs}
+    for key, choices in _CHOICES.items():
+        if key in out and out[key] not in choices:
+            raise ValueError(f"{name} kwarg {key} must be one of {choices}, got {out[key]!r}")
     for key, value in out.items():
+        if key in _CHOICES:
+            continue
         if key in _INT_KEYS:
             low = 2 if key == "n_rollouts" else 1
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
@@ -199,6 +219,49 @@ class OpenLoopDMP:
         self.shape = (n_dims, n_basis + 1)
         self._low = space.low.reshape(-1).astype(np.float64)
         self._high = space.high.reshape(-1).astype(np.float64)
+        self.n_basis = int(n_basis)
+        self._scale = scale
+        # the path's response to a unit start (goal and weights 0): y_0 enters as y_0 * this
+        self._start_response = dmp_linear_map(
+            np.ones(1), np.zeros(1), duration=1.0, n_steps=self.horizon, n_basis=n_basis
+        ).position_offset[:, 0]
+        #: Start y_0 of each axis's path (pre-squash units), fixed; 0 unless :meth:`imitate` set it.
+        self.start = np.zeros(n_dims)
+
+    def unsquash(self, actions: np.ndarray) -> np.ndarray:
+        """Pre-squash path of ``actions : array, shape (n, n_dims)``, held at the last action up
+        to ``horizon`` steps: artanh of the action scaled to [−1, 1], clipped to ±tanh(3).
+
+        Returns
+        -------
+        array, shape (horizon, n_dims)
+        """
+        a = np.asarray(actions, dtype=np.float64).reshape(len(actions), -1)
+        if a.shape[1] != len(self._low) or len(a) == 0:
+            raise ValueError(
+                f"actions must have shape (n_steps >= 1, {len(self._low)}), got {a.shape}"
+            )
+        a = np.concatenate([a, np.repeat(a[-1:], max(0, self.horizon - len(a)), 0)])
+        u = 2.0 * (a[: self.horizon] - self._low) / (self._high - self._low) - 1.0
+        limit = np.tanh(_UNSQUASH_LIMIT)
+        return np.arctanh(np.clip(u, -limit, limit))
+
+    def imitate(self, actions: np.ndarray) -> np.ndarray:
+        """θ of the DMP imitated from a demonstration's actions; sets :attr:`start`.
+
+        The apple paper's LfD phase on the pre-squash path of :meth:`unsquash`
+        (``baselines.dmp.dmp_imitate``: forcing-term regression, Eqs. (1)-(3), start and goal
+        the path's first and last samples), in this policy's parameter units.
+
+        Returns
+        -------
+        theta : array, shape (n_dims, n_basis + 1)
+            Forcing weights and goal of each axis.
+        """
+        Y = self.unsquash(actions)
+        weights, y0, goal = dmp_imitate(Y, duration=1.0, n_basis=self.n_basis)
+        self.start = y0
+        return np.concatenate([weights, goal[:, None]], axis=1) * self._scale
 
     def actions(self, theta: np.ndarray) -> np.ndarray:
         """Action sequence(s) for ``theta : array, shape (..., n_dims, n_basis + 1)``.
@@ -206,9 +269,12 @@ class OpenLoopDMP:
         Returns
         -------
         actions : array, shape (..., horizon, n_dims), dtype of the action space
-            low + (high − low) (tanh(y) + 1) / 2, y = X θ per axis.
+            low + (high − low) (tanh(y) + 1) / 2, y = X θ + y_0 r per axis (r the path's
+            response to its start).
         """
         y = np.swapaxes(np.asarray(theta, dtype=np.float64) @ self.X.T, -1, -2)
+        if self.start.any():
+            y = y + self._start_response[:, None] * self.start
         a = self._low + (self._high - self._low) * (np.tanh(y) + 1.0) / 2.0
         return np.clip(a, self._low, self._high).astype(self.space.dtype)
 
@@ -246,6 +312,9 @@ class EpisodicSearch:
         See :func:`check_kwargs`.
     seed : int
         Seed of the exploration noise.
+    demo_actions : array, shape (n_steps, n_dims), optional
+        The demonstration ``init="demo"`` imitates (required then, ignored with ``"zero"``);
+        without ``init`` in ``kwargs`` the start is ``"demo"`` if it is given, else ``"zero"``.
 
     Examples
     --------
@@ -260,15 +329,27 @@ class EpisodicSearch:
     """
 
     def __init__(
-        self, name: str, space: gym.spaces.Box, horizon: int, kwargs: dict[str, Any], seed: int
+        self,
+        name: str,
+        space: gym.spaces.Box,
+        horizon: int,
+        kwargs: dict[str, Any],
+        seed: int,
+        demo_actions: np.ndarray | None = None,
     ) -> None:
         kw = check_kwargs(name, kwargs)
         self.name = name
+        self.init = kw.get("init", "zero" if demo_actions is None else "demo")
         self.policy = OpenLoopDMP(space, horizon, int(kw["n_basis"]))
         self.n_rollouts = int(kw["n_rollouts"])
         self.noise_decay = float(kw.get("noise_decay", 1.0))
         rng = np.random.default_rng(seed)
-        theta0 = np.zeros(self.policy.shape)
+        if self.init == "demo":
+            if demo_actions is None:
+                raise ValueError(f"{name} with init='demo' needs demo_actions (a demonstration)")
+            theta0 = self.policy.imitate(demo_actions)
+        else:
+            theta0 = np.zeros(self.policy.shape)
         if name == "pi2":
             self._pi2 = PI2(
                 theta0, seed=rng, phi=self.policy.phi, psi=self.policy.psi,

@@ -99,6 +99,16 @@ def _condition(shaping: str, mode: str) -> str:
     return "none" if shaping == "none" else f"{shaping} [{mode}]"
 
 
+def learner_label(learner: str, config: Any) -> str:
+    """A row's learner label, saying how the learner itself used the demonstrations: PI² and
+    REPS read ``pi2 [init demo]`` (started from the DMP imitated from a demonstration) or
+    ``pi2 [init zero]``; a cell stored before ``init`` existed started at zero and reads
+    ``pi2``. The shaping column says the rest (``none`` or the shaping's name)."""
+    kwargs = (config or {}).get("learner_kwargs") or {} if isinstance(config, dict) else {}
+    init = kwargs.get("init")
+    return f"{learner} [init {init}]" if learner in ("pi2", "reps") and init else learner
+
+
 def _flatten(df: pd.DataFrame) -> pd.DataFrame:
     done = df[df.status == "done"].reset_index(drop=True)
     metrics = pd.DataFrame(list(done.metrics), index=done.index)
@@ -516,7 +526,7 @@ def report(
     df = store.frame(
         experiment,
         "key, status, task, shaping, mode, learner, seed, metrics, curve, reason, traceback,"
-        " git_revision, wall_time_s, versions",
+        " git_revision, wall_time_s, versions, config",
     )
     if df.empty:
         raise ValueError(
@@ -528,6 +538,10 @@ def report(
     os.makedirs(out, exist_ok=True)
     versions_note = version_notes(df, out)
     df["condition"] = [_condition(s, m) for s, m in zip(df.shaping, df["mode"], strict=True)]
+    if len(df):
+        df["learner"] = [
+            learner_label(lrn, c) for lrn, c in zip(df.learner, df.config, strict=True)
+        ]
     runs = _flatten(df)
     table, boots = _summarise(runs, reps, 0) if len(runs) else (pd.DataFrame(), {})
     power = power_table(runs) if len(runs) else pd.DataFrame()

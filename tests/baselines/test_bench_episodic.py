@@ -93,9 +93,10 @@ TINY = {
     "experiment": "episodic",
     "tasks": [{"id": "lfd_gym/SitUpJoint-v0"}, {"id": "lfd_gym/SitUp-v0"}],
     "shapings": [{"name": "none"}],
-    # one iteration each (10 roll-outs x 60 steps) and the start of a second
-    "learners": [{"name": "pi2", "steps": 700}, {"name": "reps", "steps": 700,
-                                                  "kwargs": {"n_rollouts": 10}}],
+    # one iteration each (10 roll-outs x 60 steps) and the start of a second, from θ = 0 (the
+    # search's mechanics; the demo start is tested in test_bench_init_demo.py)
+    "learners": [{"name": "pi2", "steps": 700, "kwargs": {"init": "zero"}},
+                 {"name": "reps", "steps": 700, "kwargs": {"n_rollouts": 10, "init": "zero"}}],
     "seeds": 1,
     "evaluation": {"episodes": 1, "points": 1},
 }  # fmt: skip
