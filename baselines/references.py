@@ -8,8 +8,13 @@ transfer sequences (``reward_shaping.select_reference``, with the env's ``pts_co
 reference, and c^E, c^T = 1 / median distance of the other demonstrations to it
 (:func:`reference_and_scales`, :func:`medoid_and_scales`, :func:`build_reference`). The
 phase-likelihood shaping fits its STARHMM on the same supported demonstrations, not on the medoid
-alone (:func:`phase_traces`, :func:`cached_phase_traces`). A task without a teacher (no
-``teaching_action``) has no supported demonstrations: :func:`build_reference` says so instead.
+alone (:func:`phase_traces`, :func:`cached_phase_traces`). ``AppleReach-v0`` has no teacher in
+its physics (no ``teaching_action``); its demonstrations are the human wrist paths of
+``lfd_gym.human_demos``, replayed through the env as its Cartesian commands in the supported
+condition (``lfd_gym.demos.action_demos(task, n, seed, condition="demonstrated")``, the apple
+steadied), whose sensor traces serve as the supported demonstrations'
+(:func:`supported_demonstrations`). A task with neither (a Gymnasium MuJoCo id) has no
+supported demonstrations: :func:`build_reference` says so instead.
 
 Why here, in ``baselines`` and not in ``reward_shaping`` or ``lfd_gym``: building a reference
 joins the demonstrations (``lfd_gym.demos``) to the shaping's reference selection and distances
@@ -29,11 +34,12 @@ from typing import Any
 
 import numpy as np
 
-from lfd_gym.demos import DemoSet, collect
+from lfd_gym.demos import DemoSet, action_demos, collect
 from reward_shaping import dtw_channel_sum, euclidean_index, select_reference
 from reward_shaping.reference import as_pts_config
 
 __all__ = [
+    "NO_DEMONSTRATIONS",
     "build_reference",
     "cached_phase_traces",
     "cached_reference",
@@ -43,7 +49,42 @@ __all__ = [
     "phase_demos",
     "phase_traces",
     "reference_and_scales",
+    "supported_demonstrations",
 ]
+
+#: Why a task without a teacher and without human demonstrations gets no reference.
+NO_DEMONSTRATIONS = (
+    "{task} has no teacher (no teaching_action) and no human demonstrations, so no supported "
+    "demonstrations to build a reference from"
+)
+
+
+def _has_teacher(task: str) -> bool:
+    import gymnasium as gym
+
+    import lfd_gym  # noqa: F401
+
+    env = gym.make(task)
+    has = hasattr(env.unwrapped, "teaching_action")
+    env.close()
+    return has
+
+
+def supported_demonstrations(task: str, n_demos: int, demo_seed: int) -> DemoSet | None:
+    """The demonstrations a task's shaping references come from, or None if it has none.
+
+    The teacher's supported demonstrations (``collect(task, n, seed, supported=True)``) where
+    the task has a teacher; for an lfd-gym id without one (``AppleReach-v0``) the human
+    demonstrations replayed through the env in the supported condition
+    (``action_demos(task, n, seed, condition="demonstrated")``); None otherwise.
+    """
+    import lfd_gym
+
+    if _has_teacher(task):
+        return collect(task, n_demos, demo_seed, supported=True)
+    if task in lfd_gym.ENV_IDS:
+        return action_demos(task, n_demos, demo_seed, condition="demonstrated")
+    return None
 
 
 def euclidean_distance(current: np.ndarray, reference: np.ndarray) -> float:
@@ -61,7 +102,9 @@ def reference_and_scales(
     None (a task without Table I rows, such as the box lift) uses the PTS module's default
     windows, as the shaping wrappers do.
     """
-    supported = collect(env_id, n_supported, seed, supported=True)
+    supported = supported_demonstrations(env_id, n_supported, seed)
+    if supported is None:
+        raise ValueError(NO_DEMONSTRATIONS.format(task=env_id))
     ref_index, scales = medoid_and_scales(supported, pts_rows)
     return supported, ref_index, scales
 
@@ -114,19 +157,20 @@ def build_reference(task: str, n_demos: int, demo_seed: int) -> dict[str, Any]:
     env = gym.make(task)
     unwrapped = env.unwrapped
     env.close()
-    if not hasattr(unwrapped, "teaching_action"):
+    supported = supported_demonstrations(task, n_demos, demo_seed)
+    if supported is None:
         return {
             "reference": None,
             "scales": None,
-            "reason": f"{task} has no teacher (no teaching_action), so no supported "
-            "demonstrations to build a reference from",
+            "reason": NO_DEMONSTRATIONS.format(task=task),
             "info": {},
         }
-    rows = getattr(unwrapped, "pts_config", None)
-    supported, index, scales = reference_and_scales(task, rows, n_demos, demo_seed)
+    index, scales = medoid_and_scales(supported, getattr(unwrapped, "pts_config", None))
+    extra = {} if supported.source is None else {"demonstrations": supported.source}
     return medoid_record(
-        supported, index, scales, successful_demos=int(sum(d.success for d in supported))
-    )
+        supported, index, scales, successful_demos=int(sum(d.success for d in supported)),
+        **extra,
+    )  # fmt: skip
 
 
 def medoid_record(demos: Any, index: int, scales: dict[str, float], **info: Any) -> dict:
@@ -159,18 +203,12 @@ def cached_phase_traces(task: str, n_demos: int = 10, demo_seed: int = 0) -> lis
     Raises
     ------
     ValueError
-        If ``task`` has no teacher (no supported demonstrations).
+        If ``task`` has no supported demonstrations (:func:`supported_demonstrations`).
     """
-    import gymnasium as gym
-
-    import lfd_gym  # noqa: F401
-
-    env = gym.make(task)
-    has_teacher = hasattr(env.unwrapped, "teaching_action")
-    env.close()
-    if not has_teacher:
+    supported = supported_demonstrations(task, n_demos, demo_seed)
+    if supported is None:
         raise ValueError(
-            f"task {task!r} has no teacher (no teaching_action), so no supported demonstrations "
-            "to fit a phase model on"
+            f"task {task!r} has no teacher (no teaching_action) and no human demonstrations, so "
+            "no supported demonstrations to fit a phase model on"
         )
-    return phase_traces(collect(task, n_demos, demo_seed, supported=True))
+    return phase_traces(supported)

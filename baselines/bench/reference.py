@@ -3,8 +3,10 @@
 A task with a teacher gets its shaping reference from its supported demonstrations, built where
 learners, runner and experiments all take it from: :mod:`baselines.references`
 (``build_reference``, ``cached_reference``, ``cached_phase_traces``; still importable from here
-under their old names). A task without a teacher (no ``teaching_action``) has no supported
-demonstrations: its shaping cells are skipped with that reason.
+under their old names); ``AppleReach-v0``, without a teacher in its physics, gets it from its human
+demonstrations replayed through the env (``baselines.references.supported_demonstrations``).
+A task with neither has no supported demonstrations: its shaping cells are skipped with that
+reason.
 
 A Gymnasium MuJoCo task (``Hopper-v5``, under ``lfd_gym.wrappers.SensorTrace``) has no teacher
 either; its config names a demonstrating policy instead (issue 13: "references from the

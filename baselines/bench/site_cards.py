@@ -140,9 +140,11 @@ CARDS: dict[str, EnvCard] = {
         summary="A six-axis industrial arm (Motoman UP6 size) with a two-finger gripper "
         "reaches to grasp an apple hanging from a tree by a breakable stem, with Cartesian "
         "velocity commands at 20 Hz; the apple's position is randomised.",
-        supported="No teacher in the physics: the paper's demonstrations are a person's wrist "
-        "trajectories (``lfd_gym.human_demos``), so the leaderboard's shaping cells are skipped "
-        "here (no supported demonstrations to take a reference from).",
+        supported="No teacher in the physics (``supported=True`` only steadies the apple): the "
+        "paper's demonstrations are a person's wrist trajectories (``lfd_gym.human_demos``); "
+        "moved to the robot and the apple and followed as Cartesian commands "
+        "(``lfd_gym.demos.action_demos``) in the supported condition, their sensor traces give "
+        "the shaping references.",
         paper="apple",
         paper_results="Table 1: % change of the costs (distance to goal and to the "
         "demonstration, acceleration) after 5000 PI² iterations in simulation, MSA and MCA; "

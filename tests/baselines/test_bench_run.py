@@ -56,9 +56,11 @@ def test_grid_runs_and_skips_with_reasons(one_worker):
     assert summary["failed"] == 0
     reasons = {r[1] for r in results.values() if r[0] == "skipped"}
     assert "DQN needs a Discrete action space, not Box" in reasons
-    assert any("AppleReach-v0 has no teacher" in r for r in reasons)
-    # SitUpJoint: random and ppo, both conditions; AppleReach: random and ppo, none only
-    assert summary["done"] == 2 * 2 * 2 + 2 * 2
+    # AppleReach-v0 has shaping cells too: its references come from the human demonstrations
+    # replayed through the env (issue 20, item 5)
+    assert not any("AppleReach-v0" in r for r in reasons)
+    # SitUpJoint and AppleReach: random and ppo, both conditions
+    assert summary["done"] == 2 * 2 * 2 + 2 * 2 * 2
     for status, _, metrics, curve in results.values():
         if status == "done":
             m, c = json.loads(metrics), json.loads(curve)

@@ -1,0 +1,106 @@
+"""Demo-started PI²/REPS (``init: demo``) and the apple task's shaping references (issue 20)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import lfd_gym  # noqa: F401
+from baselines.bench.config import ConfigError, expand, load_config
+from baselines.bench.episodic import EpisodicSearch, OpenLoopDMP
+from baselines.bench.report import learner_label
+from baselines.references import build_reference, supported_demonstrations
+from lfd_gym.demos import action_demos
+
+CONFIG = {
+    "experiment": "init",
+    "tasks": [{"id": "lfd_gym/SitUpJoint-v0"},
+              {"id": "Hopper-v5", "reference": {"policy": {"learner": "ppo", "steps": 1000,
+                                                           "seed": 0}, "n_demos": 3}}],
+    "shapings": [{"name": "none"}],
+    "learners": [{"name": "pi2", "steps": 600}, {"name": "reps", "steps": 600,
+                                                  "kwargs": {"init": "zero"}}],
+    "seeds": 2,
+    "evaluation": {"episodes": 1, "points": 1},
+    "reference": {"n_demos": 3},
+}  # fmt: skip
+
+
+def test_imitated_dmp_reproduces_a_smooth_action_path():
+    """The apple paper's LfD phase in action space: a smooth demonstration within the box that
+    starts at rest (a DMP starts with zero velocity) comes back from the imitated DMP (start
+    fixed at the demonstration's, goal and forcing weights fitted) to a small fraction of its
+    range."""
+    space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
+    t = np.linspace(0.0, 1.0, 60)[:, None]
+    reach = t**3 * (10.0 + t * (-15.0 + 6.0 * t))  # minimum jerk from rest to rest
+    demo = np.array([0.1, -0.2]) + reach * np.array([0.5, -0.4]) + 0.3 * np.sin(np.pi * t) ** 4
+    policy = OpenLoopDMP(space, horizon=60)
+    theta = policy.imitate(demo)
+    got = policy.actions(theta)
+    assert np.abs(got - demo).max() < 0.05
+    np.testing.assert_allclose(got[0], demo[0], atol=1e-6)  # the start is the demonstration's
+
+
+@pytest.mark.parametrize("learner", ["pi2", "reps"])
+def test_demo_start_is_the_imitated_dmp_and_nearer_the_demo_than_zero(learner):
+    demo = np.asarray(action_demos("SitUpJoint-v0", 1, seed=0)[0].actions)
+    space = gym.make("lfd_gym/SitUpJoint-v0").action_space
+    search = EpisodicSearch(learner, space, 60, {"init": "demo"}, seed=0, demo_actions=demo)
+    reference = OpenLoopDMP(space, 60)
+    np.testing.assert_array_equal(search.theta, reference.imitate(demo))
+    start = search.mean_actions()
+    zero = EpisodicSearch(learner, space, 60, {"init": "zero"}, seed=0).mean_actions()
+    err_demo = np.abs(start - demo).mean()
+    assert err_demo < 0.25 * np.abs(zero - demo).mean()
+    # every first roll-out explores around the imitated DMP, not around 0
+    batch = search.ask()
+    assert np.abs(batch.mean(axis=0) - start).mean() < np.abs(batch.mean(axis=0) - zero).mean()
+
+
+def test_demo_start_needs_a_demonstration_and_a_known_init():
+    space = gym.spaces.Box(-1.0, 1.0, (1,))
+    with pytest.raises(ValueError, match="needs demo_actions"):
+        EpisodicSearch("pi2", space, 10, {"init": "demo"}, seed=0)
+    with pytest.raises(ValueError, match="init must be one of"):
+        EpisodicSearch("pi2", space, 10, {"init": "bc"}, seed=0)
+    with pytest.raises(ValueError, match=r"actions must have shape \(n_steps >= 1, 1\)"):
+        OpenLoopDMP(space, 10).imitate(np.zeros((5, 3)))
+
+
+def test_cells_name_their_start_and_rows_say_it():
+    cells = expand(load_config(CONFIG))
+    inits = {(c.task, c.learner): c.learner_kwargs["init"] for c in cells}
+    assert inits[("lfd_gym/SitUpJoint-v0", "pi2")] == "demo"  # the default on an lfd-gym id
+    assert inits[("Hopper-v5", "pi2")] == "zero"  # no action-space demonstrations there
+    assert inits[("lfd_gym/SitUpJoint-v0", "reps")] == "zero"
+    bad = {**CONFIG, "learners": [{"name": "pi2", "steps": 60, "kwargs": {"init": "bc"}}]}
+    with pytest.raises(ConfigError, match="pi2 kwarg init must be one of"):
+        load_config(bad)
+    assert learner_label("pi2", {"learner_kwargs": {"init": "demo"}}) == "pi2 [init demo]"
+    assert learner_label("pi2", {"learner_kwargs": {}}) == "pi2"  # a cell from before init
+    assert learner_label("ppo", {"learner_kwargs": {"init": "demo"}}) == "ppo"
+
+
+@pytest.mark.slow
+def test_apple_shaping_references_come_from_the_human_demonstrations():
+    """AppleReach-v0 has no teacher in its physics; its references are the sensor traces of
+    the human wrist paths replayed in the supported condition, so its shaping cells build."""
+    ref = build_reference("lfd_gym/AppleReach-v0", 3, 0)
+    assert ref["reason"] is None
+    assert ref["reference"].shape[1] == 14  # the apple task's sensor channels
+    assert all(np.isfinite(v) and v > 0 for v in ref["scales"].values())
+    assert "human wrist path" in ref["info"]["demonstrations"]
+    demos = supported_demonstrations("lfd_gym/AppleReach-v0", 3, 0)
+    assert demos.env_kwargs == {"supported": True}
+    assert supported_demonstrations("Hopper-v5", 3, 0) is None
+    from baselines.sb3 import DemoShaping
+
+    env = DemoShaping(
+        gym.make("lfd_gym/AppleReach-v0"), "euclidean", mode="potential", gamma=0.99,
+        n_demos=3, demo_seed=0, reference=ref["reference"], scales=ref["scales"],
+    )  # fmt: skip
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.zeros(7, np.float32))
+    assert np.isfinite(info["shaping"])
