@@ -18,8 +18,9 @@ measurement):
 * demonstrator: the id's teacher in the demonstrated condition (``supported=True``, the action
   of ``teaching_action()``: the keyframe teacher, the kinesthetic joint teacher, the box
   teacher); ``AppleReach-v0`` has no teacher: the human wrist demonstrations of
-  ``lfd_gym.human_demos`` turned into its Cartesian commands (``lfd_gym.demos.action_demos``),
-  replayed open loop.
+  ``lfd_gym.human_demos`` followed as its Cartesian commands in the learner's condition
+  (``lfd_gym.demos.action_demos(id, REF_EPISODES, seed=0)``: its own reset seeds), their
+  actions replayed.
 
 Constants as D4RL ships ``REF_MIN_SCORE`` / ``REF_MAX_SCORE``: a score does not depend on
 running the references again; the reference command records the versions they were made with.
@@ -52,6 +53,7 @@ REF_RANDOM: dict[str, float] = {
     "lfd_gym/Walk-v0": 0.1613219119560509,
     "lfd_gym/WalkJoint-v0": 0.04081083699748862,
     "lfd_gym/BoxLift-v0": 0.04320137055357617,
+    "lfd_gym/AppleReach-v0": 0.17860079635889684,
 }
 
 #: Mean final ``task_progress`` of the id's demonstrator, per id.
@@ -61,6 +63,7 @@ REF_DEMONSTRATOR: dict[str, float] = {
     "lfd_gym/Walk-v0": 1.0,
     "lfd_gym/WalkJoint-v0": 1.0,
     "lfd_gym/BoxLift-v0": 1.0,
+    "lfd_gym/AppleReach-v0": 0.6987885468107942,
 }
 
 
@@ -128,14 +131,19 @@ def measure_reference(env_id: str, episodes: int = REF_EPISODES) -> dict[str, An
     else:
         from lfd_gym.demos import action_demos
 
-        kind = "human wrist demonstrations as actions (lfd_gym.demos.action_demos), replayed"
-        demos = action_demos(env_id, episodes, seed=0, condition="demonstrated")
+        kind = (
+            "human wrist demonstrations followed as Cartesian commands "
+            "(lfd_gym.demos.action_demos, learner's condition), replayed"
+        )
+        demos = action_demos(env_id, episodes, seed=0, condition="learner")
         env = gym.make(env_id)
-        for k, d in enumerate(demos):
+        for d in demos:
             actions = np.asarray(d.actions)
             p, ok = episode_progress(
-                env, lambda o, i, t, a=actions: a[min(t, len(a) - 1)], demos.seeds[k]
+                env, lambda o, i, t, a=actions: a[min(t, len(a) - 1)], int(d.seed)
             )
+            if ok != bool(d.success):
+                raise RuntimeError(f"{env_id}: the replay of demonstration seed {d.seed} differs")
             demo.append(p)
             demo_ok += ok
         env.close()

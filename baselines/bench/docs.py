@@ -76,6 +76,7 @@ _SECTION_ORDER = (
     "Rewards",
     "Starting State",
     "Episode End",
+    "Progress",
     "Demonstrations",
     "Objects",
     "Arguments",

@@ -185,6 +185,12 @@ class AppleReachEnv(ExactCopy, MujocoEnv):
     registered ``TimeLimit`` (200 steps = 10 s) truncates; a physics blow-up truncates with
     ``info["physics_error"]``.
 
+    ## Progress
+    ``info["task_progress"]`` (graded, in [0, 1], 1 exactly on success; ``lfd_gym.scores``
+    normalises it): the mean of the success test's three conditions, the grasp site's way from
+    its reset distance to within ``position_tolerance`` of the apple, the orientation error's
+    way to within ``orientation_tolerance``, and ``grasped``.
+
     ## Arguments
     | kwarg | default | meaning |
     |---|---|---|

@@ -313,6 +313,13 @@ class BoxLiftEnv(ExactCopy, MujocoEnv):
     The registered ``TimeLimit`` is 400 steps = 40 s (the demonstrations take about 10 s plus
     the hold); a physics blow-up truncates with ``info["physics_error"]``.
 
+    ## Progress
+    ``info["task_progress"]`` (graded, in [0, 1], 1 on success; ``lfd_gym.scores`` normalises
+    it): per hand 1 while it touches the object, else half its palm's way from the reset to the
+    object; ``"grasp"``: the mean of both hands and the fraction of ``hold_time`` held in phase
+    4; ``"lift"``: of both hands and, in phase 4, the fraction of the 5 cm; ``"move-left"``: the
+    fraction of the 10 cm to the left while the object is on the table.
+
     ## Arguments
     | kwarg | default | meaning |
     |---|---|---|

@@ -231,6 +231,12 @@ class SitUpEnv(SitUpBase):
     pitch in [-20, 30] degrees, both hip pitch encoders >= 70 degrees, head >= 0.25 m above its
     lying height).
 
+    ## Progress
+    ``info["task_progress"]`` (graded, in [0, 1], 1 exactly when sitting; ``lfd_gym.scores``
+    normalises it): the mean of the sitting test's three conditions, each as the fraction of
+    the way from the lying posture of the reset to its threshold (head pitch into its window,
+    the lower hip pitch to 70 degrees, the head 0.25 m up).
+
     ## Arguments
     | kwarg | default | meaning |
     |---|---|---|

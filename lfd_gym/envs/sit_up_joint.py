@@ -59,6 +59,12 @@ class SitUpJointEnv(JointTargetControl, SitUpBase):
     No termination; the registered ``TimeLimit`` (60 steps = 1.2 s) truncates. A physics blow-up
     truncates with ``info["physics_error"]``. ``info["is_success"]``: sitting at this step.
 
+    ## Progress
+    ``info["task_progress"]`` (graded, in [0, 1], 1 exactly when sitting; ``lfd_gym.scores``
+    normalises it): the mean of the sitting test's three conditions, each as the fraction of
+    the way from the lying posture of the reset to its threshold (head pitch into its window,
+    the lower hip pitch to 70 degrees, the head 0.25 m up).
+
     ## Arguments
     | kwarg | default | meaning |
     |---|---|---|

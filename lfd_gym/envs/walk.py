@@ -547,6 +547,11 @@ class WalkEnv(WalkBase):
     ``info["physics_error"]``, if MuJoCo reports an instability. ``info["is_success"]``: the goal
     was reached. ``info["failure"]`` is None, ``"fell"`` or ``"left_grid"``.
 
+    ## Progress
+    ``info["task_progress"]`` (graded, in [0, 1], 1 on success; ``lfd_gym.scores`` normalises
+    it): the fraction of the way from the head's reset x to the goal cell's near edge walked
+    while upright (after a fall, the value before it); y and z are not graded.
+
     ## Arguments
     | kwarg | default | meaning |
     |---|---|---|

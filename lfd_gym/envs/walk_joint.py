@@ -65,6 +65,11 @@ class WalkJointEnv(JointTargetControl, WalkBase):
     otherwise the registered ``TimeLimit`` (80 steps = 1.6 s) truncates. A physics blow-up
     truncates with ``info["physics_error"]``. ``info["is_success"]``: at the goal at this step.
 
+    ## Progress
+    ``info["task_progress"]`` (graded, in [0, 1], 1 on success; ``lfd_gym.scores`` normalises
+    it): the fraction of the way from the head's reset x to the goal cell's near edge walked
+    while upright (after a fall, the value before it); y and z are not graded.
+
     ## Arguments
     | kwarg | default | meaning |
     |---|---|---|
