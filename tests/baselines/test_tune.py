@@ -75,3 +75,23 @@ def test_a_study_runs_grid_cells_and_keeps_the_best(tmp_path):
                  eval_points=1, quiet=True)  # fmt: skip
     assert again["records"][0]["params"] == record["records"][0]["params"]
     assert again["records"][0]["value"] == record["records"][0]["value"]
+
+
+def test_headline_budgets_sit_on_the_slope():
+    import pandas as pd
+
+    from baselines.bench.calibrate import headline_budgets
+
+    rows = []
+    for seed in range(3):
+        for step, score in ((0, 0.0), (100, 0.1), (200, 0.45 + 0.05 * seed), (300, 0.9)):
+            rows.append(("A-v0", "ppo", "none", seed, step, score))
+            rows.append(("B-v0", "ppo", "none", seed, step, score / 10))  # never reaches 0.2
+            rows.append(("A-v0", "ppo", "pts-lcs [paper]", seed, step, 1.0))  # not the baseline
+    curves = pd.DataFrame(rows, columns=["task", "learner", "shaping", "seed", "step", "score"])
+    got = headline_budgets(curves).set_index("task")
+    assert got.loc["A-v0", "budget"] == 200
+    assert got.loc["A-v0", "mean_score"] == pytest.approx(0.5)
+    assert np.isnan(got.loc["B-v0", "budget"]) and "longer budget" in got.loc["B-v0", "note"]
+    with pytest.raises(ValueError, match="curves"):
+        headline_budgets(curves.drop(columns="score"))
