@@ -3,8 +3,10 @@
 #       --conf-file baselines/hyperparams/ppo.yml
 # lfd-bench reads the same entries (baselines.sb3.make_model) and replaces `env_wrapper` by the
 # cell's shaping; `n_timesteps` is rl-zoo3's budget only (lfd-bench uses the config's `steps`).
-# Nothing here was tuned: every setting is an rl-zoo3 2.x default for a similar task, named in the
-# comment above the anchor; deviations are listed line by line.
+# Except the entries marked "tuned" (issue 21: one Optuna study per id on the unshaped task,
+# records in baselines/hyperparams/tuning/, python -m baselines.bench.tune), every setting is an
+# rl-zoo3 2.x default for a similar task, named in the comment above the anchor; deviations are
+# listed line by line.
 #
 # Continuous (Box) joint-torque tasks: rl-zoo3's PPO entry for HalfCheetah-v4 (a MuJoCo
 # locomotion task with a Box action space in [-1, 1]), copied as is except `n_timesteps`.
@@ -50,7 +52,25 @@ discrete: &discrete
 
 lfd_gym/SitUp-v0: *discrete
 lfd_gym/Walk-v0: *discrete
-lfd_gym/SitUpJoint-v0: *continuous
+# Tuned once on the unshaped task (issue 21): the best of 10 Optuna trials, 5000 steps each,
+# training seed 0, objective the AUC of the normalised score (record:
+# baselines/hyperparams/tuning/ppo-SitUpJoint-v0.json, command inside; best trial 8: AUC 0.50,
+# final score 0.74, against 0.08-0.46 of the other nine). Every shaping and demonstration use
+# of this id runs with these settings.
+lfd_gym/SitUpJoint-v0:
+  <<: *continuous
+  learning_rate: 0.0007531814311851962   # tuned
+  n_steps: 256                   # tuned
+  batch_size: 128                # tuned
+  n_epochs: 10                   # tuned
+  gamma: 0.95                    # tuned
+  gae_lambda: 0.95               # tuned
+  ent_coef: 1.3949790122056413e-05  # tuned
+  clip_range: 0.2                # tuned
+  policy_kwargs: "dict(log_std_init=-1.0, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"  # tuned log_std_init
+  env_wrapper:
+    - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.95}
+    - lfd_gym.wrappers.PadSensorTrace
 lfd_gym/WalkJoint-v0: *continuous
 lfd_gym/BoxLift-v0: *continuous  # the continuous defaults above, not tuned for the box lift
 lfd_gym/AppleReach-v0:

@@ -95,3 +95,30 @@ def test_headline_budgets_sit_on_the_slope():
     assert np.isnan(got.loc["B-v0", "budget"]) and "longer budget" in got.loc["B-v0", "note"]
     with pytest.raises(ValueError, match="curves"):
         headline_budgets(curves.drop(columns="score"))
+
+
+def test_tuned_yml_entries_are_their_records_best_trials():
+    """Every study record in baselines/hyperparams/tuning/ whose entry the yml says is tuned
+    holds the yml's values (the entry cannot drift from the study that chose it)."""
+    import glob
+    import json
+    import os
+
+    from baselines.sb3 import HYPERPARAMS_DIR, load_hyperparams
+
+    records = sorted(glob.glob(os.path.join(HYPERPARAMS_DIR, "tuning", "*.json")))
+    assert records, "no tuning record committed"
+    checked = 0
+    for path in records:
+        with open(path) as f:
+            record = json.load(f)
+        with open(os.path.join(HYPERPARAMS_DIR, f"{record['algo']}.yml")) as f:
+            if f"tuning/{os.path.basename(path)}" not in f.read():
+                continue  # a study whose result the yml does not (yet) use
+        entry = read_expressions(load_hyperparams(record["algo"], record["task"]), "yml")
+        want = read_expressions(yml_entry(record), "record")
+        for key, value in want.items():
+            assert entry[key] == value, (record["task"], key)
+        assert entry["gamma"] == record["best"]["params"]["gamma"]
+        checked += 1
+    assert checked >= 1
