@@ -12,6 +12,7 @@ from baselines.bench import configs
 from baselines.bench.cli import main
 
 SHIPPED = (
+    "calibration",
     "foreign",
     "leaderboard",
     "quick",

@@ -4,8 +4,8 @@
 experiment: quick
 description: >-
   Sit-up slice: tabular Q-learning on SitUp-v0 (40 episodes of 2 keyframe decisions, stop after
-  3 consecutive successes: the paper's protocol) and PPO on SitUpJoint-v0 (1024 steps), every
-  shaping in the paper's form, 5 seeds.
+  3 consecutive successes: the paper's protocol) and PPO on SitUpJoint-v0 (2048 steps, the
+  tuned entry), every shaping in the paper's form, 5 seeds.
 output: results/quick
 tasks:
   - id: lfd_gym/SitUp-v0
@@ -19,9 +19,10 @@ learners:
   - name: qlearning
     steps: {lfd_gym/SitUp-v0: 80}   # 40 episodes x 2 decisions (the paper's max_episodes = 40)
     kwargs: {n_consecutive: 3}
-  - name: ppo
-    steps: {lfd_gym/SitUpJoint-v0: 1024}
-    kwargs: {n_steps: 256}   # the yml's 512 would leave 2 updates in 1024 steps
+  - name: ppo                # the tuned entry of baselines/hyperparams/ppo.yml (n_steps 256)
+    # 2048 steps: on the tuned baseline's slope (results/calibration/budgets.md: mean score
+    # 0.51 at 2500 steps, 0.80 at 5000), rounded down to 8 rollouts to keep the slice short
+    steps: {lfd_gym/SitUpJoint-v0: 2048}
 seeds: 5
 evaluation: {episodes: 5, points: 4}
 reference: {n_demos: 10, demo_seed: 0}

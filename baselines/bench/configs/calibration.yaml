@@ -1,0 +1,21 @@
+# Calibration of the headline budgets (issue 21, item 2): the tuned PPO entry of each id
+# (baselines/hyperparams/ppo.yml, marked "tuned"), unshaped, a longer budget than a headline
+# cell's, 5 seeds, 10 evaluation points; then
+#   lfd-bench run calibration --workers 2
+#   python -m baselines.bench.calibrate results/calibration   # budgets.md: the point nearest 0.5
+# Ids are added here as their studies finish (SitUpJoint-v0 first; the others' PPO entries are
+# still rl-zoo3's untuned HalfCheetah one). Cost measured: see results/calibration/meta.json.
+experiment: calibration
+description: >-
+  The tuned PPO baseline without shaping, 5 seeds, 10 evaluation points over a long budget:
+  the learning curves the headline budgets are chosen from.
+output: results/calibration
+tasks:
+  - id: lfd_gym/SitUpJoint-v0
+shapings:
+  - name: none
+learners:
+  - name: ppo
+    steps: {lfd_gym/SitUpJoint-v0: 5000}
+seeds: 5
+evaluation: {episodes: 5, points: 10}
