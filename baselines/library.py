@@ -82,6 +82,12 @@ CONTROL_DT = 0.1  # s, the env's decision period (10 Hz)
 POSITION_STEP, YAW_STEP = 0.025, 0.05  # the env's action scales (m, rad per step at 1)
 LIFT = 0.10  # m: the imitation goal of 3->4 is 10 cm above the task frame (IV-B)
 N_CANDIDATES = 5  # task-frame candidates along the face
+#: Gaussian basis functions per DMP dimension. The paper gives no number; the apple paper's 10
+#: (a 24-sample reach) leave the imitated 1->2 / 1->5 approaches (about 85 samples: stand-off,
+#: then the slow contact stage) 14 mm / 8 mm short of the demonstrated end along the approach
+#: axis, the axis the contact test is on; 20 overshoot by 3 / 1.4 mm, 30 end within 0.2 mm
+#: (``boxlift_fig4.approach_end_error_mm``; issue 22).
+N_BASIS = 30
 CANDIDATE_SPACING = 0.02  # m between candidates
 #: Exploration standard deviations of the goal per dim kind (m, rad, closure).
 GOAL_SIGMA = {"pos": 0.02, "yaw": 0.1, "closure": 0.15}
@@ -443,7 +449,8 @@ class DMPLibrary:
 
     def segments(self, transition: tuple[int, int]) -> list[tuple[np.ndarray, np.ndarray]]:
         """The demonstrated segments of ``transition``: (observations, states) from the moving
-        hands' first motion in the start phase to the goal phase (3->4: to the lift's end)."""
+        hands' first motion in the start phase to where they come to rest in the goal phase
+        (an approach: on the face, 3->4: at the lift's end)."""
         transition = _check_transition(transition)
         a, b = transition
         hands = TRANSITIONS[transition]
@@ -458,11 +465,11 @@ class DMPLibrary:
             cols = [c for h in hands for c in range(27 + 4 * h, 31 + 4 * h)]
             moving = np.abs(np.diff(obs[:, cols], axis=0)).max(axis=1) > 1e-6
             start = int(in_a[0] + np.argmax(moving[in_a[0] : in_b[0]]))
-            if transition == (3, 4):
-                still = np.flatnonzero(~moving[in_b[0] :])
-                stop = int(in_b[0] + (still[0] if still.size else len(obs) - 1 - in_b[0]))
-            else:
-                stop = int(in_b[0])
+            # to where the moving hands come to rest in the goal phase: a segment cut at the
+            # first frame of the goal phase ends in motion (the contact test fires on the
+            # approach), which the DMP's vanishing forcing term cannot reproduce (issue 22)
+            still = np.flatnonzero(~moving[in_b[0] :])
+            stop = int(in_b[0] + (still[0] if still.size else len(obs) - 1 - in_b[0]))
             if stop > start + 2 and lab[start] == a:
                 out.append((obs[start : stop + 1], self.states[i][start : stop + 1]))
         return out
@@ -497,7 +504,7 @@ class DMPLibrary:
                 Y = self._coords(t, self._targets_of(obs), obs[:, 35:37], frames)
                 u = np.linspace(0.0, 1.0, len(Y))
                 Yr = np.column_stack([np.interp(np.linspace(0, 1, n), u, y) for y in Y.T])
-                W.append(dmp_imitate(Yr, duration=(n - 1) * CONTROL_DT)[0])
+                W.append(dmp_imitate(Yr, duration=(n - 1) * CONTROL_DT, n_basis=N_BASIS)[0])
             goal = np.zeros(len(_dim_kinds(t)))
             if t == (3, 4):
                 goal[[2, 6]] = LIFT

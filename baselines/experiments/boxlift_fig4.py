@@ -30,7 +30,9 @@ every ``executions_*.csv`` there; a file is extended, not rewritten, by a later 
 seeds, so a run cut short resumes), ``fig4.png`` and ``meta.json``.
 
 Usage: ``python -m baselines.experiments.boxlift_fig4 [--variants imitation map stochastic]
-[--executions 25] [--quiet]``.
+[--executions 25] [--kernel contact] [--quiet]``; ``--frames stochastic 1-5-3-4`` renders one
+execution (``MUJOCO_GL=egl``) into ``frames_stochastic_1-5-3-4/`` (a frame at the start and at
+the end of each primitive, ``meta.json`` with the execution's row).
 """
 
 from __future__ import annotations
@@ -49,10 +51,14 @@ import pandas as pd
 
 import lfd_gym  # noqa: F401 - registers the ids
 from baselines.box_model import fit_box_model
+from baselines.dmp import dmp_imitate, dmp_rollout
 from baselines.experiments.boxlift_phases import demonstrations
 from baselines.library import (
+    CONTROL_DT,
     GOAL_EPISODES,
     GOAL_UPDATES,
+    N_BASIS,
+    TRANSITIONS,
     VARIANTS,
     WEIGHT_EPISODES,
     WEIGHT_UPDATES,
@@ -91,8 +97,9 @@ def geometry(name: str = "box") -> dict[str, float]:
             "round": o.shape != "box"}  # fmt: skip
 
 
-#: Similarity of the model's initial clustering by default (see :func:`base_library`).
-MODEL_KERNEL = "rbf"
+#: Similarity of the model's initial clustering by default (see :func:`base_library`): the
+#: paper's contact distribution kernel; ``"rbf"`` is the named variant this package used first.
+MODEL_KERNEL = "contact"
 KERNEL_LABELS = {
     "contact": "contact distribution kernel (the paper's; its criterion picks kappa = 5)",
     "rbf": "RBF kernel on the contact features (this package's first reading)",
@@ -102,10 +109,11 @@ KERNEL_LABELS = {
 def base_library(seed: int = 0, object_name: str = "box", kernel: str = MODEL_KERNEL) -> DMPLibrary:
     """Model and imitation library from the paper's two demonstrations (kappa = 5).
 
-    ``kernel`` is the similarity of the model's initial clustering (``fit_box_model``).
-    ``MODEL_KERNEL`` (RBF) made the committed Fig. 4, Fig. 5 and sequencing results, before the
-    contact distribution kernel became ``fit_box_model``'s default (which, with kappa = 5,
-    gives a different model of higher likelihood; ``results/boxlift_phases``).
+    ``kernel`` is the similarity of the model's initial clustering (``fit_box_model``):
+    ``MODEL_KERNEL`` = ``"contact"``, the paper's contact distribution kernel (its criterion
+    picks kappa = 5; ``results/boxlift_phases``), makes Fig. 4, Fig. 5 and the sequencing
+    results; ``"rbf"`` (this package's first reading) is the variant of
+    ``results/boxlift_fig4_rbf``.
     """
     d = demonstrations(1, hold_time=3.0)
     demos = d["right-first"] + d["left-first"]
@@ -152,10 +160,18 @@ def library(
 
 
 def execute(lib: DMPLibrary, sequence: tuple[int, ...], seed: int, object_name: str = "box",
-            hold_time: float = 15.0) -> dict[str, Any]:  # fmt: skip
-    """One execution of ``sequence`` from a random box pose (reset ``seed``)."""
-    env = gym.make(ENV_ID, object=object_name, hold_time=hold_time)
+            hold_time: float = 15.0, frames: str | None = None) -> dict[str, Any]:  # fmt: skip
+    """One execution of ``sequence`` from a random box pose (reset ``seed``).
+
+    ``frames``: a folder; the env is rendered at the start and at the end of every primitive
+    (3->4: 2 s into the hold) into ``<k>_phase<p>.png`` (cameras "front" and "top" side by side;
+    the robot's right hand on the left), ``p`` the env's phase there."""
+    env = gym.make(ENV_ID, object=object_name, hold_time=hold_time,
+                   **({"render_mode": "rgb_array", "width": 640, "height": 480}
+                      if frames else {}))  # fmt: skip
     obs, info = env.reset(seed=seed)
+    snap = _snapshots(env, frames)
+    snap(info)
     row: dict[str, Any] = {"seed": seed, "box_x": info["object_pose"][0],
                            "box_y": info["object_pose"][1],
                            "box_yaw_deg": math.degrees(info["object_pose"][2])}  # fmt: skip
@@ -166,12 +182,20 @@ def execute(lib: DMPLibrary, sequence: tuple[int, ...], seed: int, object_name: 
             row[key] = None  # not attempted
             continue
         obs, info, done = lib.execute(env, obs, (a, b))
+        if b != 4:  # how far the moving hands end from the object (the 1 cm test's margin)
+            row[f"{key} gap_mm"] = end_gap_mm(env, TRANSITIONS[(a, b)])
+        if b != 4:
+            snap(info)
         if b == 4 and info.get("phase") == 4 and not done:
             hold = np.zeros(10, dtype=np.float32)
             hold[[4, 9]] = 2.0 * obs[35:37] - 1.0
-            while not done:
+            for k in itertools.count():
+                if done:
+                    break
                 obs, _, term, trunc, info = env.step(hold)
                 done = term or trunc
+                if k == 20:  # 2 s into the hold
+                    snap(info)
         ok = bool(info.get("is_success")) if b == 4 else info.get("phase") == b
         row[key] = ok
     row["lifted"] = bool(info.get("is_success", False))
@@ -179,6 +203,33 @@ def execute(lib: DMPLibrary, sequence: tuple[int, ...], seed: int, object_name: 
     row["physics_error"] = info.get("physics_error", "")
     env.close()
     return row
+
+
+def _snapshots(env: gym.Env, folder: str | None):
+    """A function saving the env's frame (front and top cameras) into ``folder`` (or nothing)."""
+    if folder is None:
+        return lambda info: None
+    import matplotlib.pyplot as plt
+    import mujoco
+
+    os.makedirs(folder, exist_ok=True)
+    u = env.unwrapped
+    top = mujoco.Renderer(u.model, 480, 640)
+    count = itertools.count()
+
+    def snap(info: dict) -> None:
+        top.update_scene(u.data, camera="top")
+        frame = np.concatenate([env.render(), top.render()], axis=1)
+        plt.imsave(os.path.join(folder, f"{next(count)}_phase{info.get('phase')}.png"), frame)
+
+    return snap
+
+
+def end_gap_mm(env: gym.Env, hands: tuple[int, ...]) -> float:
+    """The largest, over ``hands`` (0 right, 1 left), of the nearest distance (mm) from any of
+    the hand's geoms to the object: <= 0 is touching; the env's contact test is < 10 mm."""
+    d, _ = env.unwrapped.object_distances()
+    return float(1000.0 * max(d[h].min() for h in hands))
 
 
 def _rate(col: pd.Series) -> tuple[int, int]:
@@ -200,7 +251,7 @@ def _summary(df: pd.DataFrame, kernel: str = MODEL_KERNEL) -> tuple[str, pd.Data
                      "successes": k, "attempts": n, "rate": k / n, "ci": wilson(k, n)})  # fmt: skip
     table = pd.DataFrame(rows)
     lines = [
-        "# BoxLift-v0: Fig. 4 (issue 11; the paper's Section IV-B)",
+        "# BoxLift-v0: Fig. 4 (issues 11, 22; the paper's Section IV-B)",
         "",
         "Success per transition (of the attempts: a sequence stops at its first failure) and "
         "overall (the box held lifted 15 s), 95 % Wilson intervals; random box poses. "
@@ -221,6 +272,17 @@ def _summary(df: pd.DataFrame, kernel: str = MODEL_KERNEL) -> tuple[str, pd.Data
             f"| {LABELS[r.variant]} | {r.sequence} | {r.transition} | {r.successes}/{r.attempts}"
             f"{rate} | {ci} | {paper} |"
         )
+    lines += ["", "Where the approach primitives end (nearest geom of the moving hand to the box, "
+              "mm, median [max] over the executions; <= 0 touching, the contact test is < 10):",
+              ""]  # fmt: skip
+    for (variant, seq), g in df.groupby(["variant", "sequence"], sort=False):
+        parts = []
+        for a, b in itertools.pairwise(SEQUENCES[seq]):
+            col = f"{a}->{b} gap_mm"
+            if b != 4 and col in g and g[col].notna().any():
+                v = g[col].dropna()
+                parts.append(f"{a}->{b} {v.median():.1f} [{v.max():.1f}]")
+        lines.append(f"- {LABELS[variant]}, {seq}: " + ", ".join(parts))
     lines += ["", "Both sequences together:", ""]
     for variant, g in df.groupby("variant", sort=False):
         k, n = int(g.lifted.sum()), len(g)
@@ -268,9 +330,50 @@ def _plot(path: str, table: pd.DataFrame) -> None:
     plt.close(fig)
 
 
+def approach_end_error_mm(lib: DMPLibrary, n_basis: int) -> dict[str, float]:
+    """How far short of its demonstration's end (mm, along the approach: the frame's y axis,
+    + into the box) the DMP imitated with ``n_basis`` basis functions per dimension ends,
+    ``DMPLibrary.segments`` of 1->2 and 1->5 (the defect of issue 22: 10 basis functions)."""
+    out = {}
+    for t in ((1, 2), (1, 5)):
+        into = 1.0 if t == (1, 2) else -1.0  # the right hand approaches along +y of its frame
+        worst = 0.0
+        for obs, states in lib.segments(t):
+            frames = lib.frames_for(t, states[0], lib._targets_of(obs[0]))
+            Y = lib._coords(t, lib._targets_of(obs), obs[:, 35:37], frames)
+            dur = (len(Y) - 1) * CONTROL_DT
+            w = dmp_imitate(Y, duration=dur, n_basis=n_basis)[0]
+            end = dmp_rollout(w, Y[0], Y[-1], duration=dur, n_steps=len(Y))[0][-1]
+            worst = max(worst, float(1000.0 * into * (Y[-1, 1] - end[1])), key=abs)
+        out[f"{t[0]}->{t[1]}"] = worst
+    return out
+
+
+def _diagnosis(kernel: str) -> str:
+    """The note of issue 22 with its measurement (imitated approach DMPs' end error)."""
+    lib = base_library(kernel=kernel)
+    before, now = approach_end_error_mm(lib, 10), approach_end_error_mm(lib, N_BASIS)
+    fmt = ", ".join
+    return (
+        "Diagnosis (issue 22). The approach primitives stopped at the 1 cm contact test because "
+        "the imitated DMP did not reach the end of its demonstration: with 10 Gaussian basis "
+        "functions per dimension (the apple paper's, for a 24-sample reach) the fit of the "
+        "~85-sample approaches (stand-off, then the slow contact stage) ends short along the "
+        f"approach axis by {fmt(f'{k} {v:.1f} mm' for k, v in before.items())}, and the "
+        "demonstrated segment was cut at the first frame of the goal phase, still moving. So "
+        "with the goal on the face the hand stopped ~1-2 cm outside; REPS on the model had to "
+        "move the goal into the box to reach the threshold, and the model's reward, flat in the "
+        "approach depth (its rollouts of palm and fingertip distances drift by decimetres over "
+        "a primitive), gave it no reason to go further. Now: segments end where the hands come "
+        f"to rest and N_BASIS = {N_BASIS} ({fmt(f'{k} {v:.1f} mm' for k, v in now.items())}); "
+        "the same learner settings for every sequence and object."
+    )
+
+
 def report(out: str, seeds: list[int], args: argparse.Namespace, t0: float,
            plot: bool = True) -> str:  # fmt: skip
-    """Summary (and plot) of every ``executions_*.csv`` in ``out``, and ``meta.json``."""
+    """Summary (and plot) of every ``executions_*.csv`` in ``out``, and ``meta.json``; the
+    final one (``plot``) with the diagnosis of issue 22."""
     parts = [os.path.join(out, f"executions_{v}_{q}.csv") for v in VARIANTS for q in SEQUENCES]
     done = [pd.read_csv(p) for p in parts if os.path.exists(p)]
     if not done:
@@ -278,6 +381,8 @@ def report(out: str, seeds: list[int], args: argparse.Namespace, t0: float,
     df = pd.concat(done, ignore_index=True)
     df = df[df.seed.isin(seeds)]
     text, table = _summary(df, args.kernel)
+    if plot:
+        text += "\n" + _diagnosis(args.kernel) + "\n"
     atomic_write_text(os.path.join(out, "summary.md"), text)
     if plot:
         _plot(os.path.join(out, "fig4.png"), table)
@@ -309,11 +414,26 @@ def main() -> None:
     parser.add_argument("--learn-only", action="store_true", help="learn, do not execute")
     parser.add_argument("--summary-only", action="store_true",
                         help="only the summary, plot and meta of the executions there")  # fmt: skip
+    parser.add_argument("--frames", nargs=2, metavar=("VARIANT", "SEQUENCE"),
+                        help="only render one execution (seed EXECUTION_SEED) of the variant's "
+                        "library on the sequence into OUT/frames_VARIANT_SEQUENCE/")  # fmt: skip
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args()
     t0 = time.perf_counter()
     os.makedirs(args.out, exist_ok=True)
     seeds = [EXECUTION_SEED + i for i in range(args.executions)]
+    if args.frames:
+        variant, seq = args.frames
+        if variant not in VARIANTS or seq not in SEQUENCES:
+            raise ValueError(f"--frames takes a variant of {VARIANTS} and a sequence of "
+                             f"{tuple(SEQUENCES)}, got {args.frames}")  # fmt: skip
+        lib = library(variant, args.out, args.starts, False, args.quiet, args.kernel)
+        folder = os.path.join(args.out, f"frames_{variant}_{seq}")
+        row = execute(lib, SEQUENCES[seq], EXECUTION_SEED, frames=folder)
+        write_meta(folder, seeds=[EXECUTION_SEED], wall_time_s=time.perf_counter() - t0,
+                   extra={"env_id": ENV_ID, "execution": row, **vars(args)})  # fmt: skip
+        print(row)
+        return
     for variant in [] if args.summary_only else args.variants:
         lib = library(variant, args.out, args.starts, args.relearn, args.quiet, args.kernel)
         if args.learn_only:

@@ -12,6 +12,7 @@ import lfd_gym  # noqa: F401
 from baselines.box_model import fit_box_model
 from baselines.experiments.boxlift_phases import demonstrations
 from baselines.library import (
+    N_BASIS,
     TRANSITIONS,
     DMPLibrary,
     from_frame,
@@ -49,7 +50,7 @@ def test_phase_names_and_imitation_shapes(setup):
     assert set(lib.primitives) == set(TRANSITIONS)
     for t, p in lib.primitives.items():
         n_dims = 10 if t == (3, 4) else 4
-        assert p.goal.shape == (n_dims,) and p.weights.shape == (n_dims, 10)
+        assert p.goal.shape == (n_dims,) and p.weights.shape == (n_dims, N_BASIS)
     # imitation goals: the frame's origin, 3->4 10 cm above it
     np.testing.assert_array_equal(lib.primitives[(1, 2)].goal, np.zeros(4))
     np.testing.assert_allclose(lib.primitives[(3, 4)].goal[[2, 6]], 0.10)

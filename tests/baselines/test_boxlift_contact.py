@@ -1,0 +1,79 @@
+"""Issue 22: the box-lift approach primitives make contact, not the 1 cm threshold.
+
+The imitated 1->2 and 1->5 DMPs reproduce their demonstrations' end, and the primitives of the
+committed Fig. 4 libraries (``results/boxlift_fig4/library_<variant>.npz``, REPS on the
+contact-kernel model) end with the moving hand touching the object, on the box and on a round
+object (the drum), by ``MARGIN_MM`` inside the env's 1 cm contact test.
+"""
+
+from __future__ import annotations
+
+import os
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import lfd_gym  # noqa: F401
+from baselines.experiments.boxlift_fig4 import (
+    approach_end_error_mm,
+    base_library,
+    end_gap_mm,
+    geometry,
+)
+from baselines.library import N_BASIS, TRANSITIONS
+
+#: The nearest geom of the moving hand ends at most this far from the object (mm): 8 mm inside
+#: the env's contact test (10 mm); <= 0 is touching.
+MARGIN_MM = 2.0
+LIBRARIES = os.path.join(os.path.dirname(__file__), "..", "..", "results", "boxlift_fig4")
+SEEDS = (10_000, 10_001, 10_002)  # Fig. 4's first execution poses
+
+
+@pytest.fixture(scope="module")
+def lib():
+    return base_library()
+
+
+@pytest.mark.slow
+def test_imitated_approach_reproduces_the_demonstrated_end(lib):
+    """The approach segments end at rest and the DMP fit ends within 1 mm of them along the
+    approach (10 basis functions left about 14 mm on 1->2, the defect of issue 22)."""
+    for t in ((1, 2), (1, 5)):
+        for obs, _ in lib.segments(t):
+            assert np.abs(np.diff(obs[-2:, 27:35], axis=0)).max() < 1e-3  # m per step: at rest
+    now = approach_end_error_mm(lib, N_BASIS)
+    assert max(abs(v) for v in now.values()) < 1.0
+    assert approach_end_error_mm(lib, 10)["1->2"] > 5.0  # the old fit: short of the end
+
+
+def _end_gaps(lib, transition, object_name: str) -> list[float]:
+    lib.geometry.update(geometry(object_name))
+    gaps = []
+    for seed in SEEDS:
+        env = gym.make("lfd_gym/BoxLift-v0", object=object_name)
+        obs, _ = env.reset(seed=seed)
+        _, info, _ = lib.execute(env, obs, transition)
+        gaps.append(end_gap_mm(env, TRANSITIONS[transition]))
+        env.close()
+    lib.geometry.update(geometry("box"))
+    return gaps
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("object_name", ["box", "drum"])
+@pytest.mark.parametrize("transition", [(1, 2), (1, 5)])
+def test_imitation_primitives_end_in_contact(lib, transition, object_name):
+    assert max(_end_gaps(lib, transition, object_name)) <= MARGIN_MM
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("object_name", ["box", "drum"])
+@pytest.mark.parametrize("transition", [(1, 2), (1, 5)])
+@pytest.mark.parametrize("variant", ["stochastic", "map"])
+def test_learned_primitives_end_in_contact(lib, variant, transition, object_name):
+    path = os.path.join(LIBRARIES, f"library_{variant}.npz")
+    if not os.path.exists(path):
+        pytest.skip(f"{path} not there (python -m baselines.experiments.boxlift_fig4)")
+    learned = base_library().load_primitives(path)
+    assert max(_end_gaps(learned, transition, object_name)) <= MARGIN_MM
