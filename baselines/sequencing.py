@@ -16,17 +16,25 @@ policy is ``pi(M | s~) = sum_i delta(M, M_i) phi(s~, s~_i) / sum_k phi(s~, s~_k)
 runs its most likely primitive (IV-C). Absorbing next states (a task primitive ends the trial)
 contribute no value.
 
+Executing the policy (:func:`run_sequence`, IV-C): the robot runs the most likely primitive for
+its phase estimate ``rho~`` (the model's filter over the last primitive's trajectory); a task
+primitive ends the trial (the absorbing state). A transition primitive whose transition did not
+happen (the estimate is not its goal phase) is not offered again from that phase in that trial,
+so a transition that keeps failing cannot hold the policy in a loop: the policy moves on to
+another primitive (a task primitive, which absorbs), and a trial ends after at most
+``max_primitives``.
+
 Hand-written: the paper's algorithm (a few matrix lines; no library implements NPDP).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["NPDP", "Outcome"]
+__all__ = ["NPDP", "Outcome", "SequenceRun", "run_sequence"]
 
 
 @dataclass
@@ -154,3 +162,91 @@ class NPDP:
         if not votes or max(votes.values()) <= 0:
             raise ValueError(f"no prototype in phase {phase} votes for {allowed}")
         return max(votes, key=lambda M: votes[M])
+
+
+@dataclass
+class SequenceRun:
+    """What :func:`run_sequence` ran.
+
+    Attributes
+    ----------
+    primitives : list of str
+        The primitives in the order run.
+    phases : list of int
+        The phase estimate after each of them.
+    end : str
+        Why the trial ended: ``"absorbing"`` (a task primitive ran), ``"done"`` (the episode
+        ended), ``"no primitive"`` (no primitive left to the policy in this phase), or
+        ``"max primitives"``.
+    """
+
+    primitives: list[str] = field(default_factory=list)
+    phases: list[int] = field(default_factory=list)
+    end: str = ""
+
+
+def run_sequence(
+    choose: Callable[[int, list[str]], str],
+    execute: Callable[[str], tuple[int, bool]],
+    *,
+    start_phase: int,
+    transitions: Sequence[tuple[int, int]],
+    task_primitives: Sequence[str],
+    max_primitives: int,
+) -> SequenceRun:
+    """Run a high-level policy on the phase estimate until an absorbing state (III-C, IV-C).
+
+    Parameters
+    ----------
+    choose : callable
+        ``choose(phase, allowed) -> primitive``: the policy's most likely primitive among
+        ``allowed`` (e.g. :meth:`NPDP.act`); may raise ``ValueError`` when no prototype votes
+        for any of them (the trial then ends, ``"no primitive"``).
+    execute : callable
+        ``execute(primitive) -> (phase estimate after it, episode ended)``.
+    start_phase : int
+        The phase estimate at the start.
+    transitions : list of (int, int)
+        The library's transition primitives, named ``"a->b"``.
+    task_primitives : list of str
+        Primitives executable from any phase; running one ends the trial (absorbing).
+    max_primitives : int
+        Most primitives per trial, >= 1.
+
+    Returns
+    -------
+    SequenceRun
+    """
+    if int(max_primitives) != max_primitives or max_primitives < 1:
+        raise ValueError(f"max_primitives must be an int >= 1, got {max_primitives!r}")
+    if not task_primitives:
+        raise ValueError("task_primitives must name at least one (absorbing) primitive")
+    goal = {f"{a}->{b}": int(b) for a, b in transitions}
+    failed: set[tuple[int, str]] = set()  # (phase, transition primitive) that did not happen
+    run = SequenceRun()
+    phase = int(start_phase)
+    for _ in range(int(max_primitives)):
+        allowed = [f"{a}->{b}" for a, b in transitions
+                   if a == phase and (phase, f"{a}->{b}") not in failed]  # fmt: skip
+        allowed += list(task_primitives)
+        try:
+            prim = choose(phase, allowed)
+        except ValueError:
+            run.end = "no primitive"
+            return run
+        if prim not in allowed:
+            raise ValueError(f"choose returned {prim!r}, not one of {allowed}")
+        new, done = execute(prim)
+        run.primitives.append(prim)
+        run.phases.append(int(new))
+        if prim in task_primitives:
+            run.end = "absorbing"
+            return run
+        if done:
+            run.end = "done"
+            return run
+        if int(new) != goal[prim]:
+            failed.add((phase, prim))
+        phase = int(new)
+    run.end = "max primitives"
+    return run

@@ -34,7 +34,9 @@ import pandas as pd
 
 from baselines.experiments.boxlift_fig4 import (
     EXECUTION_SEED,
+    KERNEL_LABELS,
     LABELS,
+    MODEL_KERNEL,
     SEQUENCES,
     execute,
     geometry,
@@ -56,12 +58,15 @@ def main() -> None:
     parser.add_argument("--out", default="results/boxlift_fig5")
     parser.add_argument("--library-dir", default="results/boxlift_fig4")
     parser.add_argument("--variant", default="stochastic", choices=VARIANTS)
+    parser.add_argument("--kernel", choices=("contact", "rbf"), default=MODEL_KERNEL,
+                        help="the model's initial clustering (boxlift_fig4.base_library); "
+                        "--library-dir must hold a library of that model")  # fmt: skip
     parser.add_argument("--trials", type=int, default=3)
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args()
     t0 = time.perf_counter()
     os.makedirs(args.out, exist_ok=True)
-    lib = library(args.variant, args.library_dir, 5, False, args.quiet)
+    lib = library(args.variant, args.library_dir, 5, False, args.quiet, args.kernel)
     along = lib.geometry["along"]
     objects = [o for o in OBJECTS if o != "box"]
     seeds = [EXECUTION_SEED + 500 + i for i in range(args.trials)]
@@ -77,10 +82,11 @@ def main() -> None:
     df = pd.DataFrame(rows)
     df = df[df.seed.isin(seeds) & df.object.isin(objects)]
     lines = [
-        "# BoxLift-v0: Fig. 5 (issue 11; the paper's Section IV-B)",
+        "# BoxLift-v0: Fig. 5 (issues 11, 22; the paper's Section IV-B)",
         "",
         f"The {LABELS[args.variant]} library (learned on the box), sequence 1->2->3->4, "
-        f"{args.trials} random poses per object; a lift = held 15 s.",
+        f"{args.trials} random poses per object; a lift = held 15 s; model: "
+        f"{KERNEL_LABELS[args.kernel]}.",
         "",
         "| object | lifts | first failed transition | paper |",
         "|---|---|---|---|",

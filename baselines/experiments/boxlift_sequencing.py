@@ -26,7 +26,9 @@ and phase (the last sampled phase); a task primitive's reward is that of the env
 y its left-right position, m) at its MAP end state in the prototype's phase; the DMPs earn 0.
 In ``BoxLift-v0`` (``task=`` the task), each trial starts in phase 1, runs the policy's most
 likely primitive among those applicable to the phase estimate (the model's filter over the
-last primitive's trajectory, as IV-C), and ends after a task primitive or 6 primitives.
+last primitive's trajectory, as IV-C; ``baselines.sequencing.run_sequence``): a transition
+primitive whose transition the estimate does not show is not offered again from that phase, a
+task primitive ends the trial (absorbing), and no trial runs more than 6 primitives.
 
 Writes ``results/boxlift_sequencing/``: ``trials.csv`` (extended by a later run, which resumes
 a run cut short), ``summary.md`` (beside the paper's),
@@ -46,10 +48,10 @@ import numpy as np
 import pandas as pd
 
 import lfd_gym  # noqa: F401 - registers the ids
-from baselines.experiments.boxlift_fig4 import LABELS, library
+from baselines.experiments.boxlift_fig4 import KERNEL_LABELS, LABELS, MODEL_KERNEL, library
 from baselines.library import POSITION_STEP, TRANSITIONS, VARIANTS, DMPLibrary, rollout_model
 from baselines.results import atomic_write_text, write_meta
-from baselines.sequencing import NPDP, Outcome
+from baselines.sequencing import NPDP, Outcome, run_sequence
 from lfd_gym.box_teacher import min_jerk
 from lfd_gym.envs.box_lift import OBJECT_MAX_YAW, OBJECTS, TABLE_HEIGHT, TASK_GAMMA, TASK_PRIMITIVES
 from lfd_gym.progress import progress
@@ -144,44 +146,48 @@ def outcomes(lib: DMPLibrary, protos: list[dict], task: str, n_samples: int) -> 
 
 
 def trial(lib: DMPLibrary, npdp: NPDP, task: str, seed: int, box_left: bool) -> dict[str, Any]:
-    """One trial in ``BoxLift-v0`` under the high-level policy."""
+    """One trial in ``BoxLift-v0`` under the high-level policy (``run_sequence``: the policy
+    acts on the filter's phase estimate; a transition that did not happen is not retried from
+    that phase; a task primitive ends the trial)."""
     env = gym.make(ENV_ID, task=task)
     rng = np.random.default_rng(seed)
     obs, info = env.reset(seed=seed, options=_start(box_left, rng))
     y0 = float(obs[1])
-    phase, chosen, success, done = 1, [], False, False
-    for _ in range(MAX_PRIMITIVES):
-        s, tg, cl = lib.state_of(obs)
-        allowed = [f"{a}->{b}" for a, b in TRANSITIONS if a == phase] + list(TASK_PRIMITIVES)
-        try:
-            prim = npdp.act(kernel_coords(s), phase, allowed)
-        except ValueError:
-            chosen.append("none (no prototype in this phase)")
-            break
-        chosen.append(prim)
+    label = {m: k for k, m in lib.names.items()}
+    cur = {"obs": obs, "info": info, "success": False}
+
+    def choose(phase: int, allowed: list[str]) -> str:
+        return npdp.act(kernel_coords(lib.state_of(cur["obs"])[0]), phase, allowed)
+
+    def execute(prim: str) -> tuple[int, bool]:
+        s, tg, cl = lib.state_of(cur["obs"])
         if prim in TASK_PRIMITIVES:
             acts = env.unwrapped.task_primitive(prim)
         else:
             a, b = (int(v) for v in prim.split("->"))
             acts = lib.plan((a, b), s, tg, cl)
-        traj = [obs]
+        traj, done = [cur["obs"]], False
         for act in acts:
-            obs, _, term, trunc, info = env.step(act.astype(np.float32))
-            traj.append(obs)
-            success = success or bool(info.get("is_success"))
+            cur["obs"], _, term, trunc, cur["info"] = env.step(act.astype(np.float32))
+            traj.append(cur["obs"])
+            cur["success"] = cur["success"] or bool(cur["info"].get("is_success"))
             done = term or trunc
             if done:
                 break
-        if done or prim in TASK_PRIMITIVES:
-            break
         states = lib.features.state(np.array(traj))
         post = lib.model.filter(states, np.array(acts[: len(traj) - 1]))[-1]
-        phase = {m: k for k, m in lib.names.items()}[int(np.argmax(post))]
-    first = next((p for p in chosen if p in ("1->2", "1->5")), None)
+        return label[int(np.argmax(post))], done
+
+    run = run_sequence(choose, execute, start_phase=1, transitions=list(TRANSITIONS),
+                       task_primitives=list(TASK_PRIMITIVES),
+                       max_primitives=MAX_PRIMITIVES)  # fmt: skip
+    obs, info = cur["obs"], cur["info"]
+    first = next((p for p in run.primitives if p in ("1->2", "1->5")), None)
     env.close()
     return {
         "task": task, "seed": seed, "box_side": "left" if box_left else "right",
-        "start_y": y0, "primitives": " ".join(chosen), "success": success,
+        "start_y": y0, "primitives": " ".join(run.primitives) or "none", "end": run.end,
+        "phase_estimates": " ".join(str(p) for p in run.phases), "success": cur["success"],
         "first_hand": {"1->2": "right", "1->5": "left", None: "none"}[first],
         "final_x": float(obs[0]), "final_y": float(obs[1]),
         "final_rise_m": float(obs[2] - REST_Z), "final_phase": int(info.get("phase", 1)),
@@ -201,6 +207,9 @@ def main() -> None:
     parser.add_argument("--out", default="results/boxlift_sequencing")
     parser.add_argument("--library-dir", default="results/boxlift_fig4")
     parser.add_argument("--variant", default="stochastic", choices=VARIANTS)
+    parser.add_argument("--kernel", choices=("contact", "rbf"), default=MODEL_KERNEL,
+                        help="the model's initial clustering (boxlift_fig4.base_library); "
+                        "--library-dir must hold a library of that model")  # fmt: skip
     parser.add_argument("--starts", type=int, default=20, help="prototype start states")
     parser.add_argument("--samples", type=int, default=10, help="model samples per outcome")
     parser.add_argument("--trials", type=int, default=20, help="per task (half left)")
@@ -225,7 +234,7 @@ def main() -> None:
                           **vars(args)})  # fmt: skip
         print(text)
         return
-    lib = library(args.variant, args.library_dir, 5, False, args.quiet)
+    lib = library(args.variant, args.library_dir, 5, False, args.quiet, args.kernel)
     protos = prototypes(lib, args.starts, PROTOTYPE_SEED)
     X = np.array([kernel_coords(p["state"]) for p in protos])
     rows, policies = [], {}
@@ -265,22 +274,30 @@ def main() -> None:
 
 def _summary(df: pd.DataFrame, args: argparse.Namespace, n_protos: int, policies: dict) -> str:
     lines = [
-        "# BoxLift-v0: sequencing by NPDP (issue 11; the paper's Section IV-C)",
+        "# BoxLift-v0: sequencing by NPDP (issues 11, 22; the paper's Section IV-C)",
         "",
         f"Library: {LABELS[args.variant]}; {n_protos} prototypes from {args.starts} start "
-        f"states (paper: 137 from 20); {args.samples} model samples per outcome.",
+        f"states (paper: 137 from 20); {args.samples} model samples per outcome; model: "
+        f"{KERNEL_LABELS[args.kernel]}. The policy acts on the filter's phase estimate; a "
+        "transition the estimate does not show is not retried from that phase; a task "
+        f"primitive ends the trial (absorbing); at most {MAX_PRIMITIVES} primitives.",
         "",
         "| task | box | trials | success | first hand (right/left/none) | primitives (most "
-        "common) | final box y (m, mean) | final rise (cm, mean) | paper |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "common) | primitives per trial (max) | trial ended by | final box y (m, mean) | "
+        "final rise (cm, mean) | paper |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for (task, side), g in df.groupby(["task", "box_side"], sort=False):
         hands = g.first_hand.value_counts()
+        n_prims = g.primitives.str.split().str.len()
+        ends = g["end"].value_counts() if "end" in g else pd.Series(dtype=int)
+        ended = ", ".join(f"{k} {v}" for k, v in ends.items())
         lines.append(
             f"| {task} | {side} | {len(g)} | {int(g.success.sum())}/{len(g)} | "
             f"{hands.get('right', 0)}/{hands.get('left', 0)}/{hands.get('none', 0)} | "
-            f"{g.primitives.value_counts().index[0]} | {g.final_y.mean():+.3f} | "
-            f"{100 * g.final_rise_m.mean():.1f} | {PAPER[(task, side)]} |"
+            f"{g.primitives.value_counts().index[0]} | {n_prims.max()} | {ended} | "
+            f"{g.final_y.mean():+.3f} | {100 * g.final_rise_m.mean():.1f} | "
+            f"{PAPER[(task, side)]} |"
         )
     lines += ["", "Prototype policies (primitive: prototypes): "
               + "; ".join(f"{t}: {p}" for t, p in policies.items())]  # fmt: skip

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from baselines.sequencing import NPDP, Outcome
+from baselines.sequencing import NPDP, Outcome, run_sequence
 
 
 def _chain(gamma: float) -> NPDP:
@@ -62,3 +62,54 @@ def test_task_primitives_match_the_env():
                                    env.unwrapped.task_primitive(name))  # fmt: skip
     s = np.arange(45.0)
     np.testing.assert_allclose(kernel_coords(s), [0, 1, 2, 7, 7, 7, 10, 10, 10])
+
+
+TRANSITIONS = [(1, 2), (1, 5), (2, 3), (5, 3), (3, 4)]
+TASKS = ["raise", "move-left"]
+
+
+def _prefer_transitions(phase: int, allowed: list[str]) -> str:
+    """A policy that always prefers a transition primitive (the one that loops in issue 22)."""
+    return next((m for m in allowed if m not in TASKS), allowed[-1])
+
+
+def test_a_transition_that_keeps_failing_ends_the_trial_in_bounded_primitives():
+    calls = []
+
+    def never(prim: str) -> tuple[int, bool]:  # no transition ever happens
+        calls.append(prim)
+        return (1, False)
+
+    run = run_sequence(_prefer_transitions, never, start_phase=1, transitions=TRANSITIONS,
+                       task_primitives=TASKS, max_primitives=50)  # fmt: skip
+    # each of phase 1's two transitions is tried once, then a task primitive absorbs
+    assert run.primitives == ["1->2", "1->5", "move-left"]
+    assert run.end == "absorbing" and len(calls) == 3
+    assert run.phases == [1, 1, 1]
+
+
+def test_successful_transitions_run_through_and_the_hard_bound_holds():
+    def works(prim: str) -> tuple[int, bool]:
+        return (int(prim.split("->")[1]) if "->" in prim else 4, False)
+
+    run = run_sequence(_prefer_transitions, works, start_phase=1, transitions=TRANSITIONS,
+                       task_primitives=TASKS, max_primitives=6)  # fmt: skip
+    assert run.primitives == ["1->2", "2->3", "3->4", "move-left"] and run.end == "absorbing"
+    short = run_sequence(_prefer_transitions, works, start_phase=1, transitions=TRANSITIONS,
+                         task_primitives=TASKS, max_primitives=2)  # fmt: skip
+    assert short.primitives == ["1->2", "2->3"] and short.end == "max primitives"
+
+
+def test_run_sequence_bad_input():
+    def ok(prim: str) -> tuple[int, bool]:
+        return (1, False)
+
+    with pytest.raises(ValueError, match="max_primitives"):
+        run_sequence(_prefer_transitions, ok, start_phase=1, transitions=TRANSITIONS,
+                     task_primitives=TASKS, max_primitives=0)  # fmt: skip
+    with pytest.raises(ValueError, match="task_primitives"):
+        run_sequence(_prefer_transitions, ok, start_phase=1, transitions=TRANSITIONS,
+                     task_primitives=[], max_primitives=3)  # fmt: skip
+    with pytest.raises(ValueError, match="choose returned"):
+        run_sequence(lambda p, a: "2->3", ok, start_phase=1, transitions=TRANSITIONS,
+                     task_primitives=TASKS, max_primitives=3)  # fmt: skip
