@@ -89,6 +89,7 @@ N_CANDIDATES = 5  # task-frame candidates along the face
 #: (``boxlift_fig4.approach_end_error_mm``; issue 22).
 N_BASIS = 30
 CANDIDATE_SPACING = 0.02  # m between candidates
+_SCORE_TIE = 1e-9  # candidate transition probabilities this close count as tied
 #: Exploration standard deviations of the goal per dim kind (m, rad, closure).
 GOAL_SIGMA = {"pos": 0.02, "yaw": 0.1, "closure": 0.15}
 #: Exploration of the weights: the path change a weight's standard deviation makes, per kind.
@@ -278,7 +279,10 @@ def task_frames(
         s[:, PALM_COLUMNS[3 * hand : 3 * hand + 3]] = cands[:, :3]
         s[:, 13:45] = contact_template[hand]
         p = model.transition_prob(s, np.full(len(s), names[a]))[:, names[b]]
-        frames.append(cands[int(np.argmax(p))])
+        # ties (to round-off: candidates that differ only in position score alike up to
+        # 1e-16, which made argmax pick a candidate 4 cm off the demonstrations' offset for
+        # 5->3, issue 22) go to the first, the demonstrations' mean offset
+        frames.append(cands[int(np.flatnonzero(p >= p.max() - _SCORE_TIE)[0])])
     return np.array(frames)
 
 

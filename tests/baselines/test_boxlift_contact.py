@@ -21,7 +21,7 @@ from baselines.experiments.boxlift_fig4 import (
     end_gap_mm,
     geometry,
 )
-from baselines.library import N_BASIS, TRANSITIONS
+from baselines.library import N_BASIS, TRANSITIONS, _box_pose, to_frame
 
 #: The nearest geom of the moving hand ends at most this far from the object (mm): 8 mm inside
 #: the env's contact test (10 mm); <= 0 is touching.
@@ -45,6 +45,20 @@ def test_imitated_approach_reproduces_the_demonstrated_end(lib):
     now = approach_end_error_mm(lib, N_BASIS)
     assert max(abs(v) for v in now.values()) < 1.0
     assert approach_end_error_mm(lib, 10)["1->2"] > 5.0  # the old fit: short of the end
+
+
+@pytest.mark.slow
+def test_approach_frames_take_the_demonstrated_offset_on_ties(lib):
+    """Candidates that score alike (to round-off) give the first, the demonstrations' mean
+    offset along the face, for every approach; 5->3 took a candidate 4 cm off (issue 22)."""
+    env = gym.make("lfd_gym/BoxLift-v0")
+    obs, _ = env.reset(seed=SEEDS[0])
+    state, targets, _ = lib.state_of(obs)
+    centre, yaw = _box_pose(state)
+    for t in ((1, 2), (1, 5), (2, 3), (5, 3)):
+        frame = lib.frames_for(t, state, targets)[0]
+        along = to_frame(frame, np.r_[centre, yaw])[0]
+        assert abs(along - lib.geometry["along"]) < 1e-9, t
 
 
 def _end_gaps(lib, transition, object_name: str) -> list[float]:
