@@ -361,12 +361,18 @@ def _diagnosis(kernel: str) -> str:
         "~85-sample approaches (stand-off, then the slow contact stage) ends short along the "
         f"approach axis by {fmt(f'{k} {v:.1f} mm' for k, v in before.items())}, and the "
         "demonstrated segment was cut at the first frame of the goal phase, still moving. So "
-        "with the goal on the face the hand stopped ~1-2 cm outside; REPS on the model had to "
+        "with the goal on the face the hand stopped 1-2 cm outside; REPS on the model had to "
         "move the goal into the box to reach the threshold, and the model's reward, flat in the "
         "approach depth (its rollouts of palm and fingertip distances drift by decimetres over "
         "a primitive), gave it no reason to go further. Now: segments end where the hands come "
-        f"to rest and N_BASIS = {N_BASIS} ({fmt(f'{k} {v:.1f} mm' for k, v in now.items())}); "
-        "the same learner settings for every sequence and object."
+        f"to rest and N_BASIS = {N_BASIS} ({fmt(f'{k} {v:.1f} mm' for k, v in now.items())}). "
+        "A second defect failed every 1-5-3-4 lift: the task frame's candidates along the face "
+        "tie (the features hold no positions), but for 5->3 they differed by 1e-16 and argmax "
+        "took one 4 cm off the demonstrations' offset, so the hands gripped 4 cm apart and the "
+        "lift twisted the box; ties now go to the demonstrations' offset. The same learner "
+        "settings for every sequence and object. Imitation alone now lifts far more often than "
+        "the paper's 38 %: the paper's imitated primitives made light single-fingertip "
+        "contact, ours (from the simulated teacher's consistent demonstrations) end touching."
     )
 
 
