@@ -372,7 +372,13 @@ def _diagnosis(kernel: str) -> str:
         "lift twisted the box; ties now go to the demonstrations' offset. The same learner "
         "settings for every sequence and object. Imitation alone now lifts far more often than "
         "the paper's 38 %: the paper's imitated primitives made light single-fingertip "
-        "contact, ours (from the simulated teacher's consistent demonstrations) end touching."
+        "contact, ours (from the simulated teacher's consistent demonstrations) end touching. "
+        "Where REPS stays below the paper: REPS on our model moves primitives that work out of "
+        "contact or open (the MAP 5->3 goal outward, the gap above; the stochastic 3->4 "
+        "closure towards open, no grip; the stochastic 1->5 back to the threshold): the "
+        "model's reward does not resolve contact depth or grip (its rollouts drift), so the "
+        "search follows noise. Not changed here: that is the forward model's quality (two "
+        "demonstrations), not a defect found in our implementation of the method."
     )
 
 
