@@ -104,6 +104,18 @@ def main() -> None:
     lo, hi = wilson(k, n)
     lines += ["", f"All objects: {k}/{n} lifts (95 % CI {100 * lo:.0f}-{100 * hi:.0f} %); the "
               "paper: 14 of 18 (the bottle and the metal box 1 of 3 each)."]  # fmt: skip
+    reached = {t: int(df[t].isin([True, "True"]).sum()) for t in ("1->2", "2->3", "3->4")}
+    lines += [
+        "",
+        "Per transition over all objects: "
+        + ", ".join(f"{t} {v}/{n}" for t, v in reached.items())
+        + (
+            ". Below the paper's 14 of 18: where a transition fails, see boxlift_fig4's note "
+            "(REPS on the model moved the stochastic library's 3->4 towards open fingers)."
+            if k / n < 14 / 18
+            else "."
+        ),
+    ]
     text = "\n".join(lines) + "\n"
     atomic_write_text(os.path.join(args.out, "summary.md"), text)
     matplotlib.use("Agg")

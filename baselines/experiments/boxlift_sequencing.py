@@ -299,6 +299,21 @@ def _summary(df: pd.DataFrame, args: argparse.Namespace, n_protos: int, policies
             f"{g.final_y.mean():+.3f} | {100 * g.final_rise_m.mean():.1f} | "
             f"{PAPER[(task, side)]} |"
         )
+    for task, g in df.groupby("task", sort=False):
+        k, n = int(g.success.sum()), len(g)
+        if k < 18:  # the issue's aim, the paper 20/20
+            lines.append(
+                f"\n{task}: {k}/{n}, below the paper's 20/20. Trials "
+                + (
+                    "that reach phase 3 need the library's 3->4 primitive, which "
+                    "REPS on the model moved towards open fingers (boxlift_fig4's "
+                    "note)"
+                    if task == "lift"
+                    else "ended by the episode's end or with no primitive left to the policy"
+                )
+                + "; every trial ends within "
+                f"{int(g.primitives.str.split().str.len().max())} primitives."
+            )
     lines += ["", "Prototype policies (primitive: prototypes): "
               + "; ".join(f"{t}: {p}" for t, p in policies.items())]  # fmt: skip
     return "\n".join(lines) + "\n"
