@@ -112,8 +112,8 @@ def base_library(seed: int = 0, object_name: str = "box", kernel: str = MODEL_KE
     ``kernel`` is the similarity of the model's initial clustering (``fit_box_model``):
     ``MODEL_KERNEL`` = ``"contact"``, the paper's contact distribution kernel (its criterion
     picks kappa = 5; ``results/boxlift_phases``), makes Fig. 4, Fig. 5 and the sequencing
-    results; ``"rbf"`` (this package's first reading) is the variant of
-    ``results/boxlift_fig4_rbf``.
+    results; ``"rbf"`` (this package's first reading) is the named variant ``--kernel rbf``
+    (its results are not rerun since issue 22).
     """
     d = demonstrations(1, hold_time=3.0)
     demos = d["right-first"] + d["left-first"]
