@@ -34,7 +34,9 @@ import pandas as pd
 
 from baselines.experiments.boxlift_fig4 import (
     EXECUTION_SEED,
+    KERNEL_LABELS,
     LABELS,
+    MODEL_KERNEL,
     SEQUENCES,
     execute,
     geometry,
@@ -56,12 +58,15 @@ def main() -> None:
     parser.add_argument("--out", default="results/boxlift_fig5")
     parser.add_argument("--library-dir", default="results/boxlift_fig4")
     parser.add_argument("--variant", default="stochastic", choices=VARIANTS)
+    parser.add_argument("--kernel", choices=("contact", "rbf"), default=MODEL_KERNEL,
+                        help="the model's initial clustering (boxlift_fig4.base_library); "
+                        "--library-dir must hold a library of that model")  # fmt: skip
     parser.add_argument("--trials", type=int, default=3)
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args()
     t0 = time.perf_counter()
     os.makedirs(args.out, exist_ok=True)
-    lib = library(args.variant, args.library_dir, 5, False, args.quiet)
+    lib = library(args.variant, args.library_dir, 5, False, args.quiet, args.kernel)
     along = lib.geometry["along"]
     objects = [o for o in OBJECTS if o != "box"]
     seeds = [EXECUTION_SEED + 500 + i for i in range(args.trials)]
@@ -77,10 +82,11 @@ def main() -> None:
     df = pd.DataFrame(rows)
     df = df[df.seed.isin(seeds) & df.object.isin(objects)]
     lines = [
-        "# BoxLift-v0: Fig. 5 (issue 11; the paper's Section IV-B)",
+        "# BoxLift-v0: Fig. 5 (issues 11, 22; the paper's Section IV-B)",
         "",
         f"The {LABELS[args.variant]} library (learned on the box), sequence 1->2->3->4, "
-        f"{args.trials} random poses per object; a lift = held 15 s.",
+        f"{args.trials} random poses per object; a lift = held 15 s; model: "
+        f"{KERNEL_LABELS[args.kernel]}.",
         "",
         "| object | lifts | first failed transition | paper |",
         "|---|---|---|---|",
@@ -98,6 +104,18 @@ def main() -> None:
     lo, hi = wilson(k, n)
     lines += ["", f"All objects: {k}/{n} lifts (95 % CI {100 * lo:.0f}-{100 * hi:.0f} %); the "
               "paper: 14 of 18 (the bottle and the metal box 1 of 3 each)."]  # fmt: skip
+    reached = {t: int(df[t].isin([True, "True"]).sum()) for t in ("1->2", "2->3", "3->4")}
+    lines += [
+        "",
+        "Per transition over all objects: "
+        + ", ".join(f"{t} {v}/{n}" for t, v in reached.items())
+        + (
+            ". Below the paper's 14 of 18: where a transition fails, see boxlift_fig4's note "
+            "(REPS on the model moved the stochastic library's 3->4 towards open fingers)."
+            if k / n < 14 / 18
+            else "."
+        ),
+    ]
     text = "\n".join(lines) + "\n"
     atomic_write_text(os.path.join(args.out, "summary.md"), text)
     matplotlib.use("Agg")
