@@ -250,6 +250,13 @@ def _run_episodic(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> 
     marks = checkpoints(cell.steps, cell.eval_points)
     curve = [(0, *evaluate(indexed, policy, seeds))]
     track, k, iterations = _Tracker(), 1, 0
+    evaluated = {0: curve[0][1:]}  # iterations -> evaluation: an unchanged mean is evaluated once
+
+    def point(mark: int) -> tuple:
+        if iterations not in evaluated:
+            evaluated[iterations] = tuple(evaluate(indexed, policy, seeds))
+        return (mark, *evaluated[iterations])
+
     counted = _Counting(env, track)
     ep_seeds = np.random.SeedSequence(cell.seed).generate_state(cell.steps)
     while track.steps < cell.steps:
@@ -265,10 +272,10 @@ def _run_episodic(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> 
                 mean[:] = search.mean_actions()
                 iterations += 1
             while k < len(marks) and track.steps >= marks[k]:
-                curve.append((marks[k], *evaluate(indexed, policy, seeds)))
+                curve.append(point(marks[k]))
                 k += 1
     while k < len(marks):  # pragma: no cover - the loop above reaches every mark
-        curve.append((marks[k], *evaluate(indexed, policy, seeds)))
+        curve.append(point(marks[k]))
         k += 1
     env.close()
     return curve, track, {"iterations": iterations}, OpenLoopPolicy(mean.copy())

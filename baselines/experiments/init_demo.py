@@ -1,0 +1,143 @@
+"""``init: demo`` against ``init: zero`` for PI² and REPS (issue 20, item 2): ``init.md``.
+
+Reads the cells of the ``init_demo`` grid (``lfd-bench run init_demo``, config
+``baselines/bench/configs/init_demo.yaml``) from the store and writes, in ``init/`` beside that
+grid's report (``results/init_demo/``), per task and learner: the success rate of the start
+(the evaluation at step 0: the imitated DMP, or θ = 0) and at the end of the budget, the final
+return, and rliable's
+probability of improvement of ``demo`` over ``zero`` on the final success rate (P(X > Y) +
+P(X = Y) / 2 over seed pairs, 95 % bootstrap CI, ``baselines.bench.report.poi_ci``) with the
+two-sided Mann-Whitney U p-value. For ``AppleReach-v0`` it quotes the success of
+``baselines.apple_stages``' simulation stage from ``results/apple/success/success.md``.
+
+    python -m baselines.experiments.init_demo        # after lfd-bench run init_demo
+
+Written by hand: a table over the store (pandas, rliable through the report's helpers).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["init_table"]
+
+
+def init_table(df: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
+    """One row per (task, learner): demo and zero at the start and the end, PoI demo > zero.
+
+    Parameters
+    ----------
+    df : DataFrame
+        ``Store.frame(experiment)`` rows (``status``, ``task``, ``learner``, ``config``,
+        ``curve``, ``metrics``).
+    """
+    from baselines.bench.report import _mwu, poi_ci
+
+    done = df[df.status == "done"]
+    rows = []
+    for (task, learner), g in done.groupby(["task", "learner"], sort=True):
+        by = {}
+        for init in ("demo", "zero"):
+            cells = [r for r in g.itertuples() if r.config["learner_kwargs"].get("init") == init]
+            by[init] = {
+                "start": np.array([r.curve[0][1] for r in cells], dtype=float),
+                "final": np.array([r.curve[-1][1] for r in cells], dtype=float),
+                "return": np.array([r.curve[-1][2] for r in cells], dtype=float),
+                "steps": sorted({r.curve[-1][0] for r in cells}),
+            }
+        d, z = by["demo"], by["zero"]
+        row = {"task": task, "learner": learner, "seeds": f"{len(d['final'])}/{len(z['final'])}"}
+        for init, v in by.items():
+            row[f"{init} start"] = float(v["start"].mean()) if len(v["start"]) else np.nan
+            row[f"{init} final"] = float(v["final"].mean()) if len(v["final"]) else np.nan
+            row[f"{init} return"] = float(v["return"].mean()) if len(v["return"]) else np.nan
+        row["budget"] = ", ".join(map(str, sorted(set(d["steps"]) | set(z["steps"]))))
+        if len(d["final"]) and len(z["final"]):
+            row["poi"], row["poi_low"], row["poi_high"] = poi_ci(d["final"], z["final"], reps)
+            row["p"] = _mwu(d["final"], z["final"])
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _apple_stage_line(
+    paths: tuple[str, ...] = (
+        "results/apple/success/success.md",
+        "results/apple/success_other_demos/success.md",
+    ),
+) -> str:
+    """The simulation stage's successes per demonstration, from the committed apple results."""
+    hits = []
+    for path in paths:
+        if os.path.exists(path):
+            with open(path) as f:
+                text = f.read()
+            hits += re.findall(r"^\| (\S+) \| after simulation \| (\d+/\d+) \|", text, re.M)
+    return ", ".join(f"{demo} {s}" for demo, s in hits) or "(no simulation rows found)"
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``python -m baselines.experiments.init_demo``: ``init.md`` and ``init.csv``."""
+    import argparse
+    import time
+
+    from baselines.bench.store import Store
+    from baselines.results import atomic_write_text, write_meta
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--store", default=".lfd-bench/store.sqlite")
+    parser.add_argument("--experiment", default="init_demo")
+    parser.add_argument("--out", default="results/init_demo/init")
+    args = parser.parse_args(argv)
+    t0 = time.perf_counter()
+    with Store(args.store) as store:
+        df = store.frame(args.experiment, "key, status, task, learner, seed, config, curve")
+    table = init_table(df)
+    os.makedirs(args.out, exist_ok=True)
+    table.to_csv(os.path.join(args.out, "init.csv"), index=False)
+    lines = [
+        "# PI² and REPS: started from the demonstration (init demo) or from zero",
+        "",
+        "Success rate on the evaluation seeds (deterministic mean policy, unshaped task), mean "
+        "over the seeds: at the start (step 0) and at the end of the budget; final return; "
+        "P(demo > zero) = rliable's probability of improvement on the final success rate "
+        "[95% bootstrap CI], p = two-sided Mann-Whitney U. Seed s starts from demonstration "
+        "s of `lfd_gym.demos.action_demos(id, 10, 0)` (the learner's condition). Config: "
+        "`baselines/bench/configs/init_demo.yaml`.",
+        "",
+        "| task | learner | seeds demo/zero | budget (steps) | start demo | start zero | "
+        "final demo | final zero | return demo | return zero | P(demo > zero) [95% CI] | p |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in table.to_dict("records"):
+        poi = "—" if np.isnan(r.get("poi", np.nan)) else (
+            f"{r['poi']:.2f} [{r['poi_low']:.2f}, {r['poi_high']:.2f}]"
+        )  # fmt: skip
+        p = "—" if np.isnan(r.get("p", np.nan)) else f"{r['p']:.3g}"
+        lines.append(
+            f"| {r['task'].removeprefix('lfd_gym/')} | {r['learner']} | {r['seeds']} | "
+            f"{r['budget']} | {r['demo start']:.2f} | {r['zero start']:.2f} | "
+            f"{r['demo final']:.2f} | {r['zero final']:.2f} | {r['demo return']:.1f} | "
+            f"{r['zero return']:.1f} | {poi} | {p} |"
+        )
+    lines += [
+        "",
+        "`baselines.apple_stages`' simulation stage (results/apple/success, the env's success "
+        f"test on 50 apples): {_apple_stage_line()}.",
+        "",
+    ]
+    atomic_write_text(os.path.join(args.out, "init.md"), "\n".join(lines))
+    write_meta(
+        args.out,
+        seeds=sorted({int(s) for s in df.seed}),
+        wall_time_s=time.perf_counter() - t0,
+        extra={"experiment": args.experiment, "store": "see lfd-bench run init_demo"},
+    )
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
