@@ -48,7 +48,10 @@ learners:
   # 1,500 CPU s. BoxLift-v0 is left out: its evaluation alone (10 episodes x 400 steps x 5
   # points) and one REPS iteration (20 x 400 steps) cost 54 CPU s a cell, so its 90 cells would
   # take ~4,900 CPU s, three times the learners' share. The keyframe ids are listed so that the
-  # report says why PI² and REPS are skipped there (Discrete actions).
+  # report says why PI² and REPS are skipped there (Discrete actions). Since issue 20 both start
+  # from the DMP imitated from an action-space demonstration (init: demo, the default; the cells'
+  # keys name it); the PI²/REPS rows of the committed results/leaderboard predate that (θ = 0,
+  # today's init: zero) until the leaderboard is rerun. configs/init_demo.yaml compares the two.
   - name: pi2                # K = 10 roll-outs of H steps an iteration: 4 iterations on the
     steps: {lfd_gym/SitUpJoint-v0: 2400, lfd_gym/WalkJoint-v0: 2400,   # sit-up, 2 on the apple
             lfd_gym/AppleReach-v0: 4000, lfd_gym/SitUp-v0: 40, lfd_gym/Walk-v0: 40}
