@@ -13,6 +13,8 @@ from baselines.bench.cli import main
 
 SHIPPED = (
     "foreign",
+    "init_demo",
+    "init_demo_boxlift",
     "leaderboard",
     "quick",
     "situp_table4_10",
