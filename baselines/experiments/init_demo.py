@@ -1,7 +1,8 @@
 """``init: demo`` against ``init: zero`` for PI² and REPS (issue 20, item 2): ``init.md``.
 
-Reads the cells of the ``init_demo`` grid (``lfd-bench run init_demo``, config
-``baselines/bench/configs/init_demo.yaml``) from the store and writes, in ``init/`` beside that
+Reads the cells of the ``init_demo`` and ``init_demo_boxlift`` grids (``lfd-bench run
+init_demo``, ``lfd-bench run init_demo_boxlift``; configs in ``baselines/bench/configs/``) from
+the store and writes, in ``init/`` beside that
 grid's report (``results/init_demo/``), per task and learner: the success rate of the start
 (the evaluation at step 0: the imitated DMP, or θ = 0) and at the end of the budget, the final
 return, and rliable's
@@ -89,12 +90,19 @@ def main(argv: list[str] | None = None) -> None:
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--store", default=".lfd-bench/store.sqlite")
-    parser.add_argument("--experiment", default="init_demo")
+    parser.add_argument(
+        "--experiments", nargs="+", default=["init_demo", "init_demo_boxlift"],
+        help="grids whose cells the table reads",
+    )  # fmt: skip
     parser.add_argument("--out", default="results/init_demo/init")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     with Store(args.store) as store:
-        df = store.frame(args.experiment, "key, status, task, learner, seed, config, curve")
+        frames = [
+            store.frame(e, "key, status, task, learner, seed, config, curve")
+            for e in args.experiments
+        ]
+    df = pd.concat([f for f in frames if len(f)], ignore_index=True)
     table = init_table(df)
     os.makedirs(args.out, exist_ok=True)
     table.to_csv(os.path.join(args.out, "init.csv"), index=False)
@@ -105,8 +113,9 @@ def main(argv: list[str] | None = None) -> None:
         "over the seeds: at the start (step 0) and at the end of the budget; final return; "
         "P(demo > zero) = rliable's probability of improvement on the final success rate "
         "[95% bootstrap CI], p = two-sided Mann-Whitney U. Seed s starts from demonstration "
-        "s of `lfd_gym.demos.action_demos(id, 10, 0)` (the learner's condition). Config: "
-        "`baselines/bench/configs/init_demo.yaml`.",
+        "s of `lfd_gym.demos.action_demos(id, 10, 0)` (the learner's condition). Configs: "
+        "`baselines/bench/configs/init_demo.yaml`, `init_demo_boxlift.yaml` (BoxLift-v0: the "
+        "starts only, one training episode and no update, 3 evaluation episodes).",
         "",
         "| task | learner | seeds demo/zero | budget (steps) | start demo | start zero | "
         "final demo | final zero | return demo | return zero | P(demo > zero) [95% CI] | p |",
@@ -134,7 +143,10 @@ def main(argv: list[str] | None = None) -> None:
         args.out,
         seeds=sorted({int(s) for s in df.seed}),
         wall_time_s=time.perf_counter() - t0,
-        extra={"experiment": args.experiment, "store": "see lfd-bench run init_demo"},
+        extra={
+            "experiments": args.experiments,
+            "grids": "lfd-bench run init_demo; lfd-bench run init_demo_boxlift",
+        },
     )
     print("\n".join(lines))
 
