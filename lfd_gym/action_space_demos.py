@@ -262,6 +262,7 @@ def action_demos(
         An unknown id, a non-positive ``n_episodes``, a non-integer ``seed`` or an unknown
         ``condition``, each named.
     """
-    return action_demos_with_references(env_id, n_episodes, seed, condition, env_kwargs=env_kwargs)[
-        0
-    ]
+    demos, _ = action_demos_with_references(
+        env_id, n_episodes, seed, condition, env_kwargs=env_kwargs
+    )
+    return demos

@@ -566,29 +566,6 @@ def _record_episode(env: gym.Env, policy: Policy, seed: int) -> Demo:
     )
 
 
-def action_demos(
-    env_id: str,
-    n_episodes: int,
-    seed: int = 0,
-    condition: str = "learner",
-    *,
-    env_kwargs: dict[str, Any] | None = None,
-) -> DemoSet:
-    """Demonstrations of ``env_id`` as (observation, action) pairs in its own action space.
-
-    The keyframe teacher's choices (``SitUp-v0``, ``Walk-v0``), the kinesthetic joint path as
-    normalised joint targets (``SitUpJoint-v0``, ``WalkJoint-v0``), the box teacher's impedance
-    targets (``BoxLift-v0``), the human wrist paths as Cartesian commands (``AppleReach-v0``);
-    observations as the learner's (unsupported) env returns them, or the supported env's with
-    ``condition="demonstrated"``. See :func:`lfd_gym.action_space_demos.action_demos`.
-    """
-    from lfd_gym import action_space_demos
-
-    return action_space_demos.action_demos(
-        env_id, n_episodes, seed, condition, env_kwargs=env_kwargs
-    )
-
-
 def check_action_demos(demos: object, action_space: gym.Space, name: str = "demos") -> DemoSet:
     """Return ``demos`` if it is a usable set of (observation, action) pairs for ``action_space``.
 
@@ -651,9 +628,15 @@ if __name__ == "__main__":
 
 
 def __getattr__(name: str) -> Any:
-    """Lazy re-export of the apple task's human demonstrations (``lfd_gym.human_demos``)."""
+    """Lazy re-exports: the apple task's human demonstrations (``lfd_gym.human_demos``) and
+    ``action_demos`` (``lfd_gym.action_space_demos.action_demos``: demonstrations of any id as
+    (observation, action) pairs in its own action space), which import this module."""
     if name in ("HumanDemo", "human_demonstrations"):
         from lfd_gym import human_demos
 
         return getattr(human_demos, name)
+    if name == "action_demos":
+        from lfd_gym import action_space_demos
+
+        return action_space_demos.action_demos
     raise AttributeError(f"module 'lfd_gym.demos' has no attribute {name!r}")
