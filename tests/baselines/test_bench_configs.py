@@ -14,6 +14,8 @@ from baselines.bench.cli import main
 SHIPPED = (
     "calibration",
     "foreign",
+    "init_demo",
+    "init_demo_boxlift",
     "leaderboard",
     "quick",
     "situp_table4_10",
