@@ -71,7 +71,24 @@ lfd_gym/SitUpJoint-v0:
   env_wrapper:
     - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.95}
     - lfd_gym.wrappers.PadSensorTrace
-lfd_gym/WalkJoint-v0: *continuous
+# Tuned once on the unshaped task (issue 21): the best of 10 Optuna trials, 10000 steps each,
+# training seed 0 (record: baselines/hyperparams/tuning/ppo-WalkJoint-v0.json): best trial
+# 9, AUC 0.142, final score 0.22; five trials lie within
+# 0.022 of it (one seed each: the study tells these apart no better than its noise).
+lfd_gym/WalkJoint-v0:
+  <<: *continuous
+  learning_rate: 0.00015079479089830122   # tuned
+  n_steps: 256                   # tuned
+  batch_size: 32                 # tuned
+  n_epochs: 10                   # tuned
+  gamma: 0.95                    # tuned
+  gae_lambda: 0.95               # tuned
+  ent_coef: 3.562014611055912e-05  # tuned
+  clip_range: 0.3                # tuned
+  policy_kwargs: "dict(log_std_init=-1.0, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"  # tuned log_std_init
+  env_wrapper:
+    - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.95}
+    - lfd_gym.wrappers.PadSensorTrace
 lfd_gym/BoxLift-v0: *continuous  # the continuous defaults above, not tuned for the box lift
 lfd_gym/AppleReach-v0:
   <<: *continuous
