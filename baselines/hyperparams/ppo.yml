@@ -50,7 +50,23 @@ discrete: &discrete
     - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.98}
     - lfd_gym.wrappers.PadSensorTrace
 
-lfd_gym/SitUp-v0: *discrete
+# Tuned once on the unshaped task (issue 21): the best of 10 Optuna trials, 400 steps each,
+# training seed 0 (record: baselines/hyperparams/tuning/ppo-SitUp-v0.json): trials [0, 4, 7, 9]
+# tie at AUC 0.528 (final score 1.0); the first is taken. Rollouts longer than the
+# budget (n_steps 512, 1024) never update and score below a random policy.
+lfd_gym/SitUp-v0:
+  <<: *discrete
+  learning_rate: 0.00037561961444998357   # tuned (constant, not the zoo's lin_0.001)
+  n_steps: 128                  # tuned
+  batch_size: 128               # tuned
+  n_epochs: 5                    # tuned
+  gamma: 0.99                    # tuned
+  gae_lambda: 0.95               # tuned
+  ent_coef: 0.0014557916623227794  # tuned
+  clip_range: 0.3                # tuned (constant, not the zoo's lin_0.2)
+  env_wrapper:
+    - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.99}
+    - lfd_gym.wrappers.PadSensorTrace
 lfd_gym/Walk-v0: *discrete
 # Tuned once on the unshaped task (issue 21): the best of 10 Optuna trials, 5000 steps each,
 # training seed 0, objective the AUC of the normalised score (record:
