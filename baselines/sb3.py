@@ -31,6 +31,7 @@ import numpy as np
 
 __all__ = [
     "ALGOS",
+    "DEMO_ALGOS",
     "EXPRESSION_KEYS",
     "DemoShaping",
     "action_space_reason",
@@ -47,7 +48,14 @@ ALGOS: dict[str, tuple[str, tuple[str, ...]]] = {
     "sac": ("SAC", ("Box",)),
     "td3": ("TD3", ("Box",)),
     "dqn": ("DQN", ("Discrete",)),
+    "sac-demo": ("SAC", ("Box",)),
 }
+#: Learners that are an SB3 algorithm with demonstrations in its replay buffer
+#: (:mod:`baselines.demo_replay`): name -> the algorithm whose yml entry they read, so that the
+#: row differs from that algorithm's in the demonstrations alone.
+DEMO_ALGOS: dict[str, str] = {"sac-demo": "sac"}
+#: Keyword arguments a demonstration learner takes beyond its algorithm's constructor's.
+_DEMO_KWARGS = ("demo_fraction",)
 HYPERPARAMS_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "hyperparams")
 #: Keys of an rl-zoo3 entry that are not the algorithm's constructor arguments.
 _ZOO_KEYS = (
@@ -75,6 +83,8 @@ def _algo_class(algo: str) -> type:
 def check_kwargs(algo: str, kwargs: dict[str, Any]) -> None:
     """Raise ``ValueError`` naming the keys of ``kwargs`` that ``algo``'s constructor lacks."""
     params = set(inspect.signature(_algo_class(algo).__init__).parameters) - {"self", "env"}
+    if algo in DEMO_ALGOS:
+        params |= set(_DEMO_KWARGS)
     bad = sorted(set(kwargs) - params - {"n_envs", "normalize"})
     if bad:
         raise ValueError(
@@ -106,7 +116,7 @@ def load_hyperparams(algo: str, env_id: str, path: str | None = None) -> dict[st
     KeyError
         If the file has no entry for ``env_id`` (the message lists the ids it has).
     """
-    path = path or os.path.join(HYPERPARAMS_DIR, f"{algo}.yml")
+    path = path or os.path.join(HYPERPARAMS_DIR, f"{DEMO_ALGOS.get(algo, algo)}.yml")
     table = _read_yml(path)
     if env_id not in table:
         raise KeyError(
@@ -236,7 +246,10 @@ def make_model(
     Parameters
     ----------
     algo : str
-        A key of :data:`ALGOS`.
+        A key of :data:`ALGOS`. A :data:`DEMO_ALGOS` learner (``sac-demo``) reads its
+        algorithm's yml entry and gets a :class:`baselines.demo_replay.DemoReplayBuffer`
+        (kwarg ``demo_fraction``, default 0.5: RLPD's symmetric sampling); fill it with
+        :func:`baselines.demo_replay.add_demonstrations` before ``learn``.
     env_id : str
         The task.
     seed : int
@@ -270,7 +283,7 @@ def make_model(
     given = dict(overrides or {})
     if not {**entry, **given}.get("monitor_kwargs"):
         given["monitor_kwargs"] = {"info_keywords": ("is_success",)}
-    yml = os.path.basename(hyperparams_path or f"{algo}.yml")
+    yml = os.path.basename(hyperparams_path or f"{DEMO_ALGOS.get(algo, algo)}.yml")
     hp = read_expressions(entry, f"{yml}[{env_id}]")
     hp.update(read_expressions(given, f"{algo}.kwargs"))
     for key in ("n_timesteps", "env_wrapper", "frame_stack", "callback", "vec_env_wrapper"):
@@ -302,5 +315,13 @@ def make_model(
         hp["action_noise"] = NormalActionNoise(np.zeros(n), noise_std * np.ones(n))
     elif noise_type is not None:
         raise ValueError(f"noise_type {noise_type!r} is not supported; use 'normal'")
+    if algo in DEMO_ALGOS:
+        from baselines.demo_replay import DemoReplayBuffer
+
+        hp["replay_buffer_kwargs"] = {
+            **(hp.get("replay_buffer_kwargs") or {}),
+            "demo_fraction": float(hp.pop("demo_fraction", 0.5)),
+        }
+        hp["replay_buffer_class"] = DemoReplayBuffer
     cls = _algo_class(algo)
     return cls(policy, venv, seed=seed, verbose=0, tensorboard_log=tensorboard_log, **hp)

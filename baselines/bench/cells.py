@@ -3,14 +3,17 @@
 Every learner is evaluated the same way: ``eval_episodes`` episodes of the *unshaped* task (the
 same env id and kwargs, so returns are comparable across shapings) on the fixed seeds
 ``eval_seed, eval_seed + 1, ...`` (disjoint from training seeds, which the config keeps below
-``eval_seed``), with the deterministic policy (greedy Q, SB3 ``deterministic=True``; the random
-learner stays random, seeded), at step 0 and at ``eval_points`` evenly spaced budgets (an SB3
-model unchanged since the last point, e.g. SAC before ``learning_starts``, keeps that point's
-result instead of replaying the same deterministic episodes). The row
-holds that learning curve, the final success rate and return, the training episodes and
-environment steps to the first successful training episode, the normalised area under the
-success curve (trapezoid over the budget, in [0, 1]), the wall time and the CPU time of the
-cell's process (which a loaded machine does not inflate).
+``eval_seed``), with the deterministic policy (greedy Q, SB3 ``deterministic=True``, behaviour
+cloning's prediction; the random learner stays random, seeded), at step 0 and at ``eval_points``
+evenly spaced budgets (an SB3 model unchanged since the last point, e.g. SAC before
+``learning_starts``, keeps that point's result instead of replaying the same deterministic
+episodes). The row holds that learning curve, the final success rate and return, the training
+episodes and environment steps to the first successful training episode, the normalised area
+under the success curve (trapezoid over the budget, in [0, 1]), the wall time and the CPU time
+of the cell's process (which a loaded machine does not inflate). Behaviour cloning's budget and
+curve are in gradient steps (it takes no environment step); ``bc`` and ``sac-demo`` read the
+task's action-space demonstrations (:func:`action_demos`), ``sac-demo`` with their rewards
+relabelled by the cell's shaping (:mod:`baselines.demo_replay`).
 
 Seeding is per cell: everything random derives from ``cell.seed`` (learner, training resets),
 so a cell gives the same result in any worker, with any number of workers, on either backend.
@@ -18,6 +21,8 @@ so a cell gives the same result in any worker, with any number of workers, on ei
 
 from __future__ import annotations
 
+import functools
+import itertools
 import time
 import traceback
 from collections.abc import Callable
@@ -32,6 +37,18 @@ from lfd_gym.wrappers import make_traced
 __all__ = ["applicability", "run_cell"]
 
 Policy = Callable[[Any, dict[str, Any]], Any]
+#: Learners that learn from the action-space demonstrations (:func:`action_demos`).
+_DEMO_LEARNERS = ("bc", "sac-demo")
+
+
+@functools.lru_cache(maxsize=8)
+def action_demos(task: str, n_demos: int, demo_seed: int) -> Any:
+    """The task's ``n_demos`` action-space demonstrations from ``demo_seed`` in the learner's
+    condition (``lfd_gym.demos.action_demos``), made once per process (the seeds of a grid
+    share them)."""
+    from lfd_gym.demos import action_demos as make
+
+    return make(task, n_demos, seed=demo_seed, condition="learner")
 
 
 def applicability(cell: Cell, space: gym.Space, has_state_index: bool) -> str | None:
@@ -43,6 +60,14 @@ def applicability(cell: Cell, space: gym.Space, has_state_index: bool) -> str | 
             return "tabular Q-learning needs info['state_index'] (env.unwrapped.n_states)"
         return None
     if cell.learner == "random":
+        return None
+    if cell.foreign and cell.learner in _DEMO_LEARNERS:
+        return f"{cell.learner} needs action-space demonstrations, which a Gymnasium id lacks"
+    if cell.learner == "bc":
+        if cell.shaping != "none":
+            return "behaviour cloning uses no reward: it runs with shaping none only"
+        if type(space).__name__ not in ("Box", "Discrete"):
+            return f"behaviour cloning needs a Box or Discrete action space, not {space}"
         return None
     if cell.learner in ("pi2", "reps"):
         from baselines.bench.episodic import space_reason
@@ -253,6 +278,31 @@ def _run_episodic(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> 
     return curve, track, {"iterations": iterations}, OpenLoopPolicy(mean.copy())
 
 
+def _run_bc(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> tuple:
+    """Behaviour cloning (:mod:`baselines.bc`): the curve's x is gradient steps; no
+    environment step is taken, so ``train_steps`` and ``train_episodes`` are 0."""
+    from baselines.bc import BehaviourCloning
+
+    demos = action_demos(cell.task, cell.n_demos, cell.demo_seed)
+    kw = dict(cell.learner_kwargs)
+    if "hidden" in kw:
+        kw["hidden"] = tuple(kw["hidden"])
+    bc = BehaviourCloning(
+        demos, eval_env.observation_space, eval_env.action_space, seed=cell.seed, **kw
+    )
+    marks = checkpoints(cell.steps, cell.eval_points)
+    curve = [(0, *evaluate(eval_env, bc, seeds))]
+    for before, mark in itertools.pairwise(marks):
+        bc.train(mark - before)
+        curve.append((mark, *evaluate(eval_env, bc, seeds)))
+    extra = {
+        "gradient_steps": bc.gradient_steps,
+        "demo_pairs": bc.n_pairs,
+        "train_loss": bc.training_loss(),
+    }
+    return curve, _Tracker(), extra, bc
+
+
 def _fingerprint(model: Any, vecnorm: Any) -> bytes:
     """A digest of everything an SB3 model's deterministic evaluation depends on: the policy's
     parameters and buffers and, with ``VecNormalize``, its observation statistics."""
@@ -276,7 +326,7 @@ def _run_sb3(
 ) -> tuple:
     from stable_baselines3.common.callbacks import BaseCallback
 
-    from baselines.sb3 import make_model
+    from baselines.sb3 import DEMO_ALGOS, make_model
 
     model = make_model(
         cell.learner,
@@ -288,6 +338,17 @@ def _run_sb3(
         overrides=cell.learner_kwargs,
         tensorboard_log=tensorboard,
     )
+    extra: dict[str, Any] = {}
+    if cell.learner in DEMO_ALGOS:
+        from baselines.demo_replay import add_demonstrations
+
+        demos = action_demos(cell.task, cell.n_demos, cell.demo_seed)
+        env = _shaped(cell, make_traced(cell.task, cell.sensors, **cell.task_kwargs), ref,
+                      model.gamma)  # fmt: skip
+        try:  # the rewards of the cell's own shaping (baselines.demo_replay)
+            extra["demo_transitions"] = add_demonstrations(model, demos, env)
+        finally:
+            env.close()
     vecnorm = model.get_vec_normalize_env()
 
     def policy(obs: Any, info: dict[str, Any]) -> Any:
@@ -331,7 +392,7 @@ def _run_sb3(
         curve.append((marks[callback.k], *evaluated()))
         callback.k += 1
     model.get_env().close()
-    return curve, track, {}, policy
+    return curve, track, extra, policy
 
 
 def _score_bounds(cell: Cell, ref: dict[str, Any] | None) -> dict[str, Any]:
@@ -391,6 +452,8 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
             curve, track, extra, policy = _run_random(cell, ref, eval_env, seeds)
         elif cell.learner in ("pi2", "reps"):
             curve, track, extra, policy = _run_episodic(cell, ref, eval_env, seeds)
+        elif cell.learner == "bc":
+            curve, track, extra, policy = _run_bc(cell, ref, eval_env, seeds)
         else:
             tb = payload.get("tensorboard")
             curve, track, extra, policy = _run_sb3(cell, ref, eval_env, seeds, tb)

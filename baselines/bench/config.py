@@ -64,6 +64,10 @@ LEARNERS: dict[str, str] = {
     "dqn": "Stable-Baselines3 DQN (Discrete only)",
     "pi2": "PI² (Theodorou et al. 2010, K = 10 as the apple paper) over open-loop DMPs (Box only)",
     "reps": "episodic REPS (the multi-phase paper, epsilon = 0.5) over open-loop DMPs (Box only)",
+    "bc": "behaviour cloning: an MLP fitted to the action-space demonstrations (steps: gradient "
+    "steps, no environment step; shaping none only)",
+    "sac-demo": "SAC with the demonstrations in its replay buffer, RLPD's symmetric sampling "
+    "(Ball et al. 2023), rewards relabelled by the cell's shaping (Box only)",
 }
 MODES = ("paper", "potential")
 #: Keyword arguments each non-SB3 learner takes (SB3 learners: the algorithm's constructor's).
@@ -72,6 +76,7 @@ _LEARNER_KWARGS = {
     "qlearning": {"n_consecutive", "alpha", "epsilon", "convergence"},
     "pi2": {"n_rollouts", "noise_std", "noise_decay", "h", "n_basis"},
     "reps": {"n_rollouts", "noise_std", "epsilon", "n_basis"},
+    "bc": {"hidden", "lr", "batch_size"},
 }
 #: Training seeds of a grid whose config omits ``seeds`` (issue 21: enough for the report's
 #: minimal detectable difference, ``baselines.bench.power``, to be useful).
@@ -90,7 +95,7 @@ MAX_DEMOS = 1000
 MAX_ENVS = 64
 MAX_CELLS = 100_000
 #: Learners of the grid that are Stable-Baselines3 algorithms (``baselines.sb3.ALGOS``).
-_SB3 = ("ppo", "a2c", "sac", "td3", "dqn")
+_SB3 = ("ppo", "a2c", "sac", "td3", "dqn", "sac-demo")
 
 
 class ConfigError(ValueError):
@@ -253,6 +258,10 @@ class ShapingSpec(_Strict):
 class LearnerSpec(_Strict):
     """One learner: a :data:`LEARNERS` name, its budget in environment steps, its kwargs.
 
+    ``bc``'s budget is gradient steps (it takes no environment step); ``bc`` and ``sac-demo``
+    learn from ``reference.n_demos`` action-space demonstrations from ``reference.demo_seed``
+    (``lfd_gym.demos.action_demos``, the id with its default kwargs, learner's condition).
+
     ``steps`` is one budget for every task, or a mapping ``{env id: budget}``: the learner then
     runs on those tasks only (a task's decisions can cost 0.001 s or 0.4 s of compute, so one
     budget rarely fits all). ``modes``, if given, restricts the shaping modes this learner is
@@ -319,6 +328,14 @@ class LearnerSpec(_Strict):
             from baselines.sb3 import check_kwargs, read_expressions
 
             check_kwargs(self.name, self.kwargs)
+            fraction = self.kwargs.get("demo_fraction", 0.5)
+            if isinstance(fraction, bool) or not (
+                isinstance(fraction, int | float) and 0 <= fraction <= 1
+            ):
+                raise ValueError(
+                    f"kwargs.demo_fraction must be a number in [0, 1] (the share of each "
+                    f"mini-batch drawn from the demonstrations), got {fraction!r}"
+                )
             read_expressions(self.kwargs, "kwargs")  # strings are data: the message names the key
             n_envs = self.kwargs.get("n_envs", 1)
             if type(n_envs) is not int or not 1 <= n_envs <= MAX_ENVS:

@@ -95,8 +95,27 @@ def _renamed(base: type) -> type:
     return type(f"_{base.__name__}Seed", (base,), {"__init__": __init__})
 
 
-def _condition(shaping: str, mode: str) -> str:
-    return "none" if shaping == "none" else f"{shaping} [{mode}]"
+#: How a demonstration learner uses the demonstrations (its rows' label) and the learner whose
+#: ``none`` row its probability of improvement is computed over: ``sac-demo`` over SAC without
+#: demonstrations (the same hyperparameters); ``bc``, which takes no environment step, over PPO
+#: without demonstrations (the learner that runs on every id) at PPO's budget.
+DEMO_USES: dict[str, tuple[str, str]] = {"bc": ("bc", "ppo"), "sac-demo": ("replay", "sac")}
+
+
+def _condition(shaping: str, mode: str, learner: str = "") -> str:
+    """A row's label: how it used the demonstrations (``none``, a shaping with its mode,
+    ``bc``, ``replay`` or ``replay + <shaping> [<mode>]``)."""
+    shaped = "none" if shaping == "none" else f"{shaping} [{mode}]"
+    if learner not in DEMO_USES:
+        return shaped
+    use = DEMO_USES[learner][0]
+    return use if shaped == "none" else f"{use} + {shaped}"
+
+
+def _conditions(df: pd.DataFrame) -> list[str]:
+    return [
+        _condition(s, m, lr) for s, m, lr in zip(df.shaping, df["mode"], df.learner, strict=True)
+    ]
 
 
 def _flatten(df: pd.DataFrame) -> pd.DataFrame:
@@ -104,7 +123,7 @@ def _flatten(df: pd.DataFrame) -> pd.DataFrame:
     metrics = pd.DataFrame(list(done.metrics), index=done.index)
     keep = ["task", "learner", "shaping", "mode", "seed", "wall_time_s", "curve"]
     out = pd.concat([done[keep], metrics], axis=1)
-    out["condition"] = [_condition(s, m) for s, m in zip(out.shaping, out["mode"], strict=True)]
+    out["condition"] = _conditions(out)
     if "score_random" not in out:
         out["score_random"] = out["score_teacher"] = np.nan
     foreign = out.score_random.notna().to_numpy()
@@ -238,11 +257,15 @@ def _summarise(runs: pd.DataFrame, reps: int, seed: int) -> tuple[pd.DataFrame, 
             "score_random": g.score_random.mean(),
             "score_teacher": g.score_teacher.mean(),
         }
-        base = scores.get((task, learner, "none"))
+        base_learner = DEMO_USES.get(learner, ("", learner))[1]
+        base = scores.get((task, base_learner, "none"))
         if condition != "none" and base is not None:
             b = base.score.to_numpy(dtype=float)
             row["poi"], row["poi_low"], row["poi_high"] = poi_ci(
-                s, b, reps, boots=(boots[task, learner, condition], boots[task, learner, "none"])
+                s,
+                b,
+                reps,
+                boots=(boots[task, learner, condition], boots[task, base_learner, "none"]),
             )
             row["p_mwu"] = _mwu(s, b)
             if learner == "qlearning":
@@ -288,7 +311,8 @@ def markdown(
     lines += [
         "Score = final success rate on the evaluation seeds (deterministic policy, unshaped "
         "task). IQM with its 95% stratified bootstrap CI (rliable). P(improve) = rliable's "
-        "probability of improvement of the shaping over `none` for the same learner [95% CI], "
+        "probability of improvement of the shaping over `none` for the same learner [95% CI] "
+        "(`replay`: sac-demo over sac's `none`; `bc`: over ppo's `none`), "
         "p = two-sided Mann-Whitney U. Steps to first success: median over the seeds that "
         "succeeded in training (k/n). AUC: normalised area under the success curve.",
         "",
@@ -306,8 +330,8 @@ def markdown(
                 "",
             ]
         lines.append(
-            "| learner | shaping | seeds | success | IQM [95% CI] | return | steps to first "
-            "success | AUC | wall s (CPU s) | P(improve) over none [95% CI] | p |"
+            "| learner | demonstrations used as | seeds | success | IQM [95% CI] | return | "
+            "steps to first success | AUC | wall s (CPU s) | P(improve) over none [95% CI] | p |"
         )
         lines.append("|---|---|---|---|---|---|---|---|---|---|---|")
         t = t.assign(_base=t.shaping != "none").sort_values(["learner", "_base", "shaping"])
@@ -527,7 +551,7 @@ def report(
     out = out or config.get("output") or os.path.join("results", experiment)
     os.makedirs(out, exist_ok=True)
     versions_note = version_notes(df, out)
-    df["condition"] = [_condition(s, m) for s, m in zip(df.shaping, df["mode"], strict=True)]
+    df["condition"] = _conditions(df)
     runs = _flatten(df)
     table, boots = _summarise(runs, reps, 0) if len(runs) else (pd.DataFrame(), {})
     power = power_table(runs) if len(runs) else pd.DataFrame()

@@ -59,7 +59,7 @@ _OWNED_DIRS = ("figures", "videos", "data")
 #: ``<column>_low`` / ``<column>_high``), "first" (steps to first success with k/n)
 _COLUMNS: tuple[tuple[str, str, str, str], ...] = (
     ("learner", "learner", "text", ""),
-    ("shaping", "shaping", "text", ""),
+    ("shaping", "demonstrations used as", "text", ""),
     ("seeds", "seeds", "number", "d"),
     ("success_rate", "success", "number", ".2f"),
     ("iqm", "IQM [95% CI]", "ci", ".2f"),
@@ -84,7 +84,8 @@ _TITLES = {
     "steps_to_first_success": "median training steps to the first successful episode over "
     "the k of n seeds that had one",
     "auc": "normalised area under the success-rate learning curve",
-    "poi": "rliable's probability of improvement of the shaping over none, same learner",
+    "poi": "rliable's probability of improvement of the shaping over none, same learner "
+    "(replay: over sac's none; bc: over ppo's none)",
     "p_mwu": "two-sided Mann-Whitney U p-value against none",
     "poi_episodes": "P(a run takes fewer training episodes than with none): the paper's "
     "learning speed",
@@ -251,7 +252,7 @@ def _rerun_best(config: dict, task: str, learner: str, condition: str, seed: int
         if c.task == task
         and c.learner == learner
         and c.seed == seed
-        and _condition(c.shaping, c.mode) == condition
+        and _condition(c.shaping, c.mode, c.learner) == condition
     ]
     if len(cells) != 1:
         raise ValueError(
