@@ -95,11 +95,15 @@ def _renamed(base: type) -> type:
     return type(f"_{base.__name__}Seed", (base,), {"__init__": __init__})
 
 
-#: How a demonstration learner uses the demonstrations (its rows' label) and the learner whose
-#: ``none`` row its probability of improvement is computed over: ``sac-demo`` over SAC without
-#: demonstrations (the same hyperparameters); ``bc``, which takes no environment step, over PPO
-#: without demonstrations (the learner that runs on every id) at PPO's budget.
-DEMO_USES: dict[str, tuple[str, str]] = {"bc": ("bc", "ppo"), "sac-demo": ("replay", "sac")}
+#: How a demonstration learner uses the demonstrations (its rows' label) and the learners whose
+#: ``none`` row its probability of improvement is computed over (the first the task has):
+#: ``sac-demo`` over SAC without demonstrations (the same yml entry and kwargs); ``bc``, which
+#: takes no environment step, over the deep RL learner without demonstrations at its budget (SAC
+#: on a Box id, PPO where SAC does not apply).
+DEMO_USES: dict[str, tuple[str, tuple[str, ...]]] = {
+    "bc": ("bc", ("sac", "ppo")),
+    "sac-demo": ("replay", ("sac",)),
+}
 
 
 def _condition(shaping: str, mode: str, learner: str = "") -> str:
@@ -257,7 +261,8 @@ def _summarise(runs: pd.DataFrame, reps: int, seed: int) -> tuple[pd.DataFrame, 
             "score_random": g.score_random.mean(),
             "score_teacher": g.score_teacher.mean(),
         }
-        base_learner = DEMO_USES.get(learner, ("", learner))[1]
+        candidates = DEMO_USES[learner][1] if learner in DEMO_USES else (learner,)
+        base_learner = next((c for c in candidates if (task, c, "none") in scores), learner)
         base = scores.get((task, base_learner, "none"))
         if condition != "none" and base is not None:
             b = base.score.to_numpy(dtype=float)
@@ -312,7 +317,8 @@ def markdown(
         "Score = final success rate on the evaluation seeds (deterministic policy, unshaped "
         "task). IQM with its 95% stratified bootstrap CI (rliable). P(improve) = rliable's "
         "probability of improvement of the shaping over `none` for the same learner [95% CI] "
-        "(`replay`: sac-demo over sac's `none`; `bc`: over ppo's `none`), "
+        "(`replay`: sac-demo over sac's `none`; `bc`: over sac's `none`, or ppo's where SAC "
+        "does not apply), "
         "p = two-sided Mann-Whitney U. Steps to first success: median over the seeds that "
         "succeeded in training (k/n). AUC: normalised area under the success curve.",
         "",

@@ -85,7 +85,7 @@ _TITLES = {
     "the k of n seeds that had one",
     "auc": "normalised area under the success-rate learning curve",
     "poi": "rliable's probability of improvement of the shaping over none, same learner "
-    "(replay: over sac's none; bc: over ppo's none)",
+    "(replay: over sac's none; bc: over sac's none, or ppo's where SAC does not apply)",
     "p_mwu": "two-sided Mann-Whitney U p-value against none",
     "poi_episodes": "P(a run takes fewer training episodes than with none): the paper's "
     "learning speed",

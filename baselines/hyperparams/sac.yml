@@ -10,6 +10,12 @@ continuous: &continuous
     - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.99}
     - lfd_gym.wrappers.PadSensorTrace
 
+# sac-demo (lfd-bench, baselines.demo_replay) reads these same entries and only replaces the
+# replay buffer: baselines.demo_replay.DemoReplayBuffer (replay_buffer_kwargs demo_fraction 0.5,
+# RLPD's symmetric sampling), filled before learn() with the id's action-space demonstrations
+# replayed through the cell's env for its rewards. rl-zoo3 could name that class here, but not fill
+# it (its replay_buffer_kwargs carry no DemoSet and no shaping to relabel with), so sac-demo has
+# no rl-zoo3 command; bc is not an RL algorithm and has no yml (baselines.bc, config kwargs).
 lfd_gym/SitUpJoint-v0: *continuous
 lfd_gym/WalkJoint-v0: *continuous
 lfd_gym/BoxLift-v0: *continuous  # the continuous defaults above, not tuned for the box lift
