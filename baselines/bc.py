@@ -27,48 +27,6 @@ import numpy as np
 __all__ = ["BehaviourCloning", "demo_pairs"]
 
 
-def _check_episode(i: int, demo: Any, action_space: gym.Space, obs_shape: tuple) -> None:
-    """``ValueError`` naming ``demos[i]``'s field if it does not fit the spaces."""
-    actions = np.asarray(demo.actions)
-    observations = np.asarray(demo.observations)
-    n = len(actions)
-    if n == 0:
-        raise ValueError(f"demos[{i}] has no steps (an empty episode)")
-    if isinstance(action_space, gym.spaces.Box):
-        if actions.shape[1:] != action_space.shape:
-            raise ValueError(
-                f"demos[{i}].actions has shape {actions.shape}; the action space {action_space} "
-                f"needs (n_steps, {', '.join(map(str, action_space.shape))})"
-            )
-    elif isinstance(action_space, gym.spaces.Discrete):
-        if actions.ndim != 1 or not np.all(np.isfinite(actions.astype(float))):
-            raise ValueError(
-                f"demos[{i}].actions has shape {actions.shape}; the action space {action_space} "
-                "needs (n_steps,) integers"
-            )
-        a = actions.astype(float)
-        if np.any(a != np.round(a)) or a.min() < 0 or a.max() >= action_space.n:
-            raise ValueError(
-                f"demos[{i}].actions must be integers in [0, {action_space.n}) for "
-                f"{action_space}, got values {np.unique(a)[:5]}"
-            )
-    else:
-        raise ValueError(f"action space {action_space} is neither Box nor Discrete")
-    bad = ~np.isfinite(actions.astype(float)).reshape(n, -1).all(axis=1)
-    if bad.any():
-        raise ValueError(f"demos[{i}].actions is not finite (NaN or inf) at step {np.argmax(bad)}")
-    if observations.shape != (n + 1, *obs_shape):
-        raise ValueError(
-            f"demos[{i}].observations has shape {observations.shape}; with {n} actions and the "
-            f"observation shape {obs_shape} it needs {(n + 1, *obs_shape)}"
-        )
-    bad = ~np.isfinite(observations).reshape(n + 1, -1).all(axis=1)
-    if bad.any():
-        raise ValueError(
-            f"demos[{i}].observations is not finite (NaN or inf) at step {np.argmax(bad)}"
-        )
-
-
 def demo_pairs(
     demos: Sequence[Any], observation_space: gym.Space, action_space: gym.Space
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -76,8 +34,9 @@ def demo_pairs(
 
     Parameters
     ----------
-    demos : DemoSet or sequence of Demo
-        Episodes with ``observations`` (n_steps + 1, obs_dim) and ``actions`` (n_steps, ...).
+    demos : DemoSet
+        Episodes with ``observations`` (n_steps + 1, obs_dim) and ``actions`` (n_steps, ...)
+        (``lfd_gym.demos.action_demos``).
     observation_space, action_space : gymnasium.Space
         The task's spaces (``Box`` observations; ``Box`` or ``Discrete`` actions).
 
@@ -90,15 +49,21 @@ def demo_pairs(
     Raises
     ------
     ValueError
-        Naming the set if it is empty, or ``demos[i].actions`` / ``demos[i].observations`` if
-        their shape does not fit the spaces, or they hold NaN or inf (with the step).
+        Naming ``demos`` if it is empty, or ``demos[i].actions`` / ``demos[i].observations`` if
+        their shape does not fit the spaces, they hold NaN or inf, or an action is outside the
+        space (``lfd_gym.demos.check_action_demos``, and the observations' shape here).
     """
-    if len(demos) == 0:
-        env_id = getattr(demos, "env_id", "")
-        raise ValueError(f"demos: the demonstration set {env_id} is empty (no episodes)".strip())
+    from lfd_gym.demos import check_action_demos
+
+    check_action_demos(demos, action_space, "demos")  # empty set, action shape, NaN, range
     obs_shape = tuple(observation_space.shape or ())
     for i, demo in enumerate(demos):
-        _check_episode(i, demo, action_space, obs_shape)
+        shape = np.shape(demo.observations)
+        if shape != (demo.n_steps + 1, *obs_shape):
+            raise ValueError(
+                f"demos[{i}].observations has shape {shape}; with {demo.n_steps} actions and "
+                f"the observation shape {obs_shape} it needs {(demo.n_steps + 1, *obs_shape)}"
+            )
     obs = np.concatenate([np.asarray(d.observations, dtype=np.float64)[:-1] for d in demos])
     actions = np.concatenate([np.asarray(d.actions) for d in demos])
     if isinstance(action_space, gym.spaces.Discrete):
@@ -111,7 +76,7 @@ class BehaviourCloning:
 
     Parameters
     ----------
-    demos : DemoSet or sequence of Demo
+    demos : DemoSet
         The demonstrations (checked by :func:`demo_pairs`).
     observation_space, action_space : gymnasium.Space
         The task's spaces.

@@ -41,7 +41,7 @@ def demo_transitions(demos: Sequence[Any], env: gym.Env) -> dict[str, np.ndarray
 
     Parameters
     ----------
-    demos : DemoSet or sequence of Demo
+    demos : DemoSet
         Checked by :func:`baselines.bc.demo_pairs` against ``env``'s spaces; each episode is
         replayed from ``env.reset(seed=demo.seed)``, until its actions end or the env ends it.
     env : gymnasium.Env

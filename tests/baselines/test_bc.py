@@ -90,12 +90,12 @@ def test_bc_is_seeded() -> None:
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        ("empty", "demos: the demonstration set synthetic is empty"),
+        ("empty", "demos is empty"),
         ("shape", r"demos\[1\].actions has shape \(40, 2\)"),
-        ("nan_action", r"demos\[0\].actions is not finite \(NaN or inf\) at step 7"),
-        ("nan_obs", r"demos\[2\].observations is not finite \(NaN or inf\) at step 3"),
+        ("nan_action", r"demos\[0\].actions holds NaN"),
+        ("nan_obs", r"demos\[2\].observations holds NaN"),
         ("obs_shape", r"demos\[0\].observations has shape \(40, 5\)"),
-        ("out_of_range", r"demos\[0\].actions must be integers in \[0, 3\)"),
+        ("out_of_range", r"demos\[0\].actions\[0\] = 3 is not in the action space"),
     ],
 )
 def test_bad_demonstrations_are_named(change: str, message: str) -> None:
@@ -181,7 +181,7 @@ def test_sac_demo_needs_its_buffer() -> None:
 
     model = make_model("sac", SITUP_JOINT, seed=0)
     with pytest.raises(ValueError, match="not a DemoReplayBuffer"):
-        add_demonstrations(model, _synthetic(), gym.make(SITUP_JOINT))
+        add_demonstrations(model, collect(SITUP_JOINT, 1, 0), gym.make(SITUP_JOINT))
 
 
 def test_bench_config_validates_demo_learners() -> None:
