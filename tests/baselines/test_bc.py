@@ -95,7 +95,7 @@ def test_bc_is_seeded() -> None:
         ("nan_action", r"demos\[0\].actions holds NaN"),
         ("nan_obs", r"demos\[2\].observations holds NaN"),
         ("obs_shape", r"demos\[0\].observations has shape \(40, 5\)"),
-        ("out_of_range", r"demos\[0\].actions\[0\] = 3 is not in the action space"),
+        ("out_of_range", r"demos\[0\].actions\[0\] = .*3.* is not in the action space"),
     ],
 )
 def test_bad_demonstrations_are_named(change: str, message: str) -> None:

@@ -21,14 +21,14 @@
 experiment: demo_learners
 description: bc and sac-demo (replay) beside sac and ppo without demonstrations, every id, 10 seeds
 output: results/demo_learners
-tasks:
+tasks:                       # in the order the cells run (the costly keyframe walk last)
   - id: lfd_gym/SitUp-v0
   - id: lfd_gym/SitUpJoint-v0
-  - id: lfd_gym/Walk-v0
-  - id: lfd_gym/WalkJoint-v0
-  - id: lfd_gym/AppleReach-v0
   - id: lfd_gym/BoxLift-v0
     reference: {n_demos: 5, demo_seed: 0}
+  - id: lfd_gym/AppleReach-v0
+  - id: lfd_gym/WalkJoint-v0
+  - id: lfd_gym/Walk-v0
 shapings:
   - name: none
 learners:
