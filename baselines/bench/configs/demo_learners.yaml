@@ -1,15 +1,16 @@
 # Learning from the demonstrations, not only shaping with them (issue 20, items 3, 4, 6): behaviour
 # cloning (bc) and SAC with the demonstrations in its replay buffer (sac-demo, RLPD's symmetric
 # sampling), beside the learners without demonstrations (shaping none), 10 seeds.
-#   lfd-bench run demo_learners --workers 2      # writes results/demo_learners/
+#   lfd-bench run demo_learners --workers 3      # writes results/demo_learners/
 # Demonstrations: lfd_gym.demos.action_demos(id, n_demos, seed=0, condition="learner"), the id's
 # own demonstrator in its action space (10 episodes; 5 on BoxLift-v0, whose sac-demo cells replay
 # each one, 400 steps, through the cell's env). P(improve): `replay` over sac's `none` (same yml
 # entry, same kwargs: the rows differ in the replay buffer only); `bc` over sac's `none` on the Box
 # ids and ppo's on SitUp-v0 (baselines.bench.report.DEMO_USES). Sized for a 2-core machine
-# shared by four sessions (cells ran at about a sixth of a core each), so every budget is short:
-# - sac, sac-demo: 400 environment steps, learning_starts 100 (sac.yml: 1000, more than the
-#   budget): 300 SAC updates.
+# shared by four sessions (cells ran at a sixth to a tenth of a core each), so every budget is short:
+# - sac, sac-demo: 300 environment steps, learning_starts 100 (sac.yml: 1000, more than the
+#   budget): 200 SAC updates, on batches of 64 (sac.yml: SB3's 256); half of sac-demo's are
+#   demonstration transitions.
 # - bc: 300 gradient steps (batch 256, MLP 256-256), no environment step.
 # - ppo on SitUp-v0 only (the Discrete id where SAC does not apply), 200 steps (100 episodes).
 #   Walk-v0 (0.7 s a keyframe decision) runs bc only: its row has no P(improve) here
@@ -35,13 +36,13 @@ learners:
   - name: ppo
     steps: {lfd_gym/SitUp-v0: 200}
   - name: sac
-    steps: {lfd_gym/SitUpJoint-v0: 400, lfd_gym/WalkJoint-v0: 400,
-            lfd_gym/AppleReach-v0: 400, lfd_gym/BoxLift-v0: 400}
-    kwargs: {learning_starts: 100}
+    steps: {lfd_gym/SitUpJoint-v0: 300, lfd_gym/WalkJoint-v0: 300,
+            lfd_gym/AppleReach-v0: 300, lfd_gym/BoxLift-v0: 300}
+    kwargs: {learning_starts: 100, batch_size: 64}
   - name: sac-demo
-    steps: {lfd_gym/SitUpJoint-v0: 400, lfd_gym/WalkJoint-v0: 400,
-            lfd_gym/AppleReach-v0: 400, lfd_gym/BoxLift-v0: 400}
-    kwargs: {learning_starts: 100}
+    steps: {lfd_gym/SitUpJoint-v0: 300, lfd_gym/WalkJoint-v0: 300,
+            lfd_gym/AppleReach-v0: 300, lfd_gym/BoxLift-v0: 300}
+    kwargs: {learning_starts: 100, batch_size: 64}
   - name: bc                 # gradient steps; the keyframe ids too (Discrete: cross-entropy)
     steps: 300
 seeds: 10
