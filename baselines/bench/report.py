@@ -308,9 +308,11 @@ def markdown(
     title: str,
     policies: dict[str, Any] | None = None,
     power: pd.DataFrame | None = None,
+    missing: pd.DataFrame | None = None,
 ) -> str:
     """The Markdown leaderboard (``policies``: task -> its demonstrating policy's spec;
-    ``power``: :func:`baselines.bench.power.power_table`, one line per row under its task)."""
+    ``power``: :func:`baselines.bench.power.power_table`, one line per row under its task;
+    ``missing``: :func:`not_run`, listed at the end)."""
     policies = policies or {}
     lines = [f"# {title}", ""]
     lines += [
@@ -388,7 +390,33 @@ def markdown(
             err = str(r.traceback).strip().splitlines()[-1] if r.traceback else ""
             lines.append(f"| {r.task} | {r.learner} | {r.condition} | {r.seed} | {err} |")
         lines.append("")
+    if missing is not None and len(missing):
+        lines += ["## Cells not run yet", "",
+                  "Cells of the experiment's config that the store does not hold (the run was "
+                  "stopped before them; the same command resumes it).", "",
+                  "| task | learner | demonstrations used as | cells |",
+                  "|---|---|---|---|"]  # fmt: skip
+        for (task, learner, condition), g in missing.groupby(
+            ["task", "learner", "condition"], sort=False
+        ):
+            lines.append(f"| {task} | {learner} | {condition} | {len(g)} |")
+        lines.append("")
     return "\n".join(lines)
+
+
+def not_run(config: dict[str, Any], keys: set[str]) -> pd.DataFrame:
+    """The cells of ``config`` (the stored experiment config) whose key is not in ``keys``; none
+    if the config is absent or no longer validates (e.g. an env id since renamed)."""
+    from baselines.bench.config import ConfigError, expand, load_config
+
+    try:
+        cells = [c for c in expand(load_config(config)) if c.key not in keys] if config else []
+    except ConfigError:
+        cells = []
+    return pd.DataFrame(
+        [(c.task, c.learner, _condition(c.shaping, c.mode, c.learner)) for c in cells],
+        columns=["task", "learner", "condition"],
+    )
 
 
 def _profiles(
@@ -570,7 +598,7 @@ def report(
         if isinstance(getattr(r, "reference_policy", None), dict)
     }
     text = (
-        markdown(table, skipped, failed, title, policies, power)
+        markdown(table, skipped, failed, title, policies, power, not_run(config, set(df.key)))
         if len(table)
         else f"# {title}\n\nno results\n"
     )

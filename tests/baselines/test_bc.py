@@ -259,3 +259,21 @@ def test_report_labels_rows_by_demonstration_use() -> None:
     assert table.loc["bc", "poi"] == 0.5  # over sac's none, the first of (sac, ppo) present
     table = summarise(pd.DataFrame([r for r in rows if r["learner"] != "sac"]), reps=50)
     assert table.set_index("learner").loc["bc", "poi"] == 0.0  # over ppo's none
+
+
+def test_report_lists_the_cells_not_run_yet() -> None:
+    from baselines.bench.config import expand, load_config
+    from baselines.bench.report import not_run
+
+    raw = {
+        "experiment": "t", "tasks": [{"id": SITUP_JOINT}], "shapings": [{"name": "none"}],
+        "learners": [{"name": "sac-demo", "steps": 10}, {"name": "bc", "steps": 10}],
+        "seeds": [0, 1],
+    }  # fmt: skip
+    config = load_config(raw)
+    keys = {c.key for c in expand(config)}
+    assert not_run(config.model_dump(), keys).empty
+    missing = not_run(config.model_dump(), set(list(keys)[:1]))
+    assert len(missing) == 3
+    assert set(missing.condition) <= {"replay", "bc"}
+    assert not_run({}, set()).empty
