@@ -18,10 +18,9 @@
 # - evaluation: 3 episodes at step 0 and at the end (points: 1); on BoxLift-v0 an episode is
 #   up to 400 steps, and evaluation was most of a cell's cost.
 # Cost, measured (CPU s a cell, per row in results/demo_learners/leaderboard.md): bc 3-7, on
-# BoxLift-v0 27 (evaluation); sac 10 (SitUpJoint) to 29 (BoxLift); sac-demo 12 to 49 (the
-# replay of the demonstrations and, once a worker, making them); ppo on SitUp-v0 21. The 106
-# cells committed took 1,629 CPU s; the 44 not yet run (listed at the end of the leaderboard;
-# AppleReach-v0 and WalkJoint-v0 sac and sac-demo) about 700 more: the same command resumes.
+# BoxLift-v0 33 (evaluation); sac 7 (WalkJoint) to 29 (BoxLift); sac-demo 10 to 49 (the replay
+# of the demonstrations and, once a worker, making them); ppo on SitUp-v0 21. All 150 cells:
+# 2,207 CPU s (the store, resumed twice on the same config).
 experiment: demo_learners
 description: bc and sac-demo (replay) beside sac and ppo without demonstrations, every id, 10 seeds
 output: results/demo_learners
