@@ -100,8 +100,31 @@ def _renamed(base: type) -> type:
     return type(f"_{base.__name__}Seed", (base,), {"__init__": __init__})
 
 
-def _condition(shaping: str, mode: str) -> str:
-    return "none" if shaping == "none" else f"{shaping} [{mode}]"
+#: How a demonstration learner uses the demonstrations (its rows' label) and the learners whose
+#: ``none`` row its probability of improvement is computed over (the first the task has):
+#: ``sac-demo`` over SAC without demonstrations (the same yml entry and kwargs); ``bc``, which
+#: takes no environment step, over the deep RL learner without demonstrations at its budget (SAC
+#: on a Box id, PPO where SAC does not apply).
+DEMO_USES: dict[str, tuple[str, tuple[str, ...]]] = {
+    "bc": ("bc", ("sac", "ppo")),
+    "sac-demo": ("replay", ("sac",)),
+}
+
+
+def _condition(shaping: str, mode: str, learner: str = "") -> str:
+    """A row's label: how it used the demonstrations (``none``, a shaping with its mode,
+    ``bc``, ``replay`` or ``replay + <shaping> [<mode>]``)."""
+    shaped = "none" if shaping == "none" else f"{shaping} [{mode}]"
+    if learner not in DEMO_USES:
+        return shaped
+    use = DEMO_USES[learner][0]
+    return use if shaped == "none" else f"{use} + {shaped}"
+
+
+def _conditions(df: pd.DataFrame) -> list[str]:
+    return [
+        _condition(s, m, lr) for s, m, lr in zip(df.shaping, df["mode"], df.learner, strict=True)
+    ]
 
 
 def learner_label(learner: str, config: Any) -> str:
@@ -119,7 +142,7 @@ def _flatten(df: pd.DataFrame) -> pd.DataFrame:
     metrics = pd.DataFrame(list(done.metrics), index=done.index)
     keep = ["task", "learner", "shaping", "mode", "seed", "wall_time_s", "curve"]
     out = pd.concat([done[keep], metrics], axis=1)
-    out["condition"] = [_condition(s, m) for s, m in zip(out.shaping, out["mode"], strict=True)]
+    out["condition"] = _conditions(out)
     for col in ("score_random", "score_teacher", "score_of", "progress"):
         if col not in out:
             out[col] = np.nan
@@ -272,11 +295,16 @@ def _summarise(runs: pd.DataFrame, reps: int, seed: int) -> tuple[pd.DataFrame, 
             "score_of": _score_of(g),
             "progress": g["progress"].astype(float).mean() if "progress" in g else np.nan,
         }
-        base = scores.get((task, learner, "none"))
+        candidates = DEMO_USES[learner][1] if learner in DEMO_USES else (learner,)
+        base_learner = next((c for c in candidates if (task, c, "none") in scores), learner)
+        base = scores.get((task, base_learner, "none"))
         if condition != "none" and base is not None:
             b = base.score.to_numpy(dtype=float)
             row["poi"], row["poi_low"], row["poi_high"] = poi_ci(
-                s, b, reps, boots=(boots[task, learner, condition], boots[task, learner, "none"])
+                s,
+                b,
+                reps,
+                boots=(boots[task, learner, condition], boots[task, base_learner, "none"]),
             )
             row["p_mwu"] = _mwu(s, b)
             if learner == "qlearning":
@@ -314,18 +342,22 @@ def markdown(
     title: str,
     policies: dict[str, Any] | None = None,
     power: pd.DataFrame | None = None,
+    missing: pd.DataFrame | None = None,
 ) -> str:
     """The Markdown leaderboard (``policies``: task -> its demonstrating policy's spec;
-    ``power``: :func:`baselines.bench.power.power_table`, one line per row under its task)."""
+    ``power``: :func:`baselines.bench.power.power_table`, one line per row under its task;
+    ``missing``: :func:`not_run`, listed at the end)."""
     policies = policies or {}
     lines = [f"# {title}", ""]
     lines += [
         "Score = final success rate on the evaluation seeds (deterministic policy, unshaped "
         "task), or the graded score where a task's section says so. IQM with its 95% "
         "stratified bootstrap CI (rliable). P(improve) = rliable's "
-        "probability of improvement of the shaping over `none` for the same learner [95% CI], "
+        "probability of improvement of the shaping over `none` for the same learner [95% CI] "
+        "(`replay`: sac-demo over sac's `none`; `bc`: over sac's `none`, or ppo's where SAC "
+        "does not apply), "
         "p = two-sided Mann-Whitney U. Steps to first success: median over the seeds that "
-        "succeeded in training (k/n). AUC: normalised area under the success curve.",
+        "succeeded in training (k/n). AUC: normalised area under the score's curve.",
         "",
     ]
     for task, t in table.groupby("task", sort=False):
@@ -352,8 +384,8 @@ def markdown(
                 "",
             ]
         lines.append(
-            "| learner | shaping | seeds | success | IQM [95% CI] | return | steps to first "
-            "success | AUC | wall s (CPU s) | P(improve) over none [95% CI] | p |"
+            "| learner | demonstrations used as | seeds | success | IQM [95% CI] | return | "
+            "steps to first success | AUC | wall s (CPU s) | P(improve) over none [95% CI] | p |"
         )
         lines.append("|---|---|---|---|---|---|---|---|---|---|---|")
         t = t.assign(_base=t.shaping != "none").sort_values(["learner", "_base", "shaping"])
@@ -404,7 +436,33 @@ def markdown(
             err = str(r.traceback).strip().splitlines()[-1] if r.traceback else ""
             lines.append(f"| {r.task} | {r.learner} | {r.condition} | {r.seed} | {err} |")
         lines.append("")
+    if missing is not None and len(missing):
+        lines += ["## Cells not run yet", "",
+                  "Cells of the experiment's config that the store does not hold (the run was "
+                  "stopped before them; the same command resumes it).", "",
+                  "| task | learner | demonstrations used as | cells |",
+                  "|---|---|---|---|"]  # fmt: skip
+        for (task, learner, condition), g in missing.groupby(
+            ["task", "learner", "condition"], sort=False
+        ):
+            lines.append(f"| {task} | {learner} | {condition} | {len(g)} |")
+        lines.append("")
     return "\n".join(lines)
+
+
+def not_run(config: dict[str, Any], keys: set[str]) -> pd.DataFrame:
+    """The cells of ``config`` (the stored experiment config) whose key is not in ``keys``; none
+    if the config is absent or no longer validates (e.g. an env id since renamed)."""
+    from baselines.bench.config import ConfigError, expand, load_config
+
+    try:
+        cells = [c for c in expand(load_config(config)) if c.key not in keys] if config else []
+    except ConfigError:
+        cells = []
+    return pd.DataFrame(
+        [(c.task, c.learner, _condition(c.shaping, c.mode, c.learner)) for c in cells],
+        columns=["task", "learner", "condition"],
+    )
 
 
 def _profiles(
@@ -579,7 +637,7 @@ def report(
     out = out or config.get("output") or os.path.join("results", experiment)
     os.makedirs(out, exist_ok=True)
     versions_note = version_notes(df, out)
-    df["condition"] = [_condition(s, m) for s, m in zip(df.shaping, df["mode"], strict=True)]
+    df["condition"] = _conditions(df)
     if len(df):
         df["learner"] = [
             learner_label(lrn, c) for lrn, c in zip(df.learner, df.config, strict=True)
@@ -596,7 +654,7 @@ def report(
         if isinstance(getattr(r, "reference_policy", None), dict)
     }
     text = (
-        markdown(table, skipped, failed, title, policies, power)
+        markdown(table, skipped, failed, title, policies, power, not_run(config, set(df.key)))
         if len(table)
         else f"# {title}\n\nno results\n"
     )
