@@ -13,6 +13,7 @@ from baselines.bench.cli import main
 
 SHIPPED = (
     "calibration",
+    "demo_learners",
     "foreign",
     "init_demo",
     "init_demo_boxlift",
