@@ -4,9 +4,10 @@ A calibration run is an ordinary grid (shaping ``none``, the tuned learner, a lo
 evaluation points); its report's ``curves.csv`` holds the normalised score of every seed at every
 point. :func:`headline_budgets` reads it and, per task x learner, takes the mean over seeds at
 each point and chooses the budget whose mean score is nearest :data:`TARGET` among the points
-within :data:`BAND` (a table whose baseline starts at 0 and ends at its ceiling can tell a
-faster learner only where the baseline is on its slope); where no point is within the band it
-says which way the budget must move. ``python -m baselines.bench.calibrate results/<run>``
+within :data:`BAND` that are still on the slope, below :data:`RISING` of the curve's best mean
+(a table whose baseline starts at 0 and ends at its ceiling, or on a plateau, can tell a faster
+learner only where the baseline is still rising); where no point qualifies it says why and which
+way the budget must move. ``python -m baselines.bench.calibrate results/<run>``
 prints and writes ``budgets.csv`` and ``budgets.md`` beside the curves.
 
 Hand-written: a few lines of pandas over the report's own output.
@@ -21,11 +22,13 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-__all__ = ["BAND", "TARGET", "headline_budgets"]
+__all__ = ["BAND", "RISING", "TARGET", "headline_budgets"]
 
 #: The mean normalised score a headline budget aims at, and the band it must be in.
 TARGET = 0.5
 BAND = (0.2, 0.8)
+#: A point is on the slope while its mean score is below this fraction of the curve's best.
+RISING = 0.9
 
 
 def headline_budgets(curves: pd.DataFrame) -> pd.DataFrame:
@@ -39,6 +42,7 @@ def headline_budgets(curves: pd.DataFrame) -> pd.DataFrame:
     for (task, learner), g in base.groupby(["task", "learner"], sort=True):
         mean = g.groupby("step").score.mean()
         within = mean[(mean >= BAND[0]) & (mean <= BAND[1])]
+        rising = within[within < RISING * mean.max()]
         row = {
             "task": task,
             "learner": learner,
@@ -46,9 +50,16 @@ def headline_budgets(curves: pd.DataFrame) -> pd.DataFrame:
             "max_step": int(mean.index.max()),
             "final_mean_score": float(mean.iloc[-1]),
         }
-        if len(within):
-            step = int((within - TARGET).abs().idxmin())
+        if len(rising):
+            step = int((rising - TARGET).abs().idxmin())
             row.update(budget=step, mean_score=float(mean[step]), note="on the slope")
+        elif len(within):
+            row.update(
+                budget=np.nan,
+                mean_score=np.nan,
+                note=f"within {BAND} only on its plateau (best mean {mean.max():.2f}): "
+                "more evaluation points on the rise",
+            )
         else:
             low = bool((mean < BAND[0]).all())
             row.update(
@@ -78,7 +89,8 @@ def main(argv: Sequence[str] | None = None) -> pd.DataFrame:
         "# Headline budgets from the unshaped baseline's learning curves",
         "",
         f"Per task x learner, the evaluation point whose mean normalised score over seeds is "
-        f"nearest {TARGET} within {list(BAND)}.",
+        f"nearest {TARGET} within {list(BAND)} while still below {RISING} of the curve's best "
+        "(on the slope, not on a plateau).",
         "",
         "| task | learner | seeds | budget | mean score there | final mean score (step) | note |",
         "|---|---|---|---|---|---|---|",

@@ -87,12 +87,16 @@ def test_headline_budgets_sit_on_the_slope():
         for step, score in ((0, 0.0), (100, 0.1), (200, 0.45 + 0.05 * seed), (300, 0.9)):
             rows.append(("A-v0", "ppo", "none", seed, step, score))
             rows.append(("B-v0", "ppo", "none", seed, step, score / 10))  # never reaches 0.2
+            # rises to a plateau at 0.25 from step 200: the budget is where it still rises
+            plateau = {0: 0.0, 100: 0.21, 200: 0.25, 300: 0.25}[step]
+            rows.append(("C-v0", "ppo", "none", seed, step, plateau))
             rows.append(("A-v0", "ppo", "pts-lcs [paper]", seed, step, 1.0))  # not the baseline
     curves = pd.DataFrame(rows, columns=["task", "learner", "shaping", "seed", "step", "score"])
     got = headline_budgets(curves).set_index("task")
     assert got.loc["A-v0", "budget"] == 200
     assert got.loc["A-v0", "mean_score"] == pytest.approx(0.5)
     assert np.isnan(got.loc["B-v0", "budget"]) and "longer budget" in got.loc["B-v0", "note"]
+    assert got.loc["C-v0", "budget"] == 100
     with pytest.raises(ValueError, match="curves"):
         headline_budgets(curves.drop(columns="score"))
 
