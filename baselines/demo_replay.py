@@ -50,7 +50,7 @@ def demo_transitions(demos: Sequence[Any], env: gym.Env) -> dict[str, np.ndarray
     Returns
     -------
     dict of arrays
-        ``obs`` (n, obs_dim), ``next_obs`` (n, obs_dim), ``actions`` (n, *action_shape), the
+        ``obs`` (n, obs_dim), ``next_obs`` (n, obs_dim), ``actions`` ``(n, *action_shape)``, the
         env's ``rewards`` (n,), ``terminated`` (n,) and ``truncated`` (n,).
     """
     demo_pairs(demos, env.observation_space, env.action_space)  # ValueError names the problem

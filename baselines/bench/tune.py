@@ -126,7 +126,10 @@ def tune(
 ) -> dict[str, Any]:
     """Run the study (see the module docstring) and return its record (also written to
     ``out/<algo>-<task>.json`` when ``out`` is given)."""
-    import optuna
+    try:
+        import optuna
+    except ImportError:
+        raise ImportError("tuning needs Optuna: pip install 'lfd-gym[tune]'") from None
 
     from baselines.bench.cells import run_cell
     from baselines.bench.config import expand, load_config

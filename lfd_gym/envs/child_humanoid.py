@@ -615,7 +615,7 @@ class ChildHumanoidEnv(ExactCopy, MujocoEnv):
             "sensor_trace": pad_trace(self._current_sample(), self.max_trace_samples),
             "sensor_trace_len": 1,
             "is_success": False,
-            "task_progress": self.task_progress(),
+            **self._progress_item(),
         }
         if self.teacher is not None:
             info["teacher"] = self.teacher.params()
@@ -628,7 +628,7 @@ class ChildHumanoidEnv(ExactCopy, MujocoEnv):
             "sensor_trace": pad_trace(trace, self.max_trace_samples),
             "sensor_trace_len": len(trace),
             **items,
-            "task_progress": self.task_progress(),
+            **self._progress_item(),
         }
         if error is not None:
             info["physics_error"] = error
@@ -639,7 +639,14 @@ class ChildHumanoidEnv(ExactCopy, MujocoEnv):
     def task_progress(self) -> float:
         """Graded progress towards the success test, in [0, 1] (:mod:`lfd_gym.envs.task_progress`;
         each task defines it)."""
-        raise NotImplementedError
+        raise NotImplementedError(f"{type(self).__name__} defines no task progress")
+
+    def _progress_item(self) -> dict[str, float]:
+        """``{"task_progress": ...}`` for the infos, or nothing for a task (a subclass of one's
+        own) that defines no progress."""
+        if type(self).task_progress is ChildHumanoidEnv.task_progress:
+            return {}
+        return {"task_progress": self.task_progress()}
 
     # ------------------------------------------------------------------ input checks
     def _check_action(self, action: object) -> np.ndarray:

@@ -115,7 +115,7 @@ def test_report_and_cli(one_worker, tmp_path, capsys):
                  "SitUpJoint-v0_curves.png"):  # fmt: skip
         assert os.path.getsize(tmp_path / "out" / name) > 0, name
     meta = json.loads((tmp_path / "out" / "meta.json").read_text())
-    assert meta["cells"] == {"done": 12, "skipped": 12}
+    assert meta["cells"] == {"done": 16, "skipped": 8}  # the AppleReach shaping cells run
     assert "minimal detectable difference" in meta["power"]
     power = (tmp_path / "out" / "power.csv").read_text()
     assert power.startswith("task,learner,measure,seeds,")
@@ -128,7 +128,7 @@ def test_report_and_cli(one_worker, tmp_path, capsys):
     assert "stored experiments: tiny" in capsys.readouterr().err
     assert main(["list", "--store", str(path)]) == 0
     out = capsys.readouterr().out
-    assert "lfd_gym/WalkJoint-v0" in out and "situp-table4" in out and "tiny: 12 done" in out
+    assert "lfd_gym/WalkJoint-v0" in out and "situp-table4" in out and "tiny: 16 done" in out
 
 
 def test_cli_run_meta_counts_the_cells_it_ran(one_worker, tmp_path, capsys):
