@@ -112,6 +112,7 @@ def measure_reference(env_id: str, episodes: int = REF_EPISODES) -> dict[str, An
     if env_id not in lfd_gym.ENV_IDS:
         raise ValueError(f"env_id: expected one of {list(lfd_gym.ENV_IDS)}, got {env_id!r}")
     env = gym.make(env_id)
+    has_teacher = hasattr(env.unwrapped, "teaching_action")
     random, random_ok = [], 0
     for seed in range(episodes):
         env.action_space.seed(seed)
@@ -120,7 +121,7 @@ def measure_reference(env_id: str, episodes: int = REF_EPISODES) -> dict[str, An
         random_ok += ok
     env.close()
     demo, demo_ok = [], 0
-    if hasattr(gym.make(env_id).unwrapped, "teaching_action"):
+    if has_teacher:
         kind = "teacher (supported=True, teaching_action)"
         env = gym.make(env_id, supported=True)
         for seed in range(episodes):
