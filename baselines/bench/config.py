@@ -13,9 +13,11 @@ A config is a YAML mapping::
     learners:                         # steps: one budget, or {env id: budget} (those ids only)
       - {name: qlearning, steps: 80, kwargs: {n_consecutive: 3, convergence: greedy}}
       - {name: ppo, steps: {lfd_gym/SitUpJoint-v0: 4096}}
+      - {name: sac, steps: 3000, shapings: [none]}   # only these of the grid's shapings
     seeds: 10                         # or an explicit list [0, 1, 2]; default 10 (DEFAULT_SEEDS)
     evaluation: {episodes: 10, seed: 1000000, points: 5}
     reference: {n_demos: 10, demo_seed: 0}   # a task's own `reference` replaces it
+    cpu_hours: 4.8                    # optional: the grid's CPU hours (the report measures them)
 
 Everything is validated before anything runs; :func:`load_config` turns pydantic's errors into
 one :class:`ConfigError` whose lines name the key (``learners.0.name``) and the allowed values.
@@ -265,7 +267,8 @@ class LearnerSpec(_Strict):
     ``steps`` is one budget for every task, or a mapping ``{env id: budget}``: the learner then
     runs on those tasks only (a task's decisions can cost 0.001 s or 0.4 s of compute, so one
     budget rarely fits all). ``modes``, if given, restricts the shaping modes this learner is
-    run with (``none`` always runs).
+    run with (``none`` always runs); ``shapings``, if given, the grid's shapings it is run with
+    (e.g. ``[none]`` for a learner too dear to run every shaping at the headline tier).
     """
 
     name: str
@@ -273,7 +276,14 @@ class LearnerSpec(_Strict):
         description=f"training budget in environment steps (at most {MAX_STEPS})"
     )
     modes: list[Literal["paper", "potential"]] | None = None
+    shapings: list[str] | None = Field(default=None, min_length=1)
     kwargs: dict[str, Any] = Field(default_factory=dict)
+
+    def runs_with(self, shaping: str, mode: str) -> bool:
+        """Whether this learner runs with ``shaping`` in ``mode`` (``modes``, ``shapings``)."""
+        if self.shapings is not None and shaping not in self.shapings:
+            return False
+        return shaping == "none" or not self.modes or mode in self.modes
 
     @field_validator("steps")
     @classmethod
@@ -376,6 +386,9 @@ class BenchConfig(_Strict):
     seeds: int | list[int] = Field(default=DEFAULT_SEEDS, validate_default=True)
     evaluation: EvalSpec = Field(default_factory=EvalSpec)
     reference: ReferenceSpec = Field(default_factory=ReferenceSpec)
+    #: The grid's compute, stated by its author from measured cells (issue 21: "state CPU hours
+    #: per tier in the config"); the report prints the measured CPU hours beside it.
+    cpu_hours: float | None = Field(default=None, gt=0)
 
     @field_validator("tasks", mode="after")
     @classmethod
@@ -426,6 +439,18 @@ class BenchConfig(_Strict):
                 raise ValueError(
                     f"tasks.{i}.reference.policy: {task.id} has a teacher; a reference policy "
                     "is for a Gymnasium MuJoCo id only"
+                )
+        return self
+
+    @model_validator(mode="after")
+    def _learner_shapings(self) -> BenchConfig:
+        names = [s.name for s in self.shapings]
+        for i, learner in enumerate(self.learners):
+            bad = [s for s in learner.shapings or [] if s not in names]
+            if bad:
+                raise ValueError(
+                    f"learners.{i}.shapings: {bad} are not shapings of this grid; it has "
+                    f"{', '.join(names)}"
                 )
         return self
 
@@ -609,15 +634,17 @@ class Cell:
     demo_seed: int
     sensors: tuple[str, ...] | None = None
     reference_policy: dict[str, Any] | None = None
+    hyperparams: dict[str, Any] | None = None
     key: str = field(default="", compare=False)
 
     def resolved(self) -> dict[str, Any]:
         """Everything that determines the cell's result (the experiment name excluded; the
-        Gymnasium-task fields ``sensors`` and ``reference_policy`` only when set, so that the
-        keys of lfd-gym cells are those of the stores written before they existed)."""
+        Gymnasium-task fields ``sensors`` and ``reference_policy`` and an SB3 learner's yml entry
+        ``hyperparams`` only when set, so that the keys of the other cells are those of the
+        stores written before they existed)."""
         d = {k: getattr(self, k) for k in self.__dataclass_fields__ if k not in ("key",)}
         del d["experiment"]
-        for k in ("sensors", "reference_policy"):
+        for k in ("sensors", "reference_policy", "hyperparams"):
             if d[k] is None:
                 del d[k]
         return d
@@ -663,9 +690,7 @@ def count_cells(config: BenchConfig) -> int:
             modes = ["paper"] if shaping.name == "none" else shaping.modes
             for mode in modes:
                 for learner in config.learners:
-                    if learner.budget(task.id) is None:
-                        continue
-                    if shaping.name != "none" and learner.modes and mode not in learner.modes:
+                    if learner.budget(task.id) is None or not learner.runs_with(shaping.name, mode):
                         continue
                     n += len(config.seeds)
     return n
@@ -682,9 +707,28 @@ def _learner_kwargs(learner: LearnerSpec, task: str) -> dict[str, Any]:
     return kwargs
 
 
+def _yml_entry(learner: str, task: str) -> dict[str, Any] | None:
+    """An SB3 learner's rl-zoo3 entry for ``task`` as the cell reads it (``n_timesteps``, which
+    lfd-bench does not read, left out), or None (not an SB3 learner, or no entry: the cell then
+    fails naming the file). Part of the cell's key (issue 21): a cell stored with other
+    hyperparameters, before a yml entry was tuned, is not the same cell, and is neither reused
+    from the store nor imported from committed raw cells."""
+    if learner not in _SB3:
+        return None
+    from baselines.sb3 import load_hyperparams
+
+    try:
+        entry = load_hyperparams(learner, task)
+    except KeyError:
+        return None
+    entry.pop("n_timesteps", None)
+    return json.loads(json.dumps(entry, sort_keys=True, default=str))
+
+
 def expand(config: BenchConfig) -> list[Cell]:
     """Every cell of the grid, in a fixed order (task, shaping, mode, learner, seed)."""
     cells = []
+    entries: dict[tuple[str, str], dict[str, Any] | None] = {}
     for task in config.tasks:
         ref = task.reference or config.reference
         foreign = {}
@@ -698,10 +742,10 @@ def expand(config: BenchConfig) -> list[Cell]:
             for mode in modes:
                 for learner in config.learners:
                     steps = learner.budget(task.id)
-                    if steps is None:
+                    if steps is None or not learner.runs_with(shaping.name, mode):
                         continue
-                    if shaping.name != "none" and learner.modes and mode not in learner.modes:
-                        continue
+                    if (learner.name, task.id) not in entries:
+                        entries[learner.name, task.id] = _yml_entry(learner.name, task.id)
                     for seed in config.seeds:
                         cell = Cell(
                             experiment=config.experiment,
@@ -719,6 +763,7 @@ def expand(config: BenchConfig) -> list[Cell]:
                             eval_points=config.evaluation.points,
                             n_demos=ref.n_demos,
                             demo_seed=ref.demo_seed,
+                            hyperparams=entries[learner.name, task.id],
                             **foreign,
                         )
                         cells.append(Cell(**{**cell.__dict__, "key": cell_hash(cell.resolved())}))

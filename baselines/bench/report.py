@@ -450,6 +450,27 @@ def markdown(
     return "\n".join(lines)
 
 
+def _compute(runs: pd.DataFrame, config: dict[str, Any]) -> dict[str, Any]:
+    """CPU hours of the cells done, per task and in all, beside the config's stated
+    ``cpu_hours`` (the tier's estimate); ``text`` is the report's "Compute" section."""
+    cpu = runs.cpu_time_s if "cpu_time_s" in runs else pd.Series(dtype=float)
+    per_task = {
+        str(t): round(float(v) / 3600, 3)
+        for t, v in cpu.groupby(runs.task, sort=False).sum().items()
+    } if len(cpu) else {}  # fmt: skip
+    measured = round(float(cpu.sum()) / 3600, 3) if len(cpu) else 0.0
+    stated = config.get("cpu_hours")
+    lines = ["## Compute", "",
+             f"CPU hours of the {len(runs)} cells done: {measured:.2f}"
+             + (f" (the config states {stated:g} for the whole grid)" if stated else "") + ".",
+             ""]  # fmt: skip
+    if per_task:
+        lines += ["| task | CPU hours |", "|---|---|"]
+        lines += [f"| {t} | {h:.2f} |" for t, h in per_task.items()] + [""]
+    return {"measured": measured, "stated": stated, "per_task": per_task,
+            "text": "\n".join(lines)}  # fmt: skip
+
+
 def not_run(config: dict[str, Any], keys: set[str]) -> pd.DataFrame:
     """The cells of ``config`` (the stored experiment config) whose key is not in ``keys``; none
     if the config is absent or no longer validates (e.g. an env id since renamed)."""
@@ -658,6 +679,9 @@ def report(
         if len(table)
         else f"# {title}\n\nno results\n"
     )
+    compute = _compute(runs, config)
+    if len(table):
+        text += "\n" + compute["text"]
     if versions_note:
         head, _, rest = text.partition("\n\n")
         text = f"{head}\n\n" + "".join(f"> **{n}**\n>\n" for n in versions_note) + f"\n{rest}"
@@ -702,6 +726,7 @@ def report(
             "cells": {k: int(v) for k, v in df.status.value_counts().items()},
             "cell_wall_time_s_total": round(float(df.wall_time_s.fillna(0).sum()), 1),
             "cell_git_revisions": revisions,
+            "cpu_hours": {k: v for k, v in compute.items() if k != "text"},
             "versions_differ": versions_note,
             "bootstrap_reps": reps,
             "power": POWER_METHOD,

@@ -25,7 +25,4 @@ lfd_gym/Walk-v0: *discrete
 lfd_gym/SitUpJoint-v0: *continuous
 lfd_gym/WalkJoint-v0: *continuous
 lfd_gym/BoxLift-v0: *continuous  # the continuous defaults above, not tuned for the box lift
-lfd_gym/AppleReach-v0:
-  <<: *continuous
-  env_wrapper:
-    - lfd_gym.wrappers.PadSensorTrace
+lfd_gym/AppleReach-v0: *continuous  # its shaping reference: the human wrist paths (issue 20)

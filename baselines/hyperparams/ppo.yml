@@ -106,9 +106,24 @@ lfd_gym/WalkJoint-v0:
     - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.95}
     - lfd_gym.wrappers.PadSensorTrace
 lfd_gym/BoxLift-v0: *continuous  # the continuous defaults above, not tuned for the box lift
+# Tuned once on the unshaped task (issue 21): the best of 10 Optuna trials, 10000 steps each,
+# training seed 0 (record: baselines/hyperparams/tuning/ppo-AppleReach-v0.json): best trial 7,
+# AUC 0.275, final score 0.71; the other nine score AUC -0.25 to 0.07 (below 0: worse than a
+# uniform random policy's task progress). The shaping reference of this id comes from the six
+# human demonstrators' wrist paths replayed through the env (issue 20), as for the other ids.
 lfd_gym/AppleReach-v0:
   <<: *continuous
-  env_wrapper:                   # no teacher, hence no demonstrations: no shaping wrapper
+  learning_rate: 0.0012484398885548977   # tuned
+  n_steps: 1024                  # tuned
+  batch_size: 128                # tuned
+  n_epochs: 10                   # tuned
+  gamma: 0.95                    # tuned
+  gae_lambda: 0.9                # tuned
+  ent_coef: 3.6818172485160546e-05  # tuned
+  clip_range: 0.3                # tuned
+  policy_kwargs: "dict(log_std_init=-1.0, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"  # tuned log_std_init
+  env_wrapper:
+    - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.95}
     - lfd_gym.wrappers.PadSensorTrace
 
 # Gymnasium MuJoCo ids (lfd-bench wraps them in lfd_gym.wrappers.SensorTrace; configs/foreign.yaml).

@@ -19,10 +19,7 @@ continuous: &continuous
 lfd_gym/SitUpJoint-v0: *continuous
 lfd_gym/WalkJoint-v0: *continuous
 lfd_gym/BoxLift-v0: *continuous  # the continuous defaults above, not tuned for the box lift
-lfd_gym/AppleReach-v0:
-  <<: *continuous
-  env_wrapper:
-    - lfd_gym.wrappers.PadSensorTrace
+lfd_gym/AppleReach-v0: *continuous  # its shaping reference: the human wrist paths (issue 20)
 
 # Gymnasium MuJoCo ids (lfd-bench wraps them in lfd_gym.wrappers.SensorTrace; configs/foreign.yaml):
 # rl-zoo3 2.x's SAC entries for Hopper-v4 and Walker2d-v4 (both `<<: *mujoco-defaults`, the

@@ -19,7 +19,4 @@ continuous: &continuous
 lfd_gym/SitUpJoint-v0: *continuous
 lfd_gym/WalkJoint-v0: *continuous
 lfd_gym/BoxLift-v0: *continuous  # the continuous defaults above, not tuned for the box lift
-lfd_gym/AppleReach-v0:
-  <<: *continuous
-  env_wrapper:
-    - lfd_gym.wrappers.PadSensorTrace
+lfd_gym/AppleReach-v0: *continuous  # its shaping reference: the human wrist paths (issue 20)

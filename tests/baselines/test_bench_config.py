@@ -38,6 +38,30 @@ def test_expand_counts_and_hashes():
     assert cell_hash({"a": 1, "b": 2}) == cell_hash({"b": 2, "a": 1})
 
 
+def test_an_sb3_cells_key_holds_its_yml_entry(monkeypatch):
+    """A cell stored before its yml entry was tuned is another cell (not reused or imported);
+    a PI² cell reads no yml, so its key does not move."""
+    import baselines.sb3 as sb3
+
+    learners = [{"name": "ppo", "steps": 64}, {"name": "pi2", "steps": 40}]
+    before = {c.learner: c for c in expand(load_config(_base(learners=learners, seeds=1)))}
+    assert (
+        before["ppo"].hyperparams["learning_rate"]
+        == sb3.load_hyperparams("ppo", "lfd_gym/SitUpJoint-v0")["learning_rate"]
+    )
+    assert "n_timesteps" not in before["ppo"].hyperparams  # lfd-bench does not read it
+    assert before["pi2"].hyperparams is None and "hyperparams" not in before["pi2"].resolved()
+    real = sb3.load_hyperparams
+
+    def retuned(algo, env_id, path=None):
+        return {**real(algo, env_id, path), "learning_rate": 0.123}
+
+    monkeypatch.setattr(sb3, "load_hyperparams", retuned)
+    after = {c.learner: c for c in expand(load_config(_base(learners=learners, seeds=1)))}
+    assert after["ppo"].key != before["ppo"].key
+    assert after["pi2"].key == before["pi2"].key
+
+
 def test_all_expands_to_every_registered_id_and_shaping():
     cfg = load_config(_base(tasks="all", shapings="all"))
     assert [t.id for t in cfg.tasks] == list(lfd_gym.ENV_IDS)
@@ -121,3 +145,18 @@ def test_seeds_default_to_ten_when_omitted():
     assert DEFAULT_SEEDS == 10
     assert load_config(cfg).seeds == list(range(10))
     assert load_config(_base(seeds=[3, 4])).seeds == [3, 4]  # an explicit list stays
+
+
+def test_a_learners_shapings_restrict_its_cells_and_are_checked():
+    learners = [{"name": "random", "steps": 20},
+                {"name": "ppo", "steps": 64, "shapings": ["none"]}]  # fmt: skip
+    config = load_config(_base(learners=learners))
+    cells = expand(config)
+    assert {c.shaping for c in cells if c.learner == "ppo"} == {"none"}
+    assert {c.shaping for c in cells if c.learner == "random"} == {"none", "euclidean"}
+    from baselines.bench.config import count_cells
+
+    assert count_cells(config) == len(cells) == 3 * 2 + 1 * 2
+    bad = [{"name": "ppo", "steps": 64, "shapings": ["pts-lcs"]}]
+    with pytest.raises(ConfigError, match=r"learners.0.shapings: \['pts-lcs'\] are not shapings"):
+        load_config(_base(learners=bad))

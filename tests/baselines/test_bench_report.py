@@ -88,3 +88,28 @@ def test_the_score_of_an_lfd_gym_id_is_its_normalised_task_progress(tmp_path):
     situp = table[table.task == "lfd_gym/SitUp-v0"].iloc[0]
     assert situp.score == 0.5 and situp.auc == 0.25
     assert "normalised between a uniform random policy (0: progress" in text
+
+
+def test_the_report_measures_cpu_hours_per_task_beside_the_configs_statement(tmp_path):
+    import json
+
+    from baselines.bench.report import report
+    from baselines.bench.store import Store
+
+    rows = []
+    for i, (task, cpu) in enumerate(
+        (("lfd_gym/BoxLift-v0", 1800.0), ("lfd_gym/BoxLift-v0", 900.0), ("lfd_gym/SitUp-v0", 360.0))
+    ):
+        m = {"success_rate": 0.0, "return": 0.0, "auc": 0.0, "train_steps": 100,
+             "train_episodes": 1, "steps_to_first_success": None,
+             "episodes_to_first_success": None, "cpu_time_s": cpu}  # fmt: skip
+        row = _store_row(f"c{i}", i, [[0, 0.0, 0.0], [100, 0.0, 0.0]], m)
+        rows.append({**row, "task": task})
+    with Store(tmp_path / "s.sqlite") as store:
+        store.write_many(rows)
+        store.set_experiment("g", {"experiment": "g", "cpu_hours": 2.5})
+        _, text = report(store, "g", str(tmp_path / "out"), plots=False)
+    meta = json.loads((tmp_path / "out" / "meta.json").read_text())
+    assert meta["cpu_hours"]["per_task"] == {"lfd_gym/BoxLift-v0": 0.75, "lfd_gym/SitUp-v0": 0.1}
+    assert meta["cpu_hours"]["measured"] == 0.85 and meta["cpu_hours"]["stated"] == 2.5
+    assert "CPU hours of the 3 cells done: 0.85 (the config states 2.5 for the whole grid)" in text

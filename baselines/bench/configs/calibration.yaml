@@ -13,10 +13,11 @@ output: results/calibration
 tasks:
   - id: lfd_gym/SitUpJoint-v0
   - id: lfd_gym/WalkJoint-v0
+  - id: lfd_gym/AppleReach-v0
 shapings:
   - name: none
 learners:
   - name: ppo
-    steps: {lfd_gym/SitUpJoint-v0: 5000, lfd_gym/WalkJoint-v0: 20000}
+    steps: {lfd_gym/SitUpJoint-v0: 5000, lfd_gym/WalkJoint-v0: 20000, lfd_gym/AppleReach-v0: 20000}
 seeds: 5
 evaluation: {episodes: 5, points: 10}

@@ -1,18 +1,43 @@
-# The lfd-gym leaderboard: every registered id x every shaping x the learners that apply x 5 seeds.
-#   lfd-bench run leaderboard --workers 2      # writes results/leaderboard/
-# Sized to finish in under 2 hours on 2 cores (the timed run is in configs/README.md). Cells that
-# do not apply (DQN on a Box action space, Q-learning without state_index, shaping on a task
-# without a teacher) are listed as skipped with their reason. A2C and TD3 are learners of the
-# grid (lfd-bench list, tests, configs of your own) but not of this one: within the 2-hour budget
-# PPO stands for the on-policy and SAC for the off-policy deep learners. Headline modes: the
-# paper's learner (tabular Q) runs both the paper's form of the sub-goal reward and the
-# potential-based one; the SB3 learners run the potential-based form only (policy-invariant,
-# the form deep-RL users should start from); PI² and REPS (open-loop DMP policies,
-# baselines/bench/episodic.py) run both forms, as tabular Q does.
+# The lfd-gym leaderboard, headline tier (issue 21): every registered id x the shapings x the
+# learners that learn at its budgets x 10 seeds, the graded score (lfd_gym.scores).
+#   lfd-bench run leaderboard --workers 2 --resume-committed   # writes results/leaderboard/
+# --resume-committed first imports the committed raw cells (results/leaderboard/cells.jsonl.gz)
+# the store lacks, so a run on a new machine continues where the committed one stopped. The
+# longer tier for clusters is leaderboard_cluster.yaml (lfd-bench run leaderboard_cluster
+# --backend ray).
+#
+# Budgets. PPO: the tuned entry of each id (baselines/hyperparams/ppo.yml, "tuned"; the studies'
+# records in baselines/hyperparams/tuning/) at the budget where the unshaped tuned baseline's
+# mean normalised score is nearest 0.5 on its slope (results/calibration/budgets.md, from
+# lfd-bench run calibration). Tabular Q: the paper's protocol (stop after 3 consecutive
+# successes; 40 and 1000 episodes at most), whose measure is the episodes to convergence. PI²
+# and REPS start from the DMP imitated from the action-space demonstration (init: demo, the
+# papers' procedure; configs/init_demo*.yaml compare it with θ = 0) with the iterations of the
+# previous leaderboard (PI² K = 10: 4 on the sit-up, 3 on the walk, 2 on the apple; REPS K = 20:
+# half as many). bc: 1000 gradient steps on the 10 action-space demonstrations, no env step.
+#
+# Compute (cpu_hours below): the cells' CPU seconds measured on 2 cores (one torch thread a
+# cell); per task the report's "Compute" section gives the measured hours. Per cell: PPO ~20 s
+# on SitUpJoint-v0 (2500 steps), ~60 s WalkJoint-v0 (8000), ~80 s AppleReach-v0, ~150 s
+# BoxLift-v0 (half of it evaluation: 5 episodes x 400 steps x 5 points); PI²/REPS 5 s, 2.5 s,
+# 11 s; tabular Q 4.5 s on SitUp-v0 and 57 s on Walk-v0 (4 decisions of 0.4 s of simulation an
+# episode); bc 5-40 s. What the headline tier leaves to the cluster tier, for its cost: SAC,
+# TD3, A2C and sac-demo (SB3's SAC trains at ~50 steps/s on one core: a budget where it learns
+# costs ~10 min a cell), DQN, PPO on Walk-v0, the potential form of tabular Q on Walk-v0 and of
+# PI²/REPS on AppleReach-v0, and on BoxLift-v0 every shaping but the box paper's
+# (phase-likelihood) and PTS-LCS, and PI² with shaping.
 experiment: leaderboard
-description: every id x every shaping x applicable learners x 5 seeds
+description: >-
+  Headline tier: every id x shapings x the learners that learn at these budgets (tuned PPO on
+  the calibrated slope, tabular Q, demo-started PI² and REPS, BC) x 10 seeds, graded score
 output: results/leaderboard
-tasks: all
+tasks:                       # cheapest first, so that a stopped run has whole tasks done
+  - id: lfd_gym/SitUp-v0
+  - id: lfd_gym/SitUpJoint-v0
+  - id: lfd_gym/WalkJoint-v0
+  - id: lfd_gym/AppleReach-v0
+  - id: lfd_gym/Walk-v0
+  - id: lfd_gym/BoxLift-v0
 shapings:
   - name: none
   - name: pts-lcs
@@ -24,40 +49,46 @@ shapings:
   - name: phase-likelihood   # STARHMM phase progress
     modes: [paper, potential]
 learners:
-  - name: qlearning          # the paper's protocol: stop after 3 consecutive successes
-    # 40 and 1000 episodes (the paper's); the joint-torque, apple and box ids are listed so that
-    # the report says why Q-learning does not apply there (Box actions)
-    steps: {lfd_gym/SitUp-v0: 80, lfd_gym/Walk-v0: 4000, lfd_gym/SitUpJoint-v0: 80,
-            lfd_gym/WalkJoint-v0: 80, lfd_gym/AppleReach-v0: 80, lfd_gym/BoxLift-v0: 80}
+  - name: qlearning          # the paper's protocol: both forms of the sub-goal reward
+    steps: {lfd_gym/SitUp-v0: 80}
     kwargs: {n_consecutive: 3}
+  - name: qlearning          # listed unshaped so that the report says why it does not apply
+    shapings: [none]
+    steps: {lfd_gym/SitUpJoint-v0: 80, lfd_gym/WalkJoint-v0: 80, lfd_gym/AppleReach-v0: 80,
+            lfd_gym/BoxLift-v0: 80}
+    kwargs: {n_consecutive: 3}
+  - name: qlearning          # Walk-v0: the paper's form only (57 CPU s a cell)
+    steps: {lfd_gym/Walk-v0: 4000}
+    modes: [paper]
+    kwargs: {n_consecutive: 3}
+  - name: ppo                # the potential form only (policy-invariant: where deep RL starts)
+    modes: [potential]
+    steps: {lfd_gym/SitUp-v0: 200, lfd_gym/SitUpJoint-v0: 2500, lfd_gym/WalkJoint-v0: 8000,
+            lfd_gym/AppleReach-v0: 6000}
   - name: ppo
     modes: [potential]
-    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800, lfd_gym/SitUpJoint-v0: 10000,
-            lfd_gym/WalkJoint-v0: 10000, lfd_gym/AppleReach-v0: 10000, lfd_gym/BoxLift-v0: 4000}
-  - name: dqn                # the Box ids are listed so that the report says why DQN is skipped
-    modes: [potential]
-    steps: {lfd_gym/SitUp-v0: 400, lfd_gym/Walk-v0: 800, lfd_gym/SitUpJoint-v0: 2000,
-            lfd_gym/WalkJoint-v0: 2000, lfd_gym/AppleReach-v0: 2000, lfd_gym/BoxLift-v0: 1500}
-  - name: sac                # learning_starts 1000 (sac.yml): the rest of the budget trains;
-    modes: [potential]       # the keyframe ids are listed so that the report says why SAC is skipped
-    steps: {lfd_gym/SitUpJoint-v0: 2000, lfd_gym/WalkJoint-v0: 2000,
-            lfd_gym/AppleReach-v0: 2000, lfd_gym/BoxLift-v0: 1500, lfd_gym/SitUp-v0: 400,
-            lfd_gym/Walk-v0: 800}
-  # The papers' episodic learners. Budgets from one measured cell per task (configs/README.md):
-  # ~10 CPU s a SitUpJoint cell, ~5.5 WalkJoint, ~12 AppleReach, so their 190 cells cost about
-  # 1,500 CPU s. BoxLift-v0 is left out: its evaluation alone (10 episodes x 400 steps x 5
-  # points) and one REPS iteration (20 x 400 steps) cost 54 CPU s a cell, so its 90 cells would
-  # take ~4,900 CPU s, three times the learners' share. The keyframe ids are listed so that the
-  # report says why PI² and REPS are skipped there (Discrete actions). Since issue 20 both start
-  # from the DMP imitated from an action-space demonstration (init: demo, the default; the cells'
-  # keys name it); the PI²/REPS rows of the committed results/leaderboard predate that (θ = 0,
-  # today's init: zero) until the leaderboard is rerun. configs/init_demo.yaml compares the two.
-  - name: pi2                # K = 10 roll-outs of H steps an iteration: 4 iterations on the
-    steps: {lfd_gym/SitUpJoint-v0: 2400, lfd_gym/WalkJoint-v0: 2400,   # sit-up, 2 on the apple
-            lfd_gym/AppleReach-v0: 4000, lfd_gym/SitUp-v0: 40, lfd_gym/Walk-v0: 40}
-  - name: reps               # K = 20: 2 iterations on the sit-up, 1 on the apple
-    steps: {lfd_gym/SitUpJoint-v0: 2400, lfd_gym/WalkJoint-v0: 2400,
-            lfd_gym/AppleReach-v0: 4000, lfd_gym/SitUp-v0: 40, lfd_gym/Walk-v0: 40}
-seeds: 5
-evaluation: {episodes: 10, points: 4}
+    shapings: [none, pts-lcs, phase-likelihood]
+    steps: {lfd_gym/BoxLift-v0: 8000}
+  - name: pi2
+    steps: {lfd_gym/SitUpJoint-v0: 2400, lfd_gym/WalkJoint-v0: 2400}
+  - name: pi2                # listed unshaped so that the report says why not (Discrete actions)
+    shapings: [none]
+    steps: {lfd_gym/SitUp-v0: 40, lfd_gym/Walk-v0: 40}
+  - name: pi2
+    modes: [paper]
+    steps: {lfd_gym/AppleReach-v0: 4000}
+  - name: reps
+    steps: {lfd_gym/SitUpJoint-v0: 2400, lfd_gym/WalkJoint-v0: 2400}
+  - name: reps
+    modes: [paper]
+    steps: {lfd_gym/AppleReach-v0: 4000}
+  - name: pi2                # BoxLift-v0: 2 iterations of K = 10 x 400 steps, unshaped only
+    shapings: [none]
+    steps: {lfd_gym/BoxLift-v0: 8000}
+  - name: bc                 # gradient steps, no environment step
+    shapings: [none]
+    steps: 1000
+seeds: 10
+evaluation: {episodes: 5, points: 4}
 reference: {n_demos: 10, demo_seed: 0}
+cpu_hours: 5.4
