@@ -7,7 +7,9 @@ each point and chooses the budget whose mean score is nearest :data:`TARGET` amo
 within :data:`BAND` that are still on the slope, below :data:`RISING` of the curve's best mean
 (a table whose baseline starts at 0 and ends at its ceiling, or on a plateau, can tell a faster
 learner only where the baseline is still rising); where no point qualifies it says why and which
-way the budget must move. ``python -m baselines.bench.calibrate results/<run>``
+way the budget must move. Beside it, ``cheapest``: the smallest budget of those qualifying points,
+for a grid whose compute cannot pay for the one nearest the target (the config says which it
+took). ``python -m baselines.bench.calibrate results/<run>``
 prints and writes ``budgets.csv`` and ``budgets.md`` beside the curves.
 
 Hand-written: a few lines of pandas over the report's own output.
@@ -52,11 +54,15 @@ def headline_budgets(curves: pd.DataFrame) -> pd.DataFrame:
         }
         if len(rising):
             step = int((rising - TARGET).abs().idxmin())
-            row.update(budget=step, mean_score=float(mean[step]), note="on the slope")
+            first = int(rising.index.min())
+            row.update(budget=step, mean_score=float(mean[step]), cheapest=first,
+                       cheapest_mean_score=float(mean[first]), note="on the slope")  # fmt: skip
         elif len(within):
             row.update(
                 budget=np.nan,
                 mean_score=np.nan,
+                cheapest=np.nan,
+                cheapest_mean_score=np.nan,
                 note=f"within {BAND} only on its plateau (best mean {mean.max():.2f}): "
                 "more evaluation points on the rise",
             )
@@ -65,6 +71,8 @@ def headline_budgets(curves: pd.DataFrame) -> pd.DataFrame:
             row.update(
                 budget=np.nan,
                 mean_score=np.nan,
+                cheapest=np.nan,
+                cheapest_mean_score=np.nan,
                 note=(
                     f"below {BAND[0]} at every point: a longer budget (or a better learner)"
                     if low
@@ -90,18 +98,26 @@ def main(argv: Sequence[str] | None = None) -> pd.DataFrame:
         "",
         f"Per task x learner, the evaluation point whose mean normalised score over seeds is "
         f"nearest {TARGET} within {list(BAND)} while still below {RISING} of the curve's best "
-        "(on the slope, not on a plateau).",
+        "(on the slope, not on a plateau); cheapest: the smallest budget among those points.",
         "",
-        "| task | learner | seeds | budget | mean score there | final mean score (step) | note |",
-        "|---|---|---|---|---|---|---|",
+        "| task | learner | seeds | budget | mean score there | cheapest (mean score) | "
+        "final mean score (step) | note |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in table.itertuples():
         budget = "—" if np.isnan(r.budget) else f"{int(r.budget)}"
         score = "—" if np.isnan(r.mean_score) else f"{r.mean_score:.2f}"
+        cheap = "—" if np.isnan(r.cheapest) else f"{int(r.cheapest)} ({r.cheapest_mean_score:.2f})"
         lines.append(
-            f"| {r.task} | {r.learner} | {r.seeds} | {budget} | {score} | "
+            f"| {r.task} | {r.learner} | {r.seeds} | {budget} | {score} | {cheap} | "
             f"{r.final_mean_score:.2f} ({r.max_step}) | {r.note} |"
         )
+    curves = pd.read_csv(path)
+    lines += ["", "Mean normalised score of the unshaped baseline over the seeds, per point:", ""]
+    for (task, learner), g in curves[curves.shaping == "none"].groupby(["task", "learner"]):
+        mean = g.groupby("step").score.mean()
+        lines.append(f"- {task} {learner}: " + ", ".join(
+            f"{int(k)}: {v:.2f}" for k, v in mean.items()))  # fmt: skip
     text = "\n".join(lines) + "\n"
     with open(os.path.join(args[0], "budgets.md"), "w") as f:
         f.write(text)

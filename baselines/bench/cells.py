@@ -83,9 +83,22 @@ def checkpoints(steps: int, points: int) -> list[int]:
     return [0] + [round(steps * k / points) for k in range(1, points + 1)]
 
 
+#: CPU seconds spent in :func:`evaluate` since :func:`run_cell` began its cell (one cell at a
+#: time runs in a process: a pool worker's or the caller's); the row's ``eval_cpu_time_s``.
+_EVAL_CPU_S = [0.0]
+
+
 def evaluate(env: gym.Env, policy: Policy, seeds: list[int]) -> tuple[float, float, float]:
     """Success rate, mean return and mean final ``info["task_progress"]`` (NaN where an env
     reports none, as a Gymnasium MuJoCo id) of ``policy`` over one episode per seed."""
+    c0 = time.process_time()
+    try:
+        return _evaluate(env, policy, seeds)
+    finally:
+        _EVAL_CPU_S[0] += time.process_time() - c0
+
+
+def _evaluate(env: gym.Env, policy: Policy, seeds: list[int]) -> tuple[float, float, float]:
     successes, returns, progress = [], [], []
     for seed in seeds:
         obs, info = env.reset(seed=seed)
@@ -486,6 +499,7 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
         "git_revision": payload.get("git_revision"),
     }
     t0, c0 = time.perf_counter(), time.process_time()
+    _EVAL_CPU_S[0] = 0.0
     try:
         import torch
 
@@ -523,6 +537,7 @@ def run_cell(payload: dict[str, Any]) -> dict[str, Any]:
                 "episodes_to_first_success": None if first is None else first[0],
                 "steps_to_first_success": None if first is None else first[1],
                 "cpu_time_s": time.process_time() - c0,
+                "eval_cpu_time_s": _EVAL_CPU_S[0],  # of cpu_time_s: the evaluation points
                 **extra,
                 **_score_bounds(cell, ref),
             },

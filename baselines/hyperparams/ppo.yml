@@ -105,7 +105,24 @@ lfd_gym/WalkJoint-v0:
   env_wrapper:
     - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.95}
     - lfd_gym.wrappers.PadSensorTrace
-lfd_gym/BoxLift-v0: *continuous  # the continuous defaults above, not tuned for the box lift
+# Tuned once on the unshaped task (issue 21): the best of 10 Optuna trials, 8000 steps each,
+# training seed 0 (record: baselines/hyperparams/tuning/ppo-BoxLift-v0.json): best trial 6,
+# AUC 0.083, final score 0.11; the other nine AUC -0.045 to 0.017. At 8000 steps (20 episodes)
+# no trial gets far from a random policy: the box lift is the dearest id to learn from scratch.
+lfd_gym/BoxLift-v0:
+  <<: *continuous
+  learning_rate: 0.000128089988707509   # tuned
+  n_steps: 512                   # tuned
+  batch_size: 64                 # tuned
+  n_epochs: 20                   # tuned
+  gamma: 0.95                    # tuned
+  gae_lambda: 0.98               # tuned
+  ent_coef: 1.3766099423010996e-07  # tuned
+  clip_range: 0.3                # tuned
+  policy_kwargs: "dict(log_std_init=0.0, ortho_init=False, activation_fn=nn.ReLU, net_arch=dict(pi=[256, 256], vf=[256, 256]))"  # tuned log_std_init
+  env_wrapper:
+    - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.95}
+    - lfd_gym.wrappers.PadSensorTrace
 # Tuned once on the unshaped task (issue 21): the best of 10 Optuna trials, 10000 steps each,
 # training seed 0 (record: baselines/hyperparams/tuning/ppo-AppleReach-v0.json): best trial 7,
 # AUC 0.275, final score 0.71; the other nine score AUC -0.25 to 0.07 (below 0: worse than a

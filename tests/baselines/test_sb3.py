@@ -94,8 +94,8 @@ def test_model_reads_the_zoo_entries(ref):
     assert ppo.get_vec_normalize_env() is not None  # normalize: true
     assert ppo.n_steps == 256 and ppo.gamma == 0.95  # the tuned entry (issue 21)
     assert ppo.learning_rate == pytest.approx(7.531814311851962e-4)
-    untuned = make_model("ppo", "lfd_gym/BoxLift-v0", seed=0)
-    assert untuned.n_steps == 512 and untuned.gamma == 0.98  # rl-zoo3's HalfCheetah entry
+    untuned = make_model("ppo", "lfd_gym/Walk-v0", seed=0)
+    assert untuned.n_steps == 64 and untuned.gamma == 0.98  # rl-zoo3's CartPole entry
 
 
 @pytest.mark.slow

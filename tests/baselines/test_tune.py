@@ -90,6 +90,8 @@ def test_headline_budgets_sit_on_the_slope():
             # rises to a plateau at 0.25 from step 200: the budget is where it still rises
             plateau = {0: 0.0, 100: 0.21, 200: 0.25, 300: 0.25}[step]
             rows.append(("C-v0", "ppo", "none", seed, step, plateau))
+            rising = {0: 0.0, 100: 0.3, 200: 0.5, 300: 0.9}[step]  # two points on the slope
+            rows.append(("D-v0", "ppo", "none", seed, step, rising))
             rows.append(("A-v0", "ppo", "pts-lcs [paper]", seed, step, 1.0))  # not the baseline
     curves = pd.DataFrame(rows, columns=["task", "learner", "shaping", "seed", "step", "score"])
     got = headline_budgets(curves).set_index("task")
@@ -97,6 +99,9 @@ def test_headline_budgets_sit_on_the_slope():
     assert got.loc["A-v0", "mean_score"] == pytest.approx(0.5)
     assert np.isnan(got.loc["B-v0", "budget"]) and "longer budget" in got.loc["B-v0", "note"]
     assert got.loc["C-v0", "budget"] == 100
+    assert got.loc["D-v0", "budget"] == 200 and got.loc["D-v0", "cheapest"] == 100
+    assert got.loc["D-v0", "cheapest_mean_score"] == pytest.approx(0.3)
+    assert np.isnan(got.loc["B-v0", "cheapest"])
     with pytest.raises(ValueError, match="curves"):
         headline_budgets(curves.drop(columns="score"))
 

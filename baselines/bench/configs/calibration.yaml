@@ -3,8 +3,9 @@
 # cell's, 5 seeds, 10 evaluation points; then
 #   lfd-bench run calibration --workers 2
 #   python -m baselines.bench.calibrate results/calibration   # budgets.md: the point nearest 0.5
-# Ids are added here as their studies finish (SitUpJoint-v0 and WalkJoint-v0 so far; the Box
-# ids AppleReach-v0 and BoxLift-v0 still have rl-zoo3's untuned HalfCheetah entry). Cost measured: see results/calibration/meta.json.
+# Ids were added as their studies finished; every Box id is here. The curves of each id are on
+# its own store cells: adding an id reruns nothing of the others. Cost: results/calibration/
+# meta.json and its leaderboard.md's "Compute" section.
 experiment: calibration
 description: >-
   The tuned PPO baseline without shaping, 5 seeds, 10 evaluation points over a long budget:
@@ -14,10 +15,12 @@ tasks:
   - id: lfd_gym/SitUpJoint-v0
   - id: lfd_gym/WalkJoint-v0
   - id: lfd_gym/AppleReach-v0
+  - id: lfd_gym/BoxLift-v0
 shapings:
   - name: none
 learners:
   - name: ppo
-    steps: {lfd_gym/SitUpJoint-v0: 5000, lfd_gym/WalkJoint-v0: 20000, lfd_gym/AppleReach-v0: 20000}
+    steps: {lfd_gym/SitUpJoint-v0: 5000, lfd_gym/WalkJoint-v0: 20000, lfd_gym/AppleReach-v0: 20000,
+            lfd_gym/BoxLift-v0: 16000}
 seeds: 5
 evaluation: {episodes: 5, points: 10}

@@ -9,7 +9,12 @@
 # Budgets. PPO: the tuned entry of each id (baselines/hyperparams/ppo.yml, "tuned"; the studies'
 # records in baselines/hyperparams/tuning/) at the budget where the unshaped tuned baseline's
 # mean normalised score is nearest 0.5 on its slope (results/calibration/budgets.md, from
-# lfd-bench run calibration). Tabular Q: the paper's protocol (stop after 3 consecutive
+# lfd-bench run calibration): SitUpJoint-v0 2500 (0.51), WalkJoint-v0 8000 (0.22, its plateau
+# is 0.25); AppleReach-v0 takes the cheapest budget on the slope, 10000 (0.23; 0.47 at 16000
+# would cost 60% more a cell). BoxLift-v0: the tuned baseline's best trial reached 0.11 at 8000
+# steps (its study) and no affordable budget gets it to 0.2 (results/calibration); its best
+# learner at this tier is PI² started from the demonstrations. SitUp-v0: 200 (its study's 400
+# steps end at 1.0). Tabular Q: the paper's protocol (stop after 3 consecutive
 # successes; 40 and 1000 episodes at most), whose measure is the episodes to convergence. PI²
 # and REPS start from the DMP imitated from the action-space demonstration (init: demo, the
 # papers' procedure; configs/init_demo*.yaml compare it with θ = 0) with the iterations of the
@@ -17,15 +22,17 @@
 # half as many). bc: 1000 gradient steps on the 10 action-space demonstrations, no env step.
 #
 # Compute (cpu_hours below): the cells' CPU seconds measured on 2 cores (one torch thread a
-# cell); per task the report's "Compute" section gives the measured hours. Per cell: PPO ~20 s
-# on SitUpJoint-v0 (2500 steps), ~60 s WalkJoint-v0 (8000), ~80 s AppleReach-v0, ~150 s
-# BoxLift-v0 (half of it evaluation: 5 episodes x 400 steps x 5 points); PI²/REPS 5 s, 2.5 s,
-# 11 s; tabular Q 4.5 s on SitUp-v0 and 57 s on Walk-v0 (4 decisions of 0.4 s of simulation an
-# episode); bc 5-40 s. What the headline tier leaves to the cluster tier, for its cost: SAC,
+# cell); per task the report's "Compute" section gives the measured hours, and
+# python -m baselines.bench.cost leaderboard --from results/leaderboard prices the cells not
+# run yet from those run. Per cell, as measured before the run: PPO ~24 s on SitUp-v0, ~20 s
+# SitUpJoint-v0, ~60 s WalkJoint-v0, ~110 s AppleReach-v0, ~230 s BoxLift-v0 (half of it
+# evaluation: 5 episodes x 400 steps x 5 points); PI²/REPS 5 s, 2.5 s, 11 s; tabular Q 7 s on
+# SitUp-v0 and 57 s on Walk-v0 (4 decisions of 0.4 s of simulation an episode); bc 5-40 s. What the headline tier leaves to the cluster tier, for its cost: SAC,
 # TD3, A2C and sac-demo (SB3's SAC trains at ~50 steps/s on one core: a budget where it learns
 # costs ~10 min a cell), DQN, PPO on Walk-v0, the potential form of tabular Q on Walk-v0 and of
-# PI²/REPS on AppleReach-v0, and on BoxLift-v0 every shaping but the box paper's
-# (phase-likelihood) and PTS-LCS, and PI² with shaping.
+# PI²/REPS on AppleReach-v0, PPO with Euclidean and time warping on AppleReach-v0 and
+# BoxLift-v0 (PTS-LCS and the box paper's phase likelihood stay), and PI² with shaping on
+# BoxLift-v0.
 experiment: leaderboard
 description: >-
   Headline tier: every id x shapings x the learners that learn at these budgets (tuned PPO on
@@ -63,12 +70,11 @@ learners:
     kwargs: {n_consecutive: 3}
   - name: ppo                # the potential form only (policy-invariant: where deep RL starts)
     modes: [potential]
-    steps: {lfd_gym/SitUp-v0: 200, lfd_gym/SitUpJoint-v0: 2500, lfd_gym/WalkJoint-v0: 8000,
-            lfd_gym/AppleReach-v0: 6000}
-  - name: ppo
+    steps: {lfd_gym/SitUp-v0: 200, lfd_gym/SitUpJoint-v0: 2500, lfd_gym/WalkJoint-v0: 8000}
+  - name: ppo                # the two dear ids: PTS-LCS and the box paper's phase likelihood
     modes: [potential]
     shapings: [none, pts-lcs, phase-likelihood]
-    steps: {lfd_gym/BoxLift-v0: 8000}
+    steps: {lfd_gym/AppleReach-v0: 10000, lfd_gym/BoxLift-v0: 8000}
   - name: pi2
     steps: {lfd_gym/SitUpJoint-v0: 2400, lfd_gym/WalkJoint-v0: 2400}
   - name: pi2                # listed unshaped so that the report says why not (Discrete actions)
