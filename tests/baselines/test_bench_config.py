@@ -122,9 +122,14 @@ def test_shipped_configs_validate():
     quick = expand(load_config(configs.path("quick")))
     board = load_config(configs.path("leaderboard"))
     assert len(quick) > 0
-    assert [t.id for t in board.tasks] == list(lfd_gym.ENV_IDS)
+    assert sorted(t.id for t in board.tasks) == sorted(lfd_gym.ENV_IDS)
     assert {s.name for s in board.shapings} == set(reward_shaping.SHAPINGS)
-    assert len(board.seeds) >= 5
+    assert len(board.seeds) == 10  # issue 21: the power its report states is for 10 seeds
+    assert board.cpu_hours is not None and board.cpu_hours <= 6.5  # ~2.5-3 h on 2 cores
+    cluster = load_config(configs.path("leaderboard_cluster"))
+    assert len(cluster.seeds) == 20 and cluster.cpu_hours > 10 * board.cpu_hours
+    cluster_learners = {lrn.name for lrn in cluster.learners}
+    assert {"ppo", "a2c", "sac", "td3", "dqn", "sac-demo", "bc", "pi2", "reps"} <= cluster_learners
 
 
 def test_table4_configs_hold_the_fifth_row_and_the_greedy_reading():

@@ -18,6 +18,7 @@ SHIPPED = (
     "init_demo",
     "init_demo_boxlift",
     "leaderboard",
+    "leaderboard_cluster",
     "quick",
     "situp_table4_10",
     "situp_table4_100",

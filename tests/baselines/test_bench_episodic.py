@@ -170,23 +170,36 @@ def test_list_shows_the_episodic_learners(tmp_path, capsys):
     assert {"pi2", "reps"} <= lines
 
 
-def test_the_leaderboard_runs_both_on_the_box_ids_in_both_modes():
-    """Every Box id but the box lift (left out for its cost, the leaderboard config), every
-    shaping in both modes; the Discrete ids are listed so that the report gives the reason."""
+def test_the_leaderboard_runs_both_demo_started_on_the_box_ids():
+    """The headline tier (leaderboard.yaml): PI² and REPS on the joint humanoid ids with every
+    shaping in both modes, on the apple in the paper's form, PI² on the box lift with PTS-LCS
+    and the phase likelihood in the paper's form (its cost), all started from the
+    demonstrations; the Discrete ids are listed (unshaped) so that the report gives the reason."""
     import lfd_gym
 
     config = load_config(configs.path("leaderboard"))
     cells = expand(config)
-    box = {i for i in lfd_gym.ENV_IDS if isinstance(gym.make(i).action_space, gym.spaces.Box)}
     shapings = {s.name for s in config.shapings}
+    joint = ("lfd_gym/SitUpJoint-v0", "lfd_gym/WalkJoint-v0")
     for learner in ("pi2", "reps"):
         mine = [c for c in cells if c.learner == learner]
-        assert {c.task for c in mine} == set(lfd_gym.ENV_IDS) - {"lfd_gym/BoxLift-v0"}
-        assert box - {c.task for c in mine} == {"lfd_gym/BoxLift-v0"}
-        joint = [c for c in mine if c.task == "lfd_gym/SitUpJoint-v0"]
-        assert {c.shaping for c in joint} == shapings
-        assert {c.mode for c in joint if c.shaping != "none"} == {"paper", "potential"}
-        assert len({c.seed for c in mine}) >= 5
+        assert {c.learner_kwargs["init"] for c in mine} == {"demo"}
+        for task in joint:
+            here = [c for c in mine if c.task == task]
+            assert {c.shaping for c in here} == shapings
+            assert {c.mode for c in here if c.shaping != "none"} == {"paper", "potential"}
+        apple = [c for c in mine if c.task == "lfd_gym/AppleReach-v0"]
+        assert {c.shaping for c in apple} == shapings
+        assert {c.mode for c in apple if c.shaping != "none"} == {"paper"}
+        assert len({c.seed for c in mine}) == 10
+    box = [c for c in cells if c.task == "lfd_gym/BoxLift-v0" and c.learner == "pi2"]
+    assert {c.shaping for c in box} == {"none", "pts-lcs", "phase-likelihood"} and len(box) == 30
+    assert {c.mode for c in box if c.shaping != "none"} == {"paper"}
+    keyframe = [
+        c for c in cells if c.learner == "pi2" and c.task in ("lfd_gym/SitUp-v0", "lfd_gym/Walk-v0")
+    ]
+    assert {c.shaping for c in keyframe} == {"none"}
+    assert set(lfd_gym.ENV_IDS) == {c.task for c in cells if c.learner == "pi2"}
 
 
 def test_open_loop_policy_counts_its_own_steps_without_step_index():

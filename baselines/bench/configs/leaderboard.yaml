@@ -30,9 +30,14 @@
 # SitUp-v0 and 57 s on Walk-v0 (4 decisions of 0.4 s of simulation an episode); bc 5-40 s. What the headline tier leaves to the cluster tier, for its cost: SAC,
 # TD3, A2C and sac-demo (SB3's SAC trains at ~50 steps/s on one core: a budget where it learns
 # costs ~10 min a cell), DQN, PPO on Walk-v0, the potential form of tabular Q on Walk-v0 and of
-# PI²/REPS on AppleReach-v0, PPO with Euclidean and time warping on AppleReach-v0 and
-# BoxLift-v0 (PTS-LCS and the box paper's phase likelihood stay), and PI² with shaping on
-# BoxLift-v0.
+# PI²/REPS on AppleReach-v0, PPO with Euclidean and time warping on AppleReach-v0, PPO with
+# shaping on BoxLift-v0 (its unshaped baseline stays, to show where it is: PI² started from the
+# demonstrations is this tier's learner of the box, with PTS-LCS and the phase likelihood), and
+# REPS on BoxLift-v0 (its start is PI²'s).
+#
+# The sum of the per-cell costs above is ~22,500 CPU s (cpu_hours 6.3): about 3.1 hours on 2
+# cores at full efficiency, 25% over the issue's 2.5; the box lift's cells (400-step episodes,
+# ~115 env steps a CPU second) are a quarter of it.
 experiment: leaderboard
 description: >-
   Headline tier: every id x shapings x the learners that learn at these budgets (tuned PPO on
@@ -71,10 +76,13 @@ learners:
   - name: ppo                # the potential form only (policy-invariant: where deep RL starts)
     modes: [potential]
     steps: {lfd_gym/SitUp-v0: 200, lfd_gym/SitUpJoint-v0: 2500, lfd_gym/WalkJoint-v0: 8000}
-  - name: ppo                # the two dear ids: PTS-LCS and the box paper's phase likelihood
+  - name: ppo                # the apple: PTS-LCS and the phase likelihood beside none
     modes: [potential]
     shapings: [none, pts-lcs, phase-likelihood]
-    steps: {lfd_gym/AppleReach-v0: 10000, lfd_gym/BoxLift-v0: 8000}
+    steps: {lfd_gym/AppleReach-v0: 10000}
+  - name: ppo                # the box lift: the unshaped baseline only (0.11 at 8000 steps)
+    shapings: [none]
+    steps: {lfd_gym/BoxLift-v0: 8000}
   - name: pi2
     steps: {lfd_gym/SitUpJoint-v0: 2400, lfd_gym/WalkJoint-v0: 2400}
   - name: pi2                # listed unshaped so that the report says why not (Discrete actions)
@@ -88,8 +96,9 @@ learners:
   - name: reps
     modes: [paper]
     steps: {lfd_gym/AppleReach-v0: 4000}
-  - name: pi2                # BoxLift-v0: 2 iterations of K = 10 x 400 steps, unshaped only
-    shapings: [none]
+  - name: pi2                # BoxLift-v0: 2 iterations of K = 10 x 400 steps; the paper's
+    modes: [paper]           # form of PTS-LCS and of the box paper's phase likelihood
+    shapings: [none, pts-lcs, phase-likelihood]
     steps: {lfd_gym/BoxLift-v0: 8000}
   - name: bc                 # gradient steps, no environment step
     shapings: [none]
@@ -97,4 +106,4 @@ learners:
 seeds: 10
 evaluation: {episodes: 5, points: 4}
 reference: {n_demos: 10, demo_seed: 0}
-cpu_hours: 5.4
+cpu_hours: 6.3

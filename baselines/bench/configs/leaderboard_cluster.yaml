@@ -5,12 +5,17 @@
 #   ray start --head                   # or an existing cluster
 #   lfd-bench run leaderboard_cluster --backend ray --address auto   # results/leaderboard_cluster/
 # Its cells have their own keys (other budgets and seeds), so the two tiers share a store without
-# mixing. Not run here: a 2-core machine would need about a week.
+# mixing. Not run here: a 2-core machine would need about five days.
 #
-# Compute (cpu_hours below), extrapolated from the headline tier's measured cells: twice the
-# seeds, four times the steps, twice the evaluation episodes at 9 points instead of 5 (training
-# and evaluation scale linearly in steps and episodes); plus the SAC, TD3 and sac-demo cells at
-# ~50 steps/s on one core (SB3's SAC and TD3 update once a step), A2C and DQN at PPO's rate.
+# Compute (cpu_hours below), extrapolated from the headline tier's per-cell costs (its header):
+# twice the seeds, four times the steps, twice the evaluation episodes at 9 evaluations instead
+# of 5 make its cells ~8x dearer, ~50 CPU h, and the conditions it adds (every shaping for PPO,
+# both forms for PI²/REPS, REPS on the box, PPO on the walk) half as much again, ~75; A2C at
+# PPO's rate ~25; SAC, TD3 and sac-demo at ~50 training steps a CPU second (SB3 updates once a
+# step) plus their evaluation, ~50 CPU h each on the four Box ids (the box lift's 400-step
+# evaluation episodes a third of it): ~260 CPU h in all. Once headline cells are measured,
+# python -m baselines.bench.cost leaderboard_cluster --from results/leaderboard --rate sac=50
+# --rate td3=50 --rate sac-demo=50 --rate a2c=300 prices it from them.
 experiment: leaderboard_cluster
 description: >-
   Cluster tier: the headline grid with 4x the budgets, 20 seeds, every shaping, every SB3
@@ -69,4 +74,4 @@ learners:
 seeds: 20
 evaluation: {episodes: 10, points: 8}
 reference: {n_demos: 10, demo_seed: 0}
-cpu_hours: 400
+cpu_hours: 260
