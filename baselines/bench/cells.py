@@ -34,7 +34,7 @@ import numpy as np
 from baselines.bench.config import Cell
 from lfd_gym.wrappers import make_traced
 
-__all__ = ["applicability", "run_cell"]
+__all__ = ["TIMING_METRICS", "applicability", "run_cell"]
 
 Policy = Callable[[Any, dict[str, Any]], Any]
 #: Learners that learn from the action-space demonstrations (:func:`action_demos`).
@@ -83,6 +83,9 @@ def checkpoints(steps: int, points: int) -> list[int]:
     return [0] + [round(steps * k / points) for k in range(1, points + 1)]
 
 
+#: The metrics of a row that measure the machine, not the learning (a rerun of a cell gives the
+#: same row but these).
+TIMING_METRICS = ("cpu_time_s", "eval_cpu_time_s")
 #: CPU seconds spent in :func:`evaluate` since :func:`run_cell` began its cell (one cell at a
 #: time runs in a process: a pool worker's or the caller's); the row's ``eval_cpu_time_s``.
 _EVAL_CPU_S = [0.0]

@@ -135,7 +135,8 @@ def test_same_seed_gives_the_same_curve_and_seeds_differ(tiny):
     stored = df[df.key == cell.key].iloc[0]
     assert again["status"] == "done"
     assert again["curve"] == stored.curve
-    drop = ("cpu_time_s",)
+    from baselines.bench.cells import TIMING_METRICS as drop  # the machine, not the learning
+
     assert {k: v for k, v in again["metrics"].items() if k not in drop} == {
         k: v for k, v in stored.metrics.items() if k not in drop
     }

@@ -9,6 +9,7 @@ import os
 import numpy as np
 import pytest
 
+from baselines.bench.cells import TIMING_METRICS as TIMING
 from baselines.bench.cli import main
 from baselines.bench.config import load_config
 from baselines.bench.report import report
@@ -36,7 +37,7 @@ def _results(store: Store) -> dict:
     df = store.frame("tiny")
     out = {}
     for r in df.itertuples():
-        metrics = {k: v for k, v in (r.metrics or {}).items() if k != "cpu_time_s"}
+        metrics = {k: v for k, v in (r.metrics or {}).items() if k not in TIMING}
         out[r.key] = (r.status, r.reason, json.dumps(metrics, sort_keys=True), json.dumps(r.curve))
     return out
 
