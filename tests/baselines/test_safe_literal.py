@@ -33,6 +33,12 @@ SHIPPED = {
         "activation_fn": nn.ReLU,
         "net_arch": {"pi": [256, 256], "vf": [256, 256]},
     },
+    ZOO_PPO.replace("log_std_init=-2", "log_std_init=0.0"): {  # BoxLift-v0's study
+        "log_std_init": 0.0,
+        "ortho_init": False,
+        "activation_fn": nn.ReLU,
+        "net_arch": {"pi": [256, 256], "vf": [256, 256]},
+    },
     "dict(net_arch=[256, 256])": {"net_arch": [256, 256]},
     "dict(net_arch=[400, 300])": {"net_arch": [400, 300]},
     "dict(info_keywords=('is_success',))": {"info_keywords": ("is_success",)},
