@@ -34,6 +34,7 @@ __all__ = [
     "DEMO_ALGOS",
     "EXPRESSION_KEYS",
     "DemoShaping",
+    "DeterministicPolicy",
     "action_space_reason",
     "check_kwargs",
     "load_hyperparams",
@@ -325,3 +326,41 @@ def make_model(
         hp["replay_buffer_class"] = DemoReplayBuffer
     cls = _algo_class(algo)
     return cls(policy, venv, seed=seed, verbose=0, tensorboard_log=tensorboard_log, **hp)
+
+
+class DeterministicPolicy:
+    """``policy(obs) -> action``: ``model.predict(obs, deterministic=True)`` for one observation
+    of a ``Box`` observation space, bit for bit, at a fraction of its cost per call.
+
+    ``BasePolicy.predict`` sets the network's training mode, checks and converts the observation
+    and reshapes the action on every call; in an evaluation episode that is most of the
+    policy's time (issue 21: 1.2 ms of a 4.7 ms evaluation step on ``SitUpJoint-v0``). This
+    keeps what ``predict`` computes and drops what it repeats: it sets the evaluation mode only
+    when the network is in training mode (``learn`` switches it back between evaluations),
+    then runs the same ``policy._predict`` under ``torch.no_grad`` on the same tensor and clips
+    (or unscales, for a squashed policy) the action the same way. Any other observation space (a
+    ``Dict``) calls ``model.predict``. ``tests/baselines/test_sb3.py`` checks the identity.
+    """
+
+    def __init__(self, model: Any) -> None:
+        self.model = model
+        self._policy = model.policy
+        self._lean = isinstance(self._policy.observation_space, gym.spaces.Box)
+
+    def __call__(self, obs: Any) -> Any:
+        if not self._lean:
+            return self.model.predict(obs, deterministic=True)[0]
+        import torch
+
+        policy = self._policy
+        if policy.training:
+            policy.set_training_mode(False)
+        space = policy.action_space
+        with torch.no_grad():
+            out = policy._predict(torch.as_tensor(np.asarray(obs)[None]), deterministic=True)
+        action = out.numpy().reshape(space.shape)
+        if isinstance(space, gym.spaces.Box):
+            if policy.squash_output:
+                return policy.unscale_action(action)
+            return np.clip(action, space.low, space.high)
+        return action

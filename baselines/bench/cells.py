@@ -372,7 +372,7 @@ def _run_sb3(
 ) -> tuple:
     from stable_baselines3.common.callbacks import BaseCallback
 
-    from baselines.sb3 import DEMO_ALGOS, make_model
+    from baselines.sb3 import DEMO_ALGOS, DeterministicPolicy, make_model
 
     model = make_model(
         cell.learner,
@@ -396,11 +396,12 @@ def _run_sb3(
         finally:
             env.close()
     vecnorm = model.get_vec_normalize_env()
+    predict = DeterministicPolicy(model)  # model.predict(obs, deterministic=True), leaner
 
     def policy(obs: Any, info: dict[str, Any]) -> Any:
         if vecnorm is not None:
             obs = vecnorm.normalize_obs(obs)
-        action, _ = model.predict(obs, deterministic=True)
+        action = predict(obs)
         return action.item() if isinstance(eval_env.action_space, gym.spaces.Discrete) else action
 
     last: list[Any] = [None, None]  # the fingerprint last evaluated and its result

@@ -62,12 +62,12 @@ def estimate(
     """
     from baselines.bench.cells import applicability
     from baselines.bench.config import expand
-    from baselines.bench.runner import _task_facts
+    from baselines.bench.runner import task_facts
 
     train, evals = measured_rates(rows)
     rates = rates or {}
     cells = expand(config)
-    facts = _task_facts(cells)
+    facts = task_facts(cells)
     priced: dict[tuple[str, str], list[float]] = {}
     unpriced: dict[tuple[str, str], int] = defaultdict(int)
     skipped = 0

@@ -27,7 +27,15 @@ Read from the store with pandas. Per task and (learner, shaping, mode):
   over ``none`` for the same learner (P(score_shaping > score_none) + P(=)/2) with its 95 %
   bootstrap CI, and the two-sided Mann-Whitney U p-value (scipy) of the same comparison; for
   tabular Q-learning, the same two on the paper's learning speed (training episodes of a run,
-  fewer is better: ``poi_episodes``, ``p_episodes``).
+  fewer is better: ``poi_episodes``, ``p_episodes``); for every other learner compared with its
+  own ``none`` (not ``bc``, whose curve is in gradient steps), the same two on the learning
+  speed of the Box ids, the AUC (``poi_auc``, ``p_auc``).
+
+Above the tables, "Can the table tell the conditions apart" (:func:`discrimination`, also in
+``meta.json``): per task, each learner's ``none`` mean score against the band 0.2-0.8 that
+issue 21 asks of a budget on the slope, and how many shaping rows have a degenerate interval
+(low = high) on the task's measure of learning speed: ``poi_episodes`` for tabular
+Q-learning, ``poi_auc`` for the rest (``poi`` where no AUC comparison exists).
 
 Under each task's table, per learner, the power of the table (:mod:`baselines.bench.power`):
 the smallest difference in IQM from ``none`` (and, for tabular Q-learning, in the IQM of
@@ -307,6 +315,12 @@ def _summarise(runs: pd.DataFrame, reps: int, seed: int) -> tuple[pd.DataFrame, 
                 boots=(boots[task, learner, condition], boots[task, base_learner, "none"]),
             )
             row["p_mwu"] = _mwu(s, b)
+            if learner != "qlearning" and base_learner == learner:
+                # learning speed, the measure of the Box ids (issue 21): the area under the
+                # score's curve, same learner and budget (bc's curve is in gradient steps)
+                a, ab = g.auc.to_numpy(dtype=float), base.auc.to_numpy(dtype=float)
+                row["poi_auc"], row["poi_auc_low"], row["poi_auc_high"] = poi_ci(a, ab, reps, seed)
+                row["p_auc"] = _mwu(a, ab)
             if learner == "qlearning":
                 e = -g.train_episodes.to_numpy(dtype=float)  # fewer episodes is better
                 eb = -base.train_episodes.to_numpy(dtype=float)
@@ -326,6 +340,87 @@ def _fmt(v: Any, digits: int = 2) -> str:
     return str(v)
 
 
+def _ci(r: Any, col: str) -> str:
+    """``col`` of row ``r`` with its interval (``col_low``, ``col_high``), or "—"."""
+    if pd.isna(r.get(col, np.nan)):
+        return "—"
+    return f"{r[col]:.2f} [{r[col + '_low']:.2f}, {r[col + '_high']:.2f}]"
+
+
+#: Issue 21's band for a budget on the slope: the mean normalised score of ``none``.
+SLOPE_BAND = (0.2, 0.8)
+
+
+def discrimination(table: pd.DataFrame) -> dict[str, Any]:
+    """Whether the table can tell its conditions apart (issue 21's checks), per task.
+
+    ``none``: per learner, the ``none`` row's mean normalised score and whether it lies in
+    :data:`SLOPE_BAND`. ``shaping_rows`` / ``degenerate``: the rows with a shaping (with or
+    without a demonstration learner's own use) and how many of them have a zero-width interval
+    on the task's measure of learning speed (``poi_episodes`` for tabular Q-learning, the paper's
+    episodes to convergence; ``poi_auc`` for the others; ``poi`` where neither exists), with the
+    degenerate rows' labels. A zero-width interval at 0 or 1 (every resampled pair ordered the
+    same way) is counted as degenerate too, conservatively: the issue's complaint is the one at
+    0.5 (no seed differs), but neither interval says how large the difference is. ``all``: the
+    same counts over the tasks.
+    """
+    tasks: dict[str, Any] = {}
+    n_rows = n_degenerate = 0
+    for task, t in table.groupby("task", sort=False):
+        none = t[t.shaping == "none"]
+        entry: dict[str, Any] = {
+            "none": [
+                {
+                    "learner": r.learner,
+                    "score": round(float(r.score), 3),
+                    "in_band": bool(SLOPE_BAND[0] <= r.score <= SLOPE_BAND[1]),
+                }
+                for r in none.itertuples()
+            ],
+            "shaping_rows": 0,
+            "degenerate": 0,
+            "degenerate_rows": [],
+        }
+        for _, r in t[t.shaping.str.contains(r"\[", regex=True)].iterrows():
+            measure = next(
+                (m for m in ("poi_episodes", "poi_auc", "poi") if not pd.isna(r.get(m, np.nan))),
+                None,
+            )
+            if measure is None:
+                continue
+            entry["shaping_rows"] += 1
+            if r[measure + "_low"] == r[measure + "_high"]:
+                entry["degenerate"] += 1
+                entry["degenerate_rows"].append(f"{r.learner} {r.shaping} ({measure})")
+        n_rows += entry["shaping_rows"]
+        n_degenerate += entry["degenerate"]
+        tasks[str(task)] = entry
+    return {"tasks": tasks, "all": {"shaping_rows": n_rows, "degenerate": n_degenerate}}
+
+
+def discrimination_lines(d: dict[str, Any]) -> list[str]:
+    """The Markdown of :func:`discrimination`."""
+    lo, hi = SLOPE_BAND
+    a = d["all"]
+    lines = [
+        "## Can the table tell the conditions apart",
+        "",
+        f"Shaping rows with a degenerate interval (low = high) on the task's measure of "
+        f"learning speed (tabular Q: episodes to convergence; the others: AUC): "
+        f"**{a['degenerate']} of {a['shaping_rows']}**. `none` in the band: its mean "
+        f"normalised score between {lo} and {hi}, a budget on the slope.",
+        "",
+        "| task | `none` mean score per learner (in the band: ✓) | degenerate shaping rows |",
+        "|---|---|---|",
+    ]
+    for task, e in d["tasks"].items():
+        nones = "; ".join(
+            f"{n['learner']} {n['score']:.2f}{' ✓' if n['in_band'] else ''}" for n in e["none"]
+        )
+        lines.append(f"| {task} | {nones} | {e['degenerate']} of {e['shaping_rows']} |")
+    return [*lines, ""]
+
+
 def _policy_words(policy: Any) -> str:
     if not isinstance(policy, dict):
         return "policy unknown"
@@ -343,10 +438,12 @@ def markdown(
     policies: dict[str, Any] | None = None,
     power: pd.DataFrame | None = None,
     missing: pd.DataFrame | None = None,
+    discriminating: dict[str, Any] | None = None,
 ) -> str:
     """The Markdown leaderboard (``policies``: task -> its demonstrating policy's spec;
     ``power``: :func:`baselines.bench.power.power_table`, one line per row under its task;
-    ``missing``: :func:`not_run`, listed at the end)."""
+    ``missing``: :func:`not_run`, listed at the end; ``discriminating``:
+    :func:`discrimination`, above the tables)."""
     policies = policies or {}
     lines = [f"# {title}", ""]
     lines += [
@@ -357,9 +454,13 @@ def markdown(
         "(`replay`: sac-demo over sac's `none`; `bc`: over sac's `none`, or ppo's where SAC "
         "does not apply), "
         "p = two-sided Mann-Whitney U. Steps to first success: median over the seeds that "
-        "succeeded in training (k/n). AUC: normalised area under the score's curve.",
+        "succeeded in training (k/n). AUC: normalised area under the score's curve. "
+        "P(faster: AUC): the same probability of improvement on the AUC, the learning speed "
+        "(same learner and budget).",
         "",
     ]
+    if discriminating is not None and len(discriminating["tasks"]):
+        lines += discrimination_lines(discriminating)
     for task, t in table.groupby("task", sort=False):
         lines += [f"## {task}", ""]
         of_progress = t.get("score_of", pd.Series(None, index=t.index)) == "progress"
@@ -385,20 +486,19 @@ def markdown(
             ]
         lines.append(
             "| learner | demonstrations used as | seeds | success | IQM [95% CI] | return | "
-            "steps to first success | AUC | wall s (CPU s) | P(improve) over none [95% CI] | p |"
+            "steps to first success | AUC | wall s (CPU s) | P(improve) over none [95% CI] | p "
+            "| P(faster: AUC) [95% CI] | p AUC |"
         )
-        lines.append("|---|---|---|---|---|---|---|---|---|---|---|")
+        lines.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         t = t.assign(_base=t.shaping != "none").sort_values(["learner", "_base", "shaping"])
         for _, r in t.iterrows():
-            poi = "—"
-            if not pd.isna(r.get("poi", np.nan)):
-                poi = f"{r.poi:.2f} [{r.poi_low:.2f}, {r.poi_high:.2f}]"
             lines.append(
                 f"| {r.learner} | {r.shaping} | {r.seeds} | {_fmt(r.success_rate)} | "
                 f"{r.iqm:.2f} [{r.iqm_low:.2f}, {r.iqm_high:.2f}] | {_fmt(r['return'])} | "
                 f"{_fmt(r.steps_to_first_success, 0)} ({r.first_success}/{r.seeds}) | "
-                f"{r.auc:.2f} | {r.wall_time_s:.1f} ({_fmt(r.cpu_time_s, 1)}) | {poi} | "
-                f"{_fmt(r.get('p_mwu'), 3)} |"
+                f"{r.auc:.2f} | {r.wall_time_s:.1f} ({_fmt(r.cpu_time_s, 1)}) | "
+                f"{_ci(r, 'poi')} | {_fmt(r.get('p_mwu'), 3)} | {_ci(r, 'poi_auc')} | "
+                f"{_fmt(r.get('p_auc'), 3)} |"
             )
         q = t[t.learner == "qlearning"]
         if "poi_episodes" in t and q.poi_episodes.notna().any():
@@ -469,6 +569,19 @@ def _compute(runs: pd.DataFrame, config: dict[str, Any]) -> dict[str, Any]:
         lines += [f"| {t} | {h:.2f} |" for t, h in per_task.items()] + [""]
     return {"measured": measured, "stated": stated, "per_task": per_task,
             "text": "\n".join(lines)}  # fmt: skip
+
+
+def config_keys(config: dict[str, Any]) -> set[str] | None:
+    """The keys of the cells of ``config`` (the stored experiment config), or None if there is
+    none or it no longer validates (then every stored cell is reported)."""
+    from baselines.bench.config import ConfigError, expand, load_config
+
+    if not config:
+        return None
+    try:
+        return {c.key for c in expand(load_config(config))}
+    except ConfigError:
+        return None
 
 
 def not_run(config: dict[str, Any], keys: set[str]) -> pd.DataFrame:
@@ -657,6 +770,17 @@ def report(
     config = store.experiment_config(experiment) or {}
     out = out or config.get("output") or os.path.join("results", experiment)
     os.makedirs(out, exist_ok=True)
+    grid = config_keys(config)
+    retired = 0
+    if grid is not None:  # cells of an earlier version of the config: not this grid's
+        inside = df.key.isin(grid)
+        retired = int((~inside).sum())
+        df = df[inside].reset_index(drop=True)
+        if df.empty:
+            raise ValueError(
+                f"experiment {experiment!r}: none of the {retired} cells in {store.path} is "
+                "in its config's grid any more"
+            )
     versions_note = version_notes(df, out)
     df["condition"] = _conditions(df)
     if len(df):
@@ -674,14 +798,30 @@ def report(
         for r in runs.itertuples()
         if isinstance(getattr(r, "reference_policy", None), dict)
     }
+    discriminating = discrimination(table) if len(table) else None
     text = (
-        markdown(table, skipped, failed, title, policies, power, not_run(config, set(df.key)))
+        markdown(
+            table,
+            skipped,
+            failed,
+            title,
+            policies,
+            power,
+            not_run(config, set(df.key)),
+            discriminating,
+        )
         if len(table)
         else f"# {title}\n\nno results\n"
     )
     compute = _compute(runs, config)
     if len(table):
         text += "\n" + compute["text"]
+    if retired:
+        text += (
+            f"\n{retired} cells of this experiment in the store are not in its config's grid "
+            "(an earlier version of the config): they are neither reported nor in the raw "
+            "cells.\n"
+        )
     if versions_note:
         head, _, rest = text.partition("\n\n")
         text = f"{head}\n\n" + "".join(f"> **{n}**\n>\n" for n in versions_note) + f"\n{rest}"
@@ -705,7 +845,10 @@ def report(
         ],
     )  # fmt: skip
     atomic_write_text(os.path.join(out, "curves.csv"), curves.to_csv(index=False))
-    write_raw_cells(os.path.join(out, RAW_CELLS), store.raw_rows(experiment))
+    raw = store.raw_rows(experiment)
+    if grid is not None:
+        raw = [r for r in raw if r["key"] in grid]
+    write_raw_cells(os.path.join(out, RAW_CELLS), raw)
     pngs = _plots(runs, table, out, boots) if plots and len(table) else []
     revisions = sorted({str(r) for r in df.git_revision.dropna().unique()})
     report_s = time.perf_counter() - t0
@@ -724,9 +867,11 @@ def report(
             "experiment": experiment,
             "store": portable_path(store.path),
             "cells": {k: int(v) for k, v in df.status.value_counts().items()},
+            "cells_not_in_the_grid": retired,
             "cell_wall_time_s_total": round(float(df.wall_time_s.fillna(0).sum()), 1),
             "cell_git_revisions": revisions,
             "cpu_hours": {k: v for k, v in compute.items() if k != "text"},
+            "discrimination": discriminating,
             "versions_differ": versions_note,
             "bootstrap_reps": reps,
             "power": POWER_METHOD,

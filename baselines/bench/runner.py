@@ -33,7 +33,7 @@ from baselines.bench.config import BenchConfig, Cell, expand
 from baselines.bench.store import HEARTBEAT_S, REFS, STALE_AFTER_S, Store, stale
 from baselines.bench.watch import watch_driver
 
-__all__ = ["RunSummary", "run"]
+__all__ = ["RunSummary", "run", "task_facts"]
 
 #: Seconds between a driver's looks at cells (or references) that other drivers hold (at most).
 POLL_S = 1.0
@@ -58,7 +58,11 @@ def _skip_row(cell: Cell, reason: str) -> dict[str, Any]:
     }  # fmt: skip
 
 
-def _task_facts(cells: list[Cell]) -> dict[str, tuple[Any, bool]]:
+def task_facts(cells: list[Cell]) -> dict[str, tuple[Any, bool]]:
+    """Per task of ``cells`` (by :attr:`Cell.task_key`): its action space and whether it has a
+    tabular state index (``env.unwrapped.n_states``), what :func:`baselines.bench.cells.
+    applicability` needs to say whether a learner applies, found by making each task's env once
+    (no step)."""
     import lfd_gym  # noqa: F401
     from lfd_gym.wrappers import make_traced
 
@@ -350,7 +354,7 @@ def run(
         total=len(cells), already_done=len(cells) - len(todo), done=0, failed=0, skipped=0,
         others=0, taken_over=0, imported=imported,
     )  # fmt: skip
-    facts = _task_facts(todo)
+    facts = task_facts(todo)
     revision = _git_revision()
     from tqdm.auto import tqdm
 

@@ -73,9 +73,12 @@ _COLUMNS: tuple[tuple[str, str, str, str], ...] = (
     ("p_mwu", "p (MWU)", "number", ".3f"),
     ("poi_episodes", "P(fewer episodes than none) [95% CI]", "ci", ".2f"),
     ("p_episodes", "p episodes (MWU)", "number", ".3f"),
+    ("poi_auc", "P(faster: AUC) [95% CI]", "ci", ".2f"),
+    ("p_auc", "p AUC (MWU)", "number", ".3f"),
 )
-#: columns shown only where some row of the task has a value (tabular Q-learning's)
-_OPTIONAL = ("poi_episodes", "p_episodes")
+#: columns shown only where some row of the task has a value (tabular Q-learning's; the AUC
+#: comparison, which tables written before it lack)
+_OPTIONAL = ("poi_episodes", "p_episodes", "poi_auc", "p_auc")
 _TITLES = {
     "success_rate": "mean over seeds of the final evaluation's success rate",
     "iqm": "interquartile mean of the final normalised score over seeds (lfd-gym ids: task "
@@ -89,6 +92,8 @@ _TITLES = {
     "(replay: over sac's none; bc: over sac's none, or ppo's where SAC does not apply)",
     "p_mwu": "two-sided Mann-Whitney U p-value against none",
     "poi_episodes": "P(a run takes fewer training episodes than with none): the paper's "
+    "learning speed",
+    "poi_auc": "probability of improvement of the AUC over none, same learner and budget: the "
     "learning speed",
 }
 

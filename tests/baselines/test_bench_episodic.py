@@ -171,11 +171,13 @@ def test_list_shows_the_episodic_learners(tmp_path, capsys):
     assert {"pi2", "reps"} <= lines
 
 
-def test_the_leaderboard_runs_both_demo_started_on_the_box_ids():
-    """The headline tier (leaderboard.yaml): PI² and REPS on the joint humanoid ids with every
-    shaping in both modes, on the apple in the paper's form, PI² on the box lift with PTS-LCS
-    and the phase likelihood in the paper's form (its cost), all started from the
-    demonstrations; the Discrete ids are listed (unshaped) so that the report gives the reason."""
+def test_the_leaderboard_runs_both_starts_on_the_box_ids():
+    """The headline tier (leaderboard.yaml): PI² and REPS on the joint humanoid ids started from
+    θ = 0 with every shaping in both modes (started from the demonstration the sit-up is at the
+    ceiling, and a shaping cannot show), and started from the demonstration unshaped; on the
+    apple both starts unshaped; PI² on the box lift, from the demonstrations, with PTS-LCS and
+    the phase likelihood in the paper's form (its cost); the Discrete ids are listed (unshaped)
+    so that the report gives the reason."""
     import lfd_gym
 
     config = load_config(configs.path("leaderboard"))
@@ -184,17 +186,21 @@ def test_the_leaderboard_runs_both_demo_started_on_the_box_ids():
     joint = ("lfd_gym/SitUpJoint-v0", "lfd_gym/WalkJoint-v0")
     for learner in ("pi2", "reps"):
         mine = [c for c in cells if c.learner == learner]
-        assert {c.learner_kwargs["init"] for c in mine} == {"demo"}
         for task in joint:
-            here = [c for c in mine if c.task == task]
-            assert {c.shaping for c in here} == shapings
-            assert {c.mode for c in here if c.shaping != "none"} == {"paper", "potential"}
+            zero = [c for c in mine if c.task == task and c.learner_kwargs["init"] == "zero"]
+            assert {c.shaping for c in zero} == shapings
+            assert {c.mode for c in zero if c.shaping != "none"} == {"paper", "potential"}
+            demo = [c for c in mine if c.task == task and c.learner_kwargs["init"] == "demo"]
+            assert {c.shaping for c in demo} == {"none"} and len(demo) == 10
         apple = [c for c in mine if c.task == "lfd_gym/AppleReach-v0"]
-        assert {c.shaping for c in apple} == shapings
-        assert {c.mode for c in apple if c.shaping != "none"} == {"paper"}
+        assert {(c.shaping, c.learner_kwargs["init"]) for c in apple} == {
+            ("none", "demo"),
+            ("none", "zero"),
+        }
         assert len({c.seed for c in mine}) == 10
     box = [c for c in cells if c.task == "lfd_gym/BoxLift-v0" and c.learner == "pi2"]
     assert {c.shaping for c in box} == {"none", "pts-lcs", "phase-likelihood"} and len(box) == 30
+    assert {c.learner_kwargs["init"] for c in box} == {"demo"}
     assert {c.mode for c in box if c.shaping != "none"} == {"paper"}
     keyframe = [
         c for c in cells if c.learner == "pi2" and c.task in ("lfd_gym/SitUp-v0", "lfd_gym/Walk-v0")

@@ -113,3 +113,81 @@ def test_the_report_measures_cpu_hours_per_task_beside_the_configs_statement(tmp
     assert meta["cpu_hours"]["per_task"] == {"lfd_gym/BoxLift-v0": 0.75, "lfd_gym/SitUp-v0": 0.1}
     assert meta["cpu_hours"]["measured"] == 0.85 and meta["cpu_hours"]["stated"] == 2.5
     assert "CPU hours of the 3 cells done: 0.85 (the config states 2.5 for the whole grid)" in text
+
+
+def test_the_auc_comparison_and_the_discrimination_check(tmp_path):
+    """Issue 21: a shaping that learns faster (higher AUC) but ends at the same final score has
+    a degenerate P(improve) on the final score and not on the AUC; the check counts a shaping
+    row as degenerate on the AUC only, and puts none's mean score against the 0.2-0.8 band."""
+    import json
+
+    from baselines.bench.report import report
+    from baselines.bench.store import Store
+    from lfd_gym.scores import REF_DEMONSTRATOR, REF_RANDOM
+
+    lo, hi = REF_RANDOM["lfd_gym/BoxLift-v0"], REF_DEMONSTRATOR["lfd_gym/BoxLift-v0"]
+    bounds = {"score_of": "progress", "score_random": lo, "score_teacher": hi}
+    final = lo + 0.5 * (hi - lo)  # normalised score 0.5 at the end, every seed
+    rows = []
+    for shaping, mid_of in (("none", lambda s: 0.1 + 0.01 * s),
+                            ("pts-lcs", lambda s: 0.8 + 0.01 * s),  # faster
+                            ("euclidean", lambda s: 0.1 + 0.01 * s)):  # fmt: skip
+        for seed in range(6):
+            mid = lo + mid_of(seed) * (hi - lo)
+            curve = [[0, 0.0, 0.0, lo], [50, 0.0, 0.0, mid], [100, 0.0, 0.0, final]]
+            m = {"success_rate": 0.0, "return": 0.0, "progress": final, "auc": 0.0,
+                 "train_steps": 100, "train_episodes": 1, "steps_to_first_success": None,
+                 "episodes_to_first_success": None, "cpu_time_s": 1.0, **bounds}  # fmt: skip
+            row = _store_row(f"{shaping}{seed}", seed, curve, m)
+            rows.append({**row, "shaping": shaping, "mode": "potential"})
+    with Store(tmp_path / "s.sqlite") as store:
+        store.write_many(rows)
+        table, text = report(store, "g", str(tmp_path / "out"), plots=False)
+    by = table.set_index("shaping")
+    fast = by.loc["pts-lcs [potential]"]
+    assert (fast.poi, fast.poi_low, fast.poi_high) == (0.5, 0.5, 0.5)  # same final score
+    assert fast.poi_auc == 1.0 and fast.poi_auc_low == 1.0  # every seed faster
+    assert fast.p_auc < 0.01
+    same = by.loc["euclidean [potential]"]
+    assert same.poi_auc == 0.5 and same.poi_auc_low < 0.5 < same.poi_auc_high
+    assert np.isnan(by.loc["none"].poi_auc)
+    meta = json.loads((tmp_path / "out" / "meta.json").read_text())
+    box = meta["discrimination"]["tasks"]["lfd_gym/BoxLift-v0"]
+    assert box["shaping_rows"] == 2 and box["degenerate"] == 1  # pts-lcs: 1.0 on every resample
+    assert box["degenerate_rows"] == ["ppo pts-lcs [potential] (poi_auc)"]
+    assert box["none"] == [{"learner": "ppo", "score": 0.5, "in_band": True}]
+    assert "**1 of 2**" in text and "| lfd_gym/BoxLift-v0 | ppo 0.50 ✓ | 1 of 2 |" in text
+
+
+def test_cells_of_an_earlier_version_of_the_config_are_not_reported(tmp_path):
+    """A config changed since some cells ran (a learner's kwargs): the report and the raw cells
+    hold the current grid's cells only, and say how many stored cells they left out."""
+    import json
+
+    from baselines.bench.config import expand, load_config
+    from baselines.bench.report import report
+    from baselines.bench.store import Store, read_raw_cells
+
+    config = {"experiment": "g", "tasks": [{"id": "lfd_gym/SitUpJoint-v0"}],
+              "shapings": [{"name": "none"}], "seeds": 2,
+              "learners": [{"name": "pi2", "steps": 100, "kwargs": {"init": "zero"}}]}  # fmt: skip
+    keys = [c.key for c in expand(load_config(config))]
+    assert len(keys) == 2
+    m = {"success_rate": 0.0, "return": 0.0, "auc": 0.0, "train_steps": 100,
+         "train_episodes": 1, "steps_to_first_success": None,
+         "episodes_to_first_success": None, "cpu_time_s": 1.0}  # fmt: skip
+    rows = [
+        {**_store_row(key, seed, [[0, 0.0, 0.0], [100, 0.5, 0.0]], m),
+         "task": "lfd_gym/SitUpJoint-v0", "learner": "pi2"}
+        for seed, key in enumerate([*keys, "an-init-demo-cell-of-before"])
+    ]  # fmt: skip
+    with Store(tmp_path / "s.sqlite") as store:
+        store.write_many(rows)
+        store.set_experiment("g", config)
+        table, text = report(store, "g", str(tmp_path / "out"), plots=False)
+    assert table.seeds.tolist() == [2]
+    assert "1 cells of this experiment in the store are not in its config's grid" in text
+    meta = json.loads((tmp_path / "out" / "meta.json").read_text())
+    assert meta["cells_not_in_the_grid"] == 1 and meta["cells"] == {"done": 2}
+    raw = read_raw_cells(tmp_path / "out" / "cells.jsonl.gz")
+    assert sorted(r["key"] for r in raw) == sorted(keys)

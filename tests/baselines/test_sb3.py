@@ -16,7 +16,14 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 import lfd_gym
 import reward_shaping
 from baselines.bench.reference import build_reference
-from baselines.sb3 import ALGOS, DemoShaping, check_kwargs, load_hyperparams, make_model
+from baselines.sb3 import (
+    ALGOS,
+    DemoShaping,
+    DeterministicPolicy,
+    check_kwargs,
+    load_hyperparams,
+    make_model,
+)
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 TASK = "lfd_gym/SitUpJoint-v0"
@@ -114,3 +121,36 @@ def test_rl_zoo3_trains_with_our_yml(tmp_path):
     assert out.returncode == 0, out.stderr[-3000:]
     saved = [f for _, _, files in os.walk(tmp_path) for f in files if f.endswith(".zip")]
     assert saved, os.listdir(tmp_path)
+
+
+@pytest.mark.parametrize(
+    ("algo", "task"),
+    [("ppo", TASK), ("sac", TASK), ("ppo", "lfd_gym/SitUp-v0"), ("a2c", TASK)],
+)
+def test_the_lean_deterministic_policy_is_predict_bit_for_bit(algo, task):
+    """Issue 21, item 5: the evaluation's DeterministicPolicy returns exactly what
+    model.predict(obs, deterministic=True) does (Gaussian, squashed, Discrete), also after
+    learn() put the network back in training mode."""
+    model = make_model(algo, task, seed=3, overrides={"learning_starts": 0} if algo == "sac"
+                       else None)  # fmt: skip
+    lean = DeterministicPolicy(model)
+    env = gym.make(task)
+    obs, _ = env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    n_compared = 0
+    for round_ in range(2):
+        for _ in range(40):
+            want = model.predict(obs, deterministic=True)[0]
+            model.policy.set_training_mode(True)  # what learn() leaves behind
+            got = lean(obs)
+            assert not model.policy.training
+            assert got.dtype == want.dtype and got.shape == want.shape
+            np.testing.assert_array_equal(got, want)
+            n_compared += 1
+            obs, _, term, trunc, _ = env.step(env.action_space.sample())
+            if term or trunc:
+                obs, _ = env.reset(seed=int(rng.integers(1000)))
+        if round_ == 0:  # change the weights: the lean policy reads the live network
+            model.learn(300 if algo != "sac" else 50)
+    env.close()
+    assert n_compared == 80

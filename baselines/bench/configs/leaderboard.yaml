@@ -16,10 +16,15 @@
 # learner at this tier is PI² started from the demonstrations. SitUp-v0: 200 (its study's 400
 # steps end at 1.0). Tabular Q: the paper's protocol (stop after 3 consecutive
 # successes; 40 and 1000 episodes at most), whose measure is the episodes to convergence. PI²
-# and REPS start from the DMP imitated from the action-space demonstration (init: demo, the
-# papers' procedure; configs/init_demo*.yaml compare it with θ = 0) with the iterations of the
-# previous leaderboard (PI² K = 10: 4 on the sit-up, 3 on the walk, 2 on the apple; REPS K = 20:
-# half as many). bc: 1000 gradient steps on the 10 action-space demonstrations, no env step.
+# and REPS with the iterations of the previous leaderboard (PI² K = 10: 4 on the sit-up, 3 on
+# the walk, 2 on the apple; REPS K = 20: half as many), in two rows of starts: from the DMP
+# imitated from the action-space demonstration (init: demo, the papers' procedure), unshaped;
+# and from θ = 0 (init: zero) with every shaping. Started from the demonstration, both sit up
+# at the ceiling from the first iteration (the first 242 cells of this run: IQM 1.0, AUC 0.98,
+# PI²'s shaping rows P(improve) 0.50 [0.50, 0.50]), so a shaping cannot show there; from θ = 0
+# a 4-seed pilot ends near 1.0 on the sit-up with AUC 0.5-0.8 and near 0.1 on the walk. On the
+# apple both starts end below the random policy at 4000 steps (a 3-seed pilot, PTS-LCS too):
+# unshaped only. bc: 1000 gradient steps on the 10 action-space demonstrations, no env step.
 #
 # Compute (cpu_hours below): the cells' CPU seconds measured on 2 cores (one torch thread a
 # cell); per task the report's "Compute" section gives the measured hours, and
@@ -35,9 +40,12 @@
 # demonstrations is this tier's learner of the box, with PTS-LCS and the phase likelihood), and
 # REPS on BoxLift-v0 (its start is PI²'s).
 #
-# The sum of the per-cell costs above is ~22,500 CPU s (cpu_hours 6.3): about 3.1 hours on 2
-# cores at full efficiency, 25% over the issue's 2.5; the box lift's cells (400-step episodes,
-# ~115 env steps a CPU second) are a quarter of it.
+# python -m baselines.bench.cost leaderboard --from results/leaderboard results/calibration
+# results/quick <the pilots' folders> --rate ppo=110 --rate qlearning=70 --rate bc=50
+# --rate pi2=100 priced the grid at 6.6 CPU h, plus Walk-v0's tabular Q (57 CPU s a cell, 0.8
+# h), which it could not price: cpu_hours 7.5, about 3.8 hours on 2 cores, 50% over the
+# issue's 2.5; the box lift's cells (400-step episodes, ~115 env steps a CPU second) are a
+# third of it. Its raw cells are committed as it goes, so that it spans sessions.
 experiment: leaderboard
 description: >-
   Headline tier: every id x shapings x the learners that learn at these budgets (tuned PPO on
@@ -83,18 +91,38 @@ learners:
   - name: ppo                # the box lift: the unshaped baseline only (0.11 at 8000 steps)
     shapings: [none]
     steps: {lfd_gym/BoxLift-v0: 8000}
-  - name: pi2
+  - name: pi2                # started from θ = 0: every shaping, both forms (from the demo
+    kwargs: {init: zero}     # the sit-up is at the ceiling: IQM 1.0, AUC 0.98)
+    steps: {lfd_gym/SitUpJoint-v0: 2400, lfd_gym/WalkJoint-v0: 2400}
+  - name: pi2                # started from the demonstration (the papers' start), unshaped
+    shapings: [none]
+    kwargs: {init: demo}
     steps: {lfd_gym/SitUpJoint-v0: 2400, lfd_gym/WalkJoint-v0: 2400}
   - name: pi2                # listed unshaped so that the report says why not (Discrete actions)
     shapings: [none]
     steps: {lfd_gym/SitUp-v0: 40, lfd_gym/Walk-v0: 40}
-  - name: pi2
-    modes: [paper]
+  - name: pi2                # the apple: unshaped, from the demonstration and from θ = 0 (a
+    shapings: [none]         # pilot of 3 seeds: both end below the random policy at 4000
+    kwargs: {init: demo}     # steps, with PTS-LCS too; the shapings wait for the cluster tier)
     steps: {lfd_gym/AppleReach-v0: 4000}
-  - name: reps
+  - name: pi2
+    shapings: [none]
+    kwargs: {init: zero}
+    steps: {lfd_gym/AppleReach-v0: 4000}
+  - name: reps               # as PI²: θ = 0 with every shaping, the demonstration unshaped
+    kwargs: {init: zero}
     steps: {lfd_gym/SitUpJoint-v0: 2400, lfd_gym/WalkJoint-v0: 2400}
   - name: reps
-    modes: [paper]
+    shapings: [none]
+    kwargs: {init: demo}
+    steps: {lfd_gym/SitUpJoint-v0: 2400, lfd_gym/WalkJoint-v0: 2400}
+  - name: reps
+    shapings: [none]
+    kwargs: {init: demo}
+    steps: {lfd_gym/AppleReach-v0: 4000}
+  - name: reps
+    shapings: [none]
+    kwargs: {init: zero}
     steps: {lfd_gym/AppleReach-v0: 4000}
   - name: pi2                # BoxLift-v0: 2 iterations of K = 10 x 400 steps; the paper's
     modes: [paper]           # form of PTS-LCS and of the box paper's phase likelihood
@@ -106,4 +134,4 @@ learners:
 seeds: 10
 evaluation: {episodes: 5, points: 4}
 reference: {n_demos: 10, demo_seed: 0}
-cpu_hours: 6.3
+cpu_hours: 7.5
