@@ -53,6 +53,9 @@ __all__ = [
 ]
 
 _OBS_DIM = 121
+#: Ridge of the state-transition regressions (``STARHMM(reg_dynamics=...)``) for the box model;
+#: see :func:`fit_box_model`.
+MODEL_REG_DYNAMICS = 3.0
 _FINGER_GROUPS = {
     "right_q": (range(37, 52), 2),
     "right_tau": (range(67, 82), 2),
@@ -139,6 +142,7 @@ def fit_box_model(
     phase_range: tuple[int, int] = (2, 8),
     max_iter: int = 100,
     kernel: str = "contact",
+    reg_dynamics: float | None = None,
 ) -> tuple[STARHMM, BoxFeatures]:
     """Fit the paper's STARHMM on box-lift demonstrations (Sections II-C, IV-A).
 
@@ -185,6 +189,7 @@ def fit_box_model(
         cluster_dims=range(len(CONTACT_COLUMNS)),
         contact_groups=CONTACT_GROUPS if kernel == "contact" else None,
         max_iter=max_iter,
+        reg_dynamics=MODEL_REG_DYNAMICS if reg_dynamics is None else reg_dynamics,
     ).fit(states, acts)
     return model, feats
 

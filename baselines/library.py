@@ -451,10 +451,11 @@ class DMPLibrary:
                     along.append(rel[0])
         self.geometry.setdefault("along", float(np.mean(along)) if along else 0.0)
 
-    def segments(self, transition: tuple[int, int]) -> list[tuple[np.ndarray, np.ndarray]]:
-        """The demonstrated segments of ``transition``: (observations, states) from the moving
-        hands' first motion in the start phase to where they come to rest in the goal phase
-        (an approach: on the face, 3->4: at the lift's end)."""
+    def segment_bounds(self, transition: tuple[int, int]) -> list[tuple[int, int, int]]:
+        """Where the demonstrated segments of ``transition`` lie: ``(demo, start, stop)``, from
+        the moving hands' first motion in the start phase to where they come to rest in the
+        goal phase (an approach: on the face, 3->4: at the lift's end); observations
+        ``start..stop`` and actions ``start..stop - 1`` of demonstration ``demo``."""
         transition = _check_transition(transition)
         a, b = transition
         hands = TRANSITIONS[transition]
@@ -475,7 +476,39 @@ class DMPLibrary:
             still = np.flatnonzero(~moving[in_b[0] :])
             stop = int(in_b[0] + (still[0] if still.size else len(obs) - 1 - in_b[0]))
             if stop > start + 2 and lab[start] == a:
-                out.append((obs[start : stop + 1], self.states[i][start : stop + 1]))
+                out.append((i, start, stop))
+        return out
+
+    def segments(self, transition: tuple[int, int]) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The demonstrated segments of ``transition`` (:meth:`segment_bounds`): (observations,
+        states)."""
+        return [
+            (self.demos[i].observations[start : stop + 1], self.states[i][start : stop + 1])
+            for i, start, stop in self.segment_bounds(transition)
+        ]
+
+    def rollout_error(self) -> dict[tuple[int, int], list[float]]:
+        """How well the forward model reproduces the demonstrated primitives (issue 22).
+
+        Per transition and demonstrated segment (:meth:`segment_bounds`): the segment's own
+        actions rolled out open-loop in the model from its first state, as REPS uses the model
+        with ``variant="map"`` (MAP states, the phase held at rho_0), and the RMS over the
+        segment's steps and the state's non-contact columns (box pose, palms, finger PCA,
+        distances; the absolute contact columns excluded) of the error in units of each
+        column's standard deviation over the demonstrations. 0 is a perfect model; a value
+        above 1 is an error larger than the column's whole spread.
+        """
+        dims = np.r_[0:13, 26:45]
+        sd = np.concatenate(self.states).std(axis=0) + 1e-9
+        out: dict[tuple[int, int], list[float]] = {}
+        for t in TRANSITIONS:
+            for i, start, stop in self.segment_bounds(t):
+                S = self.states[i]
+                acts = np.asarray(self.demos[i].actions, dtype=float)[start:stop]
+                s, _ = rollout_model(self.model, S[start][None], acts[None], self.names[t[0]],
+                                     stochastic=False, rng=np.random.default_rng(0))  # fmt: skip
+                e = (s[0] - S[start : stop + 1])[:, dims] / sd[dims]
+                out.setdefault(t, []).append(float(np.sqrt(np.mean(np.square(e)))))
         return out
 
     def _targets_of(self, obs: np.ndarray) -> np.ndarray:

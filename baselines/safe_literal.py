@@ -15,7 +15,10 @@ It is hand-written because :func:`ast.literal_eval` cannot express what the file
   and a unary minus or plus on a number;
 * calls of ``dict(...)`` with keyword arguments only;
 * the dotted names of :data:`ALLOWED_NAMES` (torch activations and optimizers, as rl-zoo3's own
-  files write them), imported only when they are met.
+  files write them), imported only when they are met;
+* ``get_class_by_name('<module>.<Class>')`` (rl-zoo3's helper, in scope of its ``eval``) of the
+  classes of :data:`ALLOWED_CLASSES` only, with one string argument: how a yml names a class of
+  this project (``sac_demo.yml``'s ``replay_buffer_class``), imported only when it is met.
 
 Anything else (another call, a name, an attribute of anything else, a subscript, an operator,
 a lambda, a comprehension, ...) is a ``ValueError`` naming the key and what is allowed. A YAML
@@ -29,7 +32,7 @@ import ast
 import importlib
 from typing import Any
 
-__all__ = ["ALLOWED", "ALLOWED_NAMES", "parse_expression", "resolve"]
+__all__ = ["ALLOWED", "ALLOWED_CLASSES", "ALLOWED_NAMES", "parse_expression", "resolve"]
 
 _ACTIVATIONS = (
     "ReLU", "Tanh", "ELU", "LeakyReLU", "GELU", "SiLU", "Sigmoid", "Softplus", "SELU", "CELU",
@@ -43,11 +46,16 @@ ALLOWED_NAMES: dict[str, tuple[str, str]] = {
     "RMSpropTFLike": ("stable_baselines3.common.sb2_compat.rmsprop_tf_like", "RMSpropTFLike"),
     "HerReplayBuffer": ("stable_baselines3", "HerReplayBuffer"),
 }
+#: ``get_class_by_name`` argument -> (module, attribute) of every class it may name.
+ALLOWED_CLASSES: dict[str, tuple[str, str]] = {
+    "baselines.demo_replay.DemoReplayBuffer": ("baselines.demo_replay", "DemoReplayBuffer"),
+}
 #: What an expression may hold, for the messages.
 ALLOWED = (
     "numbers, strings, True/False/None, tuples, lists, dicts, unary minus, dict(key=value, ...) "
     f"and the names nn.<{'|'.join(_ACTIVATIONS)}> (also th.nn., torch.nn.), "
-    f"th.optim.<{'|'.join(_OPTIMIZERS)}> (also torch.optim.), RMSpropTFLike, HerReplayBuffer"
+    f"th.optim.<{'|'.join(_OPTIMIZERS)}> (also torch.optim.), RMSpropTFLike, HerReplayBuffer, "
+    f"get_class_by_name('<{'|'.join(ALLOWED_CLASSES)}>')"
 )
 #: Longest expression read (the shipped ones are under 200 characters).
 MAX_LENGTH = 10_000
@@ -113,6 +121,12 @@ class _Reader:
                 out[key] = self.read(v)
             return out
         if isinstance(node, ast.Call):
+            if isinstance(node.func, ast.Name) and node.func.id == "get_class_by_name":
+                arg = node.args[0] if len(node.args) == 1 and not node.keywords else None
+                if isinstance(arg, ast.Constant) and arg.value in ALLOWED_CLASSES:
+                    module, attr = ALLOWED_CLASSES[arg.value]
+                    return getattr(importlib.import_module(module), attr)
+                raise self.refuse(node, "the call")
             if not (isinstance(node.func, ast.Name) and node.func.id == "dict"):
                 raise self.refuse(node, "the call")
             if node.args or any(kw.arg is None for kw in node.keywords):

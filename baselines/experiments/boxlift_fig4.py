@@ -50,7 +50,7 @@ import numpy as np
 import pandas as pd
 
 import lfd_gym  # noqa: F401 - registers the ids
-from baselines.box_model import fit_box_model
+from baselines.box_model import MODEL_REG_DYNAMICS, fit_box_model
 from baselines.dmp import dmp_imitate, dmp_rollout
 from baselines.experiments.boxlift_phases import demonstrations
 from baselines.library import (
@@ -370,15 +370,29 @@ def _diagnosis(kernel: str) -> str:
         "tie (the features hold no positions), but for 5->3 they differed by 1e-16 and argmax "
         "took one 4 cm off the demonstrations' offset, so the hands gripped 4 cm apart and the "
         "lift twisted the box; ties now go to the demonstrations' offset. The same learner "
-        "settings for every sequence and object. Imitation alone now lifts far more often than "
-        "the paper's 38 %: the paper's imitated primitives made light single-fingertip "
-        "contact, ours (from the simulated teacher's consistent demonstrations) end touching. "
-        "Where REPS stays below the paper: REPS on our model moves primitives that work out of "
-        "contact or open (the MAP 5->3 goal outward, the gap above; the stochastic 3->4 "
-        "closure towards open, no grip; the stochastic 1->5 back to the threshold): the "
-        "model's reward does not resolve contact depth or grip (its rollouts drift), so the "
-        "search follows noise. Not changed here: that is the forward model's quality (two "
-        "demonstrations), not a defect found in our implementation of the method."
+        "settings for every sequence and object. A third defect made REPS's reward for 3->4 "
+        "noise: with the STARHMM's generic ridge on the state transitions (1e-3) the phase "
+        "'both hands on the box' diverged (spectral radius 1.62), and the demonstrated 3->4's "
+        "own actions rolled out in the model ended 160-480 spreads from the demonstration (box "
+        "kilometres up); the model return fell with the closure (more closure drives the "
+        "diverging finger state faster), so REPS opened the fingers (the stochastic library's "
+        "3->4 closure goal went from 0.18 to 0 and -0.15) and every Fig. 5 trial failed at "
+        "3->4. The ridge is now chosen by the model's open-loop error on the demonstrated "
+        f"primitives (results/boxlift_model: {MODEL_REG_DYNAMICS:g}; now 3->4 "
+        f"{fmt(f'{e:.2f}' for e in lib.rollout_error()[(3, 4)])} spreads, the approaches "
+        "under 0.1), and the stochastic library lifts; its learned 3->4 still leaves the left "
+        "hand open (closure goal below 0, the right hand 0.33, the demonstrations 0.18), which "
+        "the box survives in part and the other objects of Fig. 5 do not. Imitation alone "
+        "lifts far more often than the paper's 38 %: the paper's imitated primitives made light "
+        "single-fingertip contact, ours (from the simulated teacher's consistent "
+        "demonstrations) end touching. Where REPS stays below the paper: with the MAP model "
+        "(phase held, no noise), REPS moves the approach goals outward (2->3 and 5->3 end 1-4 "
+        "cm off the face): the MAP return rises as the moving hand's goal leaves the face "
+        "outward, beyond anything the two demonstrations show (the model's state transitions "
+        "and its logistic phase transitions are linear in the state there, and extrapolate); "
+        "the stochastic variant's approaches end touching the box. Not changed: the paper's own "
+        "remedy, a forward model that enforces each phase's contact "
+        "constraints, is beyond its method.\n"
     )
 
 

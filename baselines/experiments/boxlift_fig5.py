@@ -111,7 +111,7 @@ def main() -> None:
         + ", ".join(f"{t} {v}/{n}" for t, v in reached.items())
         + (
             ". Below the paper's 14 of 18: where a transition fails, see boxlift_fig4's note "
-            "(REPS on the model moved the stochastic library's 3->4 towards open fingers)."
+            "(the stochastic library's learned 3->4 leaves the left hand open)."
             if k / n < 14 / 18
             else "."
         ),

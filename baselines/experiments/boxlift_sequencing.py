@@ -305,9 +305,9 @@ def _summary(df: pd.DataFrame, args: argparse.Namespace, n_protos: int, policies
             lines.append(
                 f"\n{task}: {k}/{n}, below the paper's 20/20. Trials "
                 + (
-                    "that reach phase 3 need the library's 3->4 primitive, which "
-                    "REPS on the model moved towards open fingers (boxlift_fig4's "
-                    "note)"
+                    "stop where the table's most common primitives show; a lift needs "
+                    "the library's 3->4 primitive, whose learned closure leaves the "
+                    "left hand open (boxlift_fig4's note)"
                     if task == "lift"
                     else "ended by the episode's end or with no primitive left to the policy"
                 )

@@ -13,9 +13,10 @@ continuous: &continuous
 # sac-demo (lfd-bench, baselines.demo_replay) reads these same entries and only replaces the
 # replay buffer: baselines.demo_replay.DemoReplayBuffer (replay_buffer_kwargs demo_fraction 0.5,
 # RLPD's symmetric sampling), filled before learn() with the id's action-space demonstrations
-# replayed through the cell's env for its rewards. rl-zoo3 could name that class here, but not fill
-# it (its replay_buffer_kwargs carry no DemoSet and no shaping to relabel with), so sac-demo has
-# no rl-zoo3 command; bc is not an RL algorithm and has no yml (baselines.bc, config kwargs).
+# replayed through the cell's env for its rewards. rl-zoo3 trains it from sac_demo.yml: these
+# entries plus that buffer and the callback that fills it (baselines.demo_replay.
+# AddDemonstrations; keep the two files' shared keys equal, a test checks them); bc is not an RL
+# algorithm and has no yml (baselines.bc, config kwargs).
 lfd_gym/SitUpJoint-v0: *continuous
 lfd_gym/WalkJoint-v0: *continuous
 lfd_gym/BoxLift-v0: *continuous  # the continuous defaults above, not tuned for the box lift

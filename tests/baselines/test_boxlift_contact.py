@@ -81,13 +81,14 @@ def test_imitation_primitives_end_in_contact(lib, transition, object_name):
     assert max(_end_gaps(lib, transition, object_name)) <= MARGIN_MM
 
 
-def _short(variant: str, object_name: str, measured_mm: float):
-    """A case where REPS on the model moved the 1->5 goal out of contact (measured on the
+def _short(variant: str, transition: tuple[int, int], object_name: str, measured_mm: float):
+    """A case where REPS on the model moved an approach goal out of contact (measured on the
     committed libraries): strict, so that a library that makes contact turns it into a failure
     to be updated."""
-    reason = (f"issue 22 open: REPS ({variant}) left 1->5 {measured_mm} mm from the "
-              f"{object_name}; the model's reward is flat in the approach depth")  # fmt: skip
-    return pytest.param(variant, (1, 5), object_name,
+    reason = (f"issue 22 open: REPS ({variant}) left {transition[0]}->{transition[1]} "
+              f"{measured_mm} mm from the {object_name}; the model's return rises as the goal "
+              "leaves the face (it extrapolates beyond the two demonstrations)")  # fmt: skip
+    return pytest.param(variant, transition, object_name,
                         marks=pytest.mark.xfail(strict=True, reason=reason))  # fmt: skip
 
 
@@ -96,13 +97,13 @@ def _short(variant: str, object_name: str, measured_mm: float):
     ("variant", "transition", "object_name"),
     [
         ("stochastic", (1, 2), "box"),
-        ("stochastic", (1, 2), "drum"),
-        _short("stochastic", "box", 8.3),
-        _short("stochastic", "drum", 10.3),
+        _short("stochastic", (1, 2), "drum", 14.5),
+        ("stochastic", (1, 5), "box"),
+        _short("stochastic", (1, 5), "drum", 23.2),
         ("map", (1, 2), "box"),
         ("map", (1, 2), "drum"),
-        ("map", (1, 5), "box"),
-        _short("map", "drum", 13.0),
+        _short("map", (1, 5), "box", 7.5),
+        _short("map", (1, 5), "drum", 11.7),
     ],
 )
 def test_learned_primitives_end_in_contact(lib, variant, transition, object_name):

@@ -10,7 +10,8 @@ import pytest
 import torch.nn as nn
 import yaml
 
-from baselines.safe_literal import ALLOWED_NAMES, parse_expression, resolve
+from baselines.demo_replay import DemoReplayBuffer
+from baselines.safe_literal import ALLOWED_CLASSES, ALLOWED_NAMES, parse_expression, resolve
 from baselines.sb3 import EXPRESSION_KEYS, HYPERPARAMS_DIR, load_hyperparams, read_expressions
 
 ZOO_PPO = (
@@ -43,6 +44,8 @@ SHIPPED = {
     "dict(net_arch=[400, 300])": {"net_arch": [400, 300]},
     "dict(info_keywords=('is_success',))": {"info_keywords": ("is_success",)},
     "dict()": {},
+    # sac_demo.yml: rl-zoo3's get_class_by_name of the one class a yml may name
+    "get_class_by_name('baselines.demo_replay.DemoReplayBuffer')": DemoReplayBuffer,
 }
 
 
@@ -66,6 +69,13 @@ def _payloads(path: str) -> list[str]:
         "dict(net_arch=x)",
         "f'{1}'",
         "__builtins__",
+        "get_class_by_name('os.system')",
+        "get_class_by_name('baselines.demo_replay.add_demonstrations')",
+        "get_class_by_name('baselines.demo_replay.DemoReplayBuffer').__init__.__globals__",
+        "get_class_by_name('baselines.demo_replay.DemoReplayBuffer', 'x')",
+        "get_class_by_name(name='baselines.demo_replay.DemoReplayBuffer')",
+        "get_class_by_name(*['baselines.demo_replay.DemoReplayBuffer'])",
+        "get_class_by_name",
     ]
 
 
@@ -111,6 +121,8 @@ def test_not_an_expression_is_refused_with_the_key():
 def test_every_allowed_name_resolves():
     for name in ALLOWED_NAMES:
         assert isinstance(parse_expression(name, "k"), type), name
+    for name in ALLOWED_CLASSES:
+        assert isinstance(parse_expression(f"get_class_by_name({name!r})", "k"), type), name
 
 
 def test_yaml_mappings_are_data_with_names_resolved():
@@ -133,7 +145,7 @@ def test_read_expressions_checks_what_each_key_stands_for():
 
 def test_every_shipped_entry_reads_to_what_rl_zoo3_evals_it_to():
     files = sorted(glob.glob(os.path.join(HYPERPARAMS_DIR, "*.yml")))
-    assert len(files) == 5
+    assert len(files) == 6
     seen = set()
     for path in files:
         algo = os.path.basename(path)[:-4]
@@ -146,7 +158,10 @@ def test_every_shipped_entry_reads_to_what_rl_zoo3_evals_it_to():
                 if isinstance(entry.get(key), str):
                     assert entry[key] in SHIPPED, (path, env_id, key, entry[key])
                     assert out[key] == SHIPPED[entry[key]], (path, env_id, key)
-                    assert type(out[key]) is dict
+                    if key == "replay_buffer_class":
+                        assert isinstance(out[key], type)
+                    else:
+                        assert type(out[key]) is dict
                     seen.add(entry[key])
                 elif key in entry:
                     assert out[key] == entry[key]  # normalize: true stays True

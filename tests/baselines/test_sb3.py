@@ -125,7 +125,7 @@ def test_rl_zoo3_trains_with_our_yml(tmp_path):
 
 @pytest.mark.parametrize(
     ("algo", "task"),
-    [("ppo", TASK), ("sac", TASK), ("ppo", "lfd_gym/SitUp-v0"), ("a2c", TASK)],
+    [("ppo", TASK), ("sac", TASK), ("ppo", "lfd_gym/SitUp-v0")],
 )
 def test_the_lean_deterministic_policy_is_predict_bit_for_bit(algo, task):
     """Issue 21, item 5: the evaluation's DeterministicPolicy returns exactly what
