@@ -14,7 +14,7 @@ continuous: &continuous
 # replay buffer: baselines.demo_replay.DemoReplayBuffer (replay_buffer_kwargs demo_fraction 0.5,
 # RLPD's symmetric sampling), filled before learn() with the id's action-space demonstrations
 # replayed through the cell's env for its rewards. rl-zoo3 trains it from sac_demo.yml: these
-# entries plus that buffer and the callback that fills it (baselines.demo_replay.
+# entries plus that buffer and the callback that fills it (baselines.zoo_callbacks.
 # AddDemonstrations; keep the two files' shared keys equal, a test checks them); bc is not an RL
 # algorithm and has no yml (baselines.bc, config kwargs).
 lfd_gym/SitUpJoint-v0: *continuous

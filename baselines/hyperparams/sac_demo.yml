@@ -8,7 +8,7 @@
 #   `eval`, in whose scope its own get_class_by_name is (lfd-bench reads it as data,
 #   baselines.safe_literal: no other class may be named);
 # - replay_buffer_kwargs: demo_fraction 0.5 (RLPD);
-# - callback: baselines.demo_replay.AddDemonstrations, which at the start of learn() makes the
+# - callback: baselines.zoo_callbacks.AddDemonstrations, which at the start of learn() makes the
 #   id's n_demos action-space demonstrations from demo_seed (the learner's condition, as an
 #   lfd-bench cell's reference n_demos, demo_seed) and keeps them in the buffer, replayed through
 #   `shaping`/`mode` for their rewards: edit them with env_wrapper's DemoShaping (the callback
@@ -28,7 +28,7 @@ continuous: &continuous
   replay_buffer_class: "get_class_by_name('baselines.demo_replay.DemoReplayBuffer')"
   replay_buffer_kwargs: {demo_fraction: 0.5}
   callback:
-    - baselines.demo_replay.AddDemonstrations:
+    - baselines.zoo_callbacks.AddDemonstrations:
         {n_demos: 10, demo_seed: 0, shaping: none, mode: potential}
 
 lfd_gym/SitUpJoint-v0: *continuous

@@ -21,15 +21,16 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 import lfd_gym
-from baselines.demo_replay import AddDemonstrations, DemoReplayBuffer, demo_transitions
+from baselines.demo_replay import DemoReplayBuffer, demo_transitions
 from baselines.sb3 import HYPERPARAMS_DIR, DemoShaping, action_space_reason, read_expressions
+from baselines.zoo_callbacks import AddDemonstrations
 from lfd_gym.demos import action_demos
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 TASK = "lfd_gym/SitUpJoint-v0"
 #: The keys sac_demo.yml adds to each sac.yml entry.
 DEMO_KEYS = ("replay_buffer_class", "replay_buffer_kwargs", "callback")
-CALLBACK = "baselines.demo_replay.AddDemonstrations"
+CALLBACK = "baselines.zoo_callbacks.AddDemonstrations"
 
 
 def _table(name: str) -> dict[str, Any]:
