@@ -571,30 +571,27 @@ def _compute(runs: pd.DataFrame, config: dict[str, Any]) -> dict[str, Any]:
             "text": "\n".join(lines)}  # fmt: skip
 
 
-def config_keys(config: dict[str, Any]) -> set[str] | None:
-    """The keys of the cells of ``config`` (the stored experiment config), or None if there is
-    none or it no longer validates (then every stored cell is reported)."""
+def grid_cells(config: dict[str, Any]) -> list | None:
+    """The cells of ``config`` (the stored experiment config), expanded once; None if there is
+    none or it no longer validates (an env id since renamed): then every stored cell is
+    reported and none is listed as not run."""
     from baselines.bench.config import ConfigError, expand, load_config
 
     if not config:
         return None
     try:
-        return {c.key for c in expand(load_config(config))}
+        return list(expand(load_config(config)))
     except ConfigError:
         return None
 
 
-def not_run(config: dict[str, Any], keys: set[str]) -> pd.DataFrame:
-    """The cells of ``config`` (the stored experiment config) whose key is not in ``keys``; none
-    if the config is absent or no longer validates (e.g. an env id since renamed)."""
-    from baselines.bench.config import ConfigError, expand, load_config
-
-    try:
-        cells = [c for c in expand(load_config(config)) if c.key not in keys] if config else []
-    except ConfigError:
-        cells = []
+def not_run(config: dict[str, Any], keys: set[str], cells: list | None = None) -> pd.DataFrame:
+    """The cells of ``config`` (or of its already expanded ``cells``) whose key is not in
+    ``keys``; none if the config is absent or no longer validates."""
+    cells = grid_cells(config) if cells is None else cells
+    missing = [c for c in cells or [] if c.key not in keys]
     return pd.DataFrame(
-        [(c.task, c.learner, _condition(c.shaping, c.mode, c.learner)) for c in cells],
+        [(c.task, c.learner, _condition(c.shaping, c.mode, c.learner)) for c in missing],
         columns=["task", "learner", "condition"],
     )
 
@@ -770,7 +767,8 @@ def report(
     config = store.experiment_config(experiment) or {}
     out = out or config.get("output") or os.path.join("results", experiment)
     os.makedirs(out, exist_ok=True)
-    grid = config_keys(config)
+    cells = grid_cells(config)
+    grid = None if cells is None else {c.key for c in cells}
     retired = 0
     if grid is not None:  # cells of an earlier version of the config: not this grid's
         inside = df.key.isin(grid)
@@ -807,7 +805,7 @@ def report(
             title,
             policies,
             power,
-            not_run(config, set(df.key)),
+            not_run(config, set(df.key), cells),
             discriminating,
         )
         if len(table)
