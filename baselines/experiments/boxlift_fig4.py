@@ -79,6 +79,10 @@ START_SEED = 100  # reset seeds of the learning start states: START_SEED + i
 EXECUTION_SEED = 10_000  # reset seeds of the executions: EXECUTION_SEED + i
 
 
+#: The run that learns the libraries and makes (or resumes) every execution in ``--out``.
+EXECUTIONS_COMMAND = "python -m baselines.experiments.boxlift_fig4 --quiet"
+
+
 def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
     """95 % Wilson score interval of ``k`` successes in ``n`` trials (``(nan, nan)`` if n = 0)."""
     if n == 0:
@@ -420,7 +424,9 @@ def report(out: str, seeds: list[int], args: argparse.Namespace, t0: float,
                       "reps": {"epsilon": 0.5, "goal": [GOAL_UPDATES, GOAL_EPISODES],
                                "weights": [WEIGHT_UPDATES, WEIGHT_EPISODES]},
                       "wall_time_note": "this run's; the executions may come from several "
-                      "resumed runs", **vars(args)})  # fmt: skip
+                      "resumed runs",
+                      # what makes (or resumes) the executions a --summary-only run reads
+                      "executions_command": EXECUTIONS_COMMAND, **vars(args)})  # fmt: skip
     return text
 
 
