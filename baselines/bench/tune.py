@@ -53,7 +53,8 @@ SEARCH_SPACES: dict[str, dict[str, tuple[str, Any]]] = {
         "tau": ("choice", (0.005, 0.01, 0.02)),
         "train_freq": ("choice", (1, 4, 8)),
         "learning_starts": ("choice", (100, 500, 1000)),
-        "log_std_init": ("choice", (-3.0, -1.0, 0.0)),
+        # no log_std_init: SB3's SAC actor reads it only with gSDE (use_sde), which these
+        # entries do not use, so a draw of it would change nothing
     },
 }
 
@@ -76,20 +77,14 @@ def overrides(algo: str, params: dict[str, Any]) -> dict[str, Any]:
     """``make_model`` overrides for a trial's ``params`` (``log_std_init`` goes into
     ``policy_kwargs``, with the yml's network; PPO's batch is at most its rollout)."""
     out = dict(params)
-    if "log_std_init" not in out:  # a Discrete task: the yml's policy_kwargs
-        if algo == "ppo":
-            out["batch_size"] = min(int(out["batch_size"]), int(out["n_steps"]))
-        return out
-    log_std = out.pop("log_std_init")
     if algo == "ppo":
         out["batch_size"] = min(int(out["batch_size"]), int(out["n_steps"]))
+    if "log_std_init" in out:  # PPO on a Box task (a Discrete one, and SAC: the yml's)
         arch = "dict(pi=[256, 256], vf=[256, 256])"
         out["policy_kwargs"] = (
-            f"dict(log_std_init={log_std}, ortho_init=False, activation_fn=nn.ReLU, "
-            f"net_arch={arch})"
+            f"dict(log_std_init={out.pop('log_std_init')}, ortho_init=False, "
+            f"activation_fn=nn.ReLU, net_arch={arch})"
         )
-    else:
-        out["policy_kwargs"] = f"dict(log_std_init={log_std}, net_arch=[256, 256])"
     return out
 
 

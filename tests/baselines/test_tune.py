@@ -41,9 +41,29 @@ def test_overrides_are_model_kwargs_the_grid_accepts():
         kw = overrides(algo, params)
         check_kwargs(algo, kw)  # every name is one the learner takes
         resolved = read_expressions(kw, "kwargs")
-        assert resolved["policy_kwargs"]["log_std_init"] == params["log_std_init"]
         if algo == "ppo":
+            assert resolved["policy_kwargs"]["log_std_init"] == params["log_std_init"]
             assert kw["batch_size"] == 128  # at most the rollout
+        else:  # SAC's actor reads log_std_init only with gSDE: the space has no such draw
+            assert "log_std_init" not in params and "policy_kwargs" not in kw
+
+
+def test_every_sac_draw_reaches_the_model():
+    """Each hyperparameter a SAC trial draws changes the model it builds (a draw the learner
+    ignores, as log_std_init without gSDE, would only dilute the study)."""
+    from baselines.sb3 import make_model
+
+    low = {k: v[0] for k, (_, v) in SEARCH_SPACES["sac"].items()}
+    high = {k: v[-1] for k, (_, v) in SEARCH_SPACES["sac"].items()}
+    a = make_model("sac", "lfd_gym/SitUpJoint-v0", seed=0, overrides=overrides("sac", low))
+    b = make_model("sac", "lfd_gym/SitUpJoint-v0", seed=0, overrides=overrides("sac", high))
+    for name in SEARCH_SPACES["sac"]:
+        got = [getattr(m, name) for m in (a, b)]
+        if name == "train_freq":
+            got = [f.frequency for f in got]
+        if name == "learning_rate":
+            got = [m.lr_schedule(1.0) for m in (a, b)]
+        assert got == [low[name], high[name]], name
     with pytest.raises(ValueError, match="no trial finished"):
         yml_entry({"algo": "ppo", "best": None})
 
