@@ -633,6 +633,7 @@ class DMPLibrary:
         epsilon: float = 0.5,
         on_update: Any = None,
         checkpoint: str | None = None,
+        seed: int | None = None,
     ) -> DMPLibrary:
         """Improve the imitated library by REPS on the model (III-B, IV-B).
 
@@ -652,6 +653,9 @@ class DMPLibrary:
             An ``.npz`` path: the primitives learned so far are written there after each
             transition, and a transition found there is taken from it instead of relearned (a
             run cut short resumes).
+        seed : int, optional
+            REPS's seed (its samples and the model's draws), the library's ``seed`` by default:
+            one seed is one learning run of the library (``boxlift_fig4`` learns several).
         """
         if variant not in ("stochastic", "map"):
             raise ValueError(f"variant must be 'stochastic' or 'map', got {variant!r}")
@@ -662,6 +666,9 @@ class DMPLibrary:
                         ("weight_episodes", weight_episodes)):  # fmt: skip
             if int(v) != v or v < (0 if name.endswith("updates") else 2):
                 raise ValueError(f"{name} must be an int >= {0 if 'updates' in name else 2}")
+        if seed is not None and (int(seed) != seed or seed < 0):
+            raise ValueError(f"seed must be a non-negative int, got {seed!r}")
+        run = self.seed if seed is None else int(seed)
         if not self.primitives:
             self.imitate()
         reps = REPS(epsilon)
@@ -684,7 +691,7 @@ class DMPLibrary:
                         on_update()
                 continue
             # one generator per transition and variant: a resumed run draws what a whole one does
-            self.rng = np.random.default_rng([self.seed, *t, VARIANTS.index(variant)])
+            self.rng = np.random.default_rng([run, *t, VARIANTS.index(variant)])
             kinds = _dim_kinds(t)
             gs = np.array([GOAL_SIGMA[k] for k in kinds])
             ws = np.array([WEIGHT_PATH_SIGMA[k] for k in kinds]) * ALPHA_V * BETA_V

@@ -21,10 +21,14 @@ the sequence's DMPs (each from the state the previous one left), and after the 3
 the targets until the env reports success (phase 4 for 15 s) or the time limit. A transition
 succeeds if the env's phase at the DMP's end is its goal phase (3->4: the 15-s lift); a
 sequence stops at its first failed transition. Rates per transition are of the attempts, with
-95 % Wilson intervals. The same protocol, constants and seeds serve every variant.
+95 % Wilson intervals. The same protocol, constants and seeds serve every variant. Where the
+paper learns each library once, a learned variant here is learned ``--reps-runs`` times (REPS
+seeds 0..N-1, the same settings; ``REPS_RUNS``) and its executions cycle through the runs
+(execution i runs library i mod N), so a rate is over learning runs as well as box poses.
 
-Writes into ``--out`` (default ``results/boxlift_fig4/``): ``library_<variant>.npz`` (learned
-once, reused unless ``--relearn``; ``boxlift_fig5`` reads them),
+Writes into ``--out`` (default ``results/boxlift_fig4/``): ``library_<variant>_reps<k>.npz``
+(learned once, reused unless ``--relearn``; ``boxlift_fig5`` and ``boxlift_sequencing`` read
+them),
 ``executions_<variant>_<sequence>.csv``, ``summary.md`` (the table beside the paper's, from
 every ``executions_*.csv`` there; a file is extended, not rewritten, by a later run with the same
 seeds, so a run cut short resumes), ``fig4.png`` and ``meta.json``.
@@ -38,6 +42,7 @@ the end of each primitive, ``meta.json`` with the execution's row).
 from __future__ import annotations
 
 import argparse
+import functools
 import itertools
 import math
 import os
@@ -75,12 +80,31 @@ KINDS = ["right-first", "left-first"]
 PAPER_LIFTS = {"imitation": "38 %", "stochastic": "> 90 %", "map": "> 90 %"}
 LABELS = {"imitation": "imitation only", "stochastic": "REPS, stochastic model",
           "map": "REPS, MAP model"}  # fmt: skip
+#: Learning runs (REPS seeds 0..REPS_RUNS-1) of each learned library: one run is a sample of
+#: one (issue 22: the stochastic library's 3->4, relearned with two other seeds and the same
+#: settings, lifted 10/10 and 10/10 on 1-2-3-4 where seed 0's lifted 4/10), so Fig. 4's 25
+#: executions of a learned variant are 5 of each of 5 runs.
+REPS_RUNS = 5
 START_SEED = 100  # reset seeds of the learning start states: START_SEED + i
 EXECUTION_SEED = 10_000  # reset seeds of the executions: EXECUTION_SEED + i
 
 
 #: The run that learns the libraries and makes (or resumes) every execution in ``--out``.
 EXECUTIONS_COMMAND = "python -m baselines.experiments.boxlift_fig4 --quiet"
+#: The run that writes ``model_returns.csv`` (:func:`model_returns`).
+MODEL_RETURNS_COMMAND = "python -m baselines.experiments.boxlift_fig4 --model-returns --quiet"
+MODEL_RETURN_SEED = 7  # the model's draws in model_returns, the same for every library
+
+
+def read_executions(path: str) -> list[dict[str, Any]]:
+    """The rows of an ``executions_*.csv`` (none if it is not there); a file from before
+    several REPS runs were learned holds run 0's executions (the one library there was)."""
+    if not os.path.exists(path):
+        return []
+    df = pd.read_csv(path)
+    if "reps_run" not in df:
+        df.insert(2, "reps_run", np.where(df.variant == "imitation", -1, 0))
+    return df.to_dict("records")
 
 
 def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
@@ -119,6 +143,14 @@ def base_library(seed: int = 0, object_name: str = "box", kernel: str = MODEL_KE
     results; ``"rbf"`` (this package's first reading) is the named variant ``--kernel rbf``
     (its results are not rerun since issue 22).
     """
+    model, feats, demos = _fit(seed, kernel)
+    return DMPLibrary(model, feats, demos, KINDS, geometry(object_name), seed=seed).imitate()
+
+
+@functools.lru_cache(maxsize=4)
+def _fit(seed: int, kernel: str) -> tuple[Any, Any, list]:
+    """The model fitted on the two demonstrations (fitted once a process: the libraries of
+    every REPS run share it and only read it)."""
     d = demonstrations(1, hold_time=3.0)
     demos = d["right-first"] + d["left-first"]
     with warnings.catch_warnings():
@@ -126,7 +158,7 @@ def base_library(seed: int = 0, object_name: str = "box", kernel: str = MODEL_KE
         model, feats = fit_box_model([x.observations for x in demos],
                                      [x.actions for x in demos], n_phases=5, seed=seed,
                                      kernel=kernel)  # fmt: skip
-    return DMPLibrary(model, feats, demos, KINDS, geometry(object_name), seed=seed).imitate()
+    return model, feats, demos
 
 
 def start_states(lib: DMPLibrary, n: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
@@ -137,6 +169,11 @@ def start_states(lib: DMPLibrary, n: int) -> list[tuple[np.ndarray, np.ndarray, 
     return out
 
 
+def library_path(out: str, variant: str, run: int) -> str:
+    """Where REPS run ``run`` of ``variant``'s library is kept."""
+    return os.path.join(out, f"library_{variant}_reps{run}.npz")
+
+
 def library(
     variant: str,
     out: str,
@@ -144,23 +181,78 @@ def library(
     relearn: bool,
     quiet: bool,
     kernel: str = MODEL_KERNEL,
+    run: int = 0,
 ) -> DMPLibrary:
-    """The ``variant``'s library: imitation, or REPS on the model (cached in ``out``)."""
+    """The ``variant``'s library: imitation, or REPS run ``run`` (REPS's seed) on the model
+    (cached in ``out``, :func:`library_path`)."""
     lib = base_library(kernel=kernel)
     if variant == "imitation":
         return lib
-    path = os.path.join(out, f"library_{variant}.npz")
+    path = library_path(out, variant, run)
     if os.path.exists(path) and not relearn:
         return lib.load_primitives(path)
     total = 5 * (GOAL_UPDATES + WEIGHT_UPDATES)
-    bar = progress_bar(total=total, desc=f"REPS ({variant})", unit="update", quiet=quiet)
-    partial = os.path.join(out, f"library_{variant}.partial.npz")
+    bar = progress_bar(total=total, desc=f"REPS ({variant}, run {run})", unit="update",
+                       quiet=quiet)  # fmt: skip
+    partial = path.replace(".npz", ".partial.npz")
     lib.learn(variant, start_states(lib, n_starts), on_update=lambda: bar.update(),
-              checkpoint=partial)  # fmt: skip
+              checkpoint=partial, seed=run)  # fmt: skip
     bar.close()
     lib.save(path)
     os.unlink(partial)
     return lib
+
+
+def run_of(variant: str, execution: int, runs: int) -> int:
+    """The REPS run whose library makes execution ``execution`` (0-based) of ``variant``:
+    the executions cycle through the ``runs`` runs (-1 for imitation, which has no REPS)."""
+    return -1 if variant == "imitation" else execution % runs
+
+
+def model_returns(out: str, runs: int, n_starts: int, kernel: str = MODEL_KERNEL) -> pd.DataFrame:
+    """The model's return of every library's DMPs (``DMPLibrary.model_score`` on the stochastic
+    model, 100 episodes from the ``n_starts`` learning start states, each DMP from where the
+    library's previous ones end; the same draws for every library), one row per library and
+    REPS run, written to ``out/model_returns.csv``: what REPS maximised, beside what the
+    executions measured."""
+    rows = []
+    starts = start_states(base_library(kernel=kernel), n_starts)
+    for variant in VARIANTS:
+        for run in [-1] if variant == "imitation" else range(runs):
+            lib = library(variant, out, n_starts, False, True, kernel, max(run, 0))
+            lib.rng = np.random.default_rng(MODEL_RETURN_SEED)
+            score = lib.model_score("stochastic", starts, n_episodes=100)
+            closure = lib.primitives[(3, 4)].goal[8:10]  # the closures' goals (right, left)
+            rows.append({"variant": variant, "reps_run": run,
+                         **{f"{a}->{b}": round(v, 3) for (a, b), v in score.items()},
+                         "3->4 closure goal right": round(float(closure[0]), 3),
+                         "3->4 closure goal left": round(float(closure[1]), 3)})  # fmt: skip
+    df = pd.DataFrame(rows)
+    atomic_write_text(os.path.join(out, "model_returns.csv"), df.to_csv(index=False))
+    return df
+
+
+def _model_return_lines(out: str, df: pd.DataFrame) -> list[str]:
+    """The table of ``model_returns.csv`` (if there) with each library's lifts."""
+    path = os.path.join(out, "model_returns.csv")
+    if not os.path.exists(path):
+        return []
+    mr = pd.read_csv(path)
+    cols = [c for c in mr.columns if "->" in c]
+    lines = ["", "Model return per DMP (stochastic model, the learning start states, each DMP "
+             "from where the library's previous ones end; what REPS maximises), the 3->4 "
+             "DMP's finger-closure goals (the demonstrations close to 0.18; the command is "
+             "clipped to [0, 1]) and the library's lifts in the env "
+             f"({MODEL_RETURNS_COMMAND}):", "",
+             "| library | REPS run | " + " | ".join(cols) + " | lifts |",
+             "|---|---|" + "---|" * len(cols) + "---|"]  # fmt: skip
+    for _, r in mr.iterrows():
+        g = df[(df.variant == r.variant) & (df.reps_run == r.reps_run)]
+        lifts = f"{int(g.lifted.sum())}/{len(g)}" if len(g) else "-"
+        run = "-" if r.reps_run < 0 else str(r.reps_run)
+        vals = " | ".join(f"{r[c]:.2f}" for c in cols)
+        lines.append(f"| {LABELS[r.variant]} | {run} | {vals} | {lifts} |")
+    return lines
 
 
 def execute(lib: DMPLibrary, sequence: tuple[int, ...], seed: int, object_name: str = "box",
@@ -287,6 +379,12 @@ def _summary(df: pd.DataFrame, kernel: str = MODEL_KERNEL) -> tuple[str, pd.Data
                 v = g[col].dropna()
                 parts.append(f"{a}->{b} {v.median():.1f} [{v.max():.1f}]")
         lines.append(f"- {LABELS[variant]}, {seq}: " + ", ".join(parts))
+    lines += ["", "Lifts per REPS run (seed: lifts/executions, both sequences; a run is one "
+              "learning of the whole library):", ""]  # fmt: skip
+    for variant, g in df[df.reps_run >= 0].groupby("variant", sort=False):
+        per = g.groupby("reps_run").lifted.agg(["sum", "size"])
+        lines.append(f"- {LABELS[variant]}: " + ", ".join(
+            f"{r}: {int(k)}/{n}" for r, (k, n) in per.iterrows()))  # fmt: skip
     lines += ["", "Both sequences together:", ""]
     for variant, g in df.groupby("variant", sort=False):
         k, n = int(g.lifted.sum()), len(g)
@@ -353,7 +451,32 @@ def approach_end_error_mm(lib: DMPLibrary, n_basis: int) -> dict[str, float]:
     return out
 
 
-def _diagnosis(kernel: str) -> str:
+def _runs_note(out: str, df: pd.DataFrame) -> str:
+    """What the REPS runs show (issue 22): the stochastic runs' lifts against the model's
+    return of their 3->4 DMP (``model_returns.csv``), when both are there."""
+    path = os.path.join(out, "model_returns.csv")
+    runs = df[(df.variant == "stochastic") & (df.reps_run >= 0)]
+    if not os.path.exists(path) or runs.reps_run.nunique() < 2:
+        return ""
+    mr = pd.read_csv(path)
+    per = runs.groupby("reps_run").lifted.agg(["sum", "size"])
+    learned = mr[mr.variant == "stochastic"]["3->4"]
+    imitated = float(mr[mr.variant == "imitation"]["3->4"].iloc[0])
+    closures = mr[mr.variant == "stochastic"][["3->4 closure goal right",
+                                               "3->4 closure goal left"]].to_numpy()  # fmt: skip
+    return (
+        f"Learned {len(per)} times (REPS seeds; the same settings), the stochastic library "
+        f"lifts {', '.join(f'{int(k)}/{n}' for k, n in per.to_numpy())} by run: one run is a "
+        "sample of one. Every run's 3->4 DMP about doubles the model's return of imitation's "
+        f"({learned.min():.1f}-{learned.max():.1f} against {imitated:.1f}, the table above): "
+        "the model's return does not tell a 3->4 that holds the box from one that drops it, "
+        "and what REPS makes of what the two demonstrations do not vary on its own, as the "
+        f"finger closures (goals {closures.min():.2f} to {closures.max():.2f} over the runs, "
+        "the demonstrations' 0.18, in no order with the lifts), is its sampling noise. "
+    )
+
+
+def _diagnosis(kernel: str, out: str, df: pd.DataFrame) -> str:
     """The note of issue 22 with its measurement (imitated approach DMPs' end error)."""
     lib = base_library(kernel=kernel)
     before, now = approach_end_error_mm(lib, 10), approach_end_error_mm(lib, N_BASIS)
@@ -385,19 +508,17 @@ def _diagnosis(kernel: str) -> str:
         "by the model's open-loop error on the demonstrated "
         f"primitives (results/boxlift_model: {MODEL_REG_DYNAMICS:g}; now 3->4 "
         f"{fmt(f'{e:.2f}' for e in lib.rollout_error()[(3, 4)])} spreads, the approaches "
-        "under 0.1), and the stochastic library lifts; its learned 3->4 still leaves the left "
-        "hand open (closure goal below 0, the right hand 0.33, the demonstrations 0.18), which "
-        "the box survives in part and the other objects of Fig. 5 do not. Imitation alone "
+        "under 0.1), and the stochastic library lifts. " + _runs_note(out, df) + "Imitation alone "
         "lifts far more often than the paper's 38 %: the paper's imitated primitives made light "
         "single-fingertip contact, ours (from the simulated teacher's consistent "
         "demonstrations) end touching. Where REPS stays below the paper: with the MAP model "
-        "(phase held, no noise), REPS moves the approach goals outward (2->3 and 5->3 end 1-4 "
-        "cm off the face): the MAP return rises as the moving hand's goal leaves the face "
-        "outward, beyond anything the two demonstrations show (the model's state transitions "
-        "and its logistic phase transitions are linear in the state there, and extrapolate); "
-        "the stochastic variant's approaches end touching the box. Not changed: the paper's own "
-        "remedy, a forward model that enforces each phase's contact "
-        "constraints, is beyond its method.\n"
+        "(phase held, no noise), REPS moves the approach goals outward in every run (2->3 and "
+        "5->3 end 1-5 cm off the face): the MAP return rises as the moving hand's goal "
+        "leaves the face outward, beyond anything the two demonstrations show (the model's "
+        "state transitions and its logistic phase transitions are linear in the state there, "
+        "and extrapolate); the stochastic variant's approaches end touching the box (but in "
+        "one run's 1->5). Not changed: the paper's own remedy, a forward model that enforces "
+        "each phase's contact constraints, is beyond its method.\n"
     )
 
 
@@ -406,19 +527,26 @@ def report(out: str, seeds: list[int], args: argparse.Namespace, t0: float,
     """Summary (and plot) of every ``executions_*.csv`` in ``out``, and ``meta.json``; the
     final one (``plot``) with the diagnosis of issue 22."""
     parts = [os.path.join(out, f"executions_{v}_{q}.csv") for v in VARIANTS for q in SEQUENCES]
-    done = [pd.read_csv(p) for p in parts if os.path.exists(p)]
+    done = [pd.DataFrame(rows) for p in parts if (rows := read_executions(p))]
     if not done:
         return ""
     df = pd.concat(done, ignore_index=True)
-    df = df[df.seed.isin(seeds)]
+    index = {s: i for i, s in enumerate(seeds)}
+    planned = [
+        s in index and r == run_of(v, index[s], args.reps_runs)
+        for v, s, r in zip(df.variant, df.seed, df.reps_run, strict=True)
+    ]
+    df = df[planned].reset_index(drop=True)
     text, table = _summary(df, args.kernel)
+    text += "\n".join(_model_return_lines(out, df)) + "\n"
     if plot:
-        text += "\n" + _diagnosis(args.kernel) + "\n"
+        text += "\n" + _diagnosis(args.kernel, out, df) + "\n"
     atomic_write_text(os.path.join(out, "summary.md"), text)
     if plot:
         _plot(os.path.join(out, "fig4.png"), table)
     counts = {f"{v} {q}": len(g) for (v, q), g in df.groupby(["variant", "sequence"])}
-    write_meta(out, seeds=[*range(START_SEED, START_SEED + args.starts), *seeds],
+    write_meta(out, seeds=[*range(START_SEED, START_SEED + args.starts), *seeds,
+                           *range(args.reps_runs)],
                wall_time_s=time.perf_counter() - t0,
                extra={"env_id": ENV_ID, "executions_in_summary": counts,
                       "reps": {"epsilon": 0.5, "goal": [GOAL_UPDATES, GOAL_EPISODES],
@@ -426,7 +554,8 @@ def report(out: str, seeds: list[int], args: argparse.Namespace, t0: float,
                       "wall_time_note": "this run's; the executions may come from several "
                       "resumed runs",
                       # what makes (or resumes) the executions a --summary-only run reads
-                      "executions_command": EXECUTIONS_COMMAND, **vars(args)})  # fmt: skip
+                      "executions_command": EXECUTIONS_COMMAND,
+                      "model_returns_command": MODEL_RETURNS_COMMAND, **vars(args)})  # fmt: skip
     return text
 
 
@@ -437,6 +566,9 @@ def main() -> None:
     parser.add_argument("--executions", type=int, default=25, help="per sequence and variant")
     parser.add_argument("--sequences", nargs="+", default=list(SEQUENCES), choices=SEQUENCES)
     parser.add_argument("--starts", type=int, default=5, help="REPS start states")
+    parser.add_argument("--reps-runs", type=int, default=REPS_RUNS,
+                        help="REPS runs (seeds 0..N-1) per learned variant; the executions "
+                        "cycle through their libraries")  # fmt: skip
     parser.add_argument("--relearn", action="store_true", help="ignore cached libraries")
     parser.add_argument(
         "--kernel",
@@ -445,6 +577,9 @@ def main() -> None:
         help="similarity of the model's initial clustering (fit_box_model)",
     )
     parser.add_argument("--learn-only", action="store_true", help="learn, do not execute")
+    parser.add_argument("--model-returns", action="store_true",
+                        help="only write model_returns.csv (every library's model return) "
+                        "and the summary")  # fmt: skip
     parser.add_argument("--summary-only", action="store_true",
                         help="only the summary, plot and meta of the executions there")  # fmt: skip
     parser.add_argument("--frames", nargs=2, metavar=("VARIANT", "SEQUENCE"),
@@ -467,18 +602,26 @@ def main() -> None:
                    extra={"env_id": ENV_ID, "execution": row, **vars(args)})  # fmt: skip
         print(row)
         return
+    if args.model_returns:
+        model_returns(args.out, args.reps_runs, args.starts, args.kernel)
+        args.summary_only = True
     for variant in [] if args.summary_only else args.variants:
-        lib = library(variant, args.out, args.starts, args.relearn, args.quiet, args.kernel)
+        runs = sorted({run_of(variant, i, args.reps_runs) for i in range(len(seeds))})
+        libs = {r: library(variant, args.out, args.starts, args.relearn, args.quiet,
+                           args.kernel, max(r, 0)) for r in runs}  # fmt: skip
         if args.learn_only:
             continue
         for seq in args.sequences:
             path = os.path.join(args.out, f"executions_{variant}_{seq}.csv")
-            # resume: executions already in the file (same seeds) are kept, not rerun
-            rows = pd.read_csv(path).to_dict("records") if os.path.exists(path) else []
-            todo = [s for s in seeds if s not in {r["seed"] for r in rows}]
+            # resume: executions already in the file (same seed, same REPS run) are kept
+            rows = read_executions(path)
+            plan = {s: run_of(variant, i, args.reps_runs) for i, s in enumerate(seeds)}
+            rows = [r for r in rows if plan.get(r["seed"], r["reps_run"]) == r["reps_run"]]
+            have = {(r["seed"], r["reps_run"]) for r in rows}
+            todo = [s for s in seeds if (s, plan[s]) not in have]
             for s in progress(todo, desc=f"{variant} {seq}", unit="run", quiet=args.quiet):
-                rows.append({"variant": variant, "sequence": seq,
-                             **execute(lib, SEQUENCES[seq], s)})  # fmt: skip
+                rows.append({"variant": variant, "sequence": seq, "reps_run": plan[s],
+                             **execute(libs[plan[s]], SEQUENCES[seq], s)})  # fmt: skip
                 atomic_write_text(path, pd.DataFrame(rows).to_csv(index=False))
                 report(args.out, seeds, args, t0, plot=False)  # the table so far
     print(report(args.out, seeds, args, t0))

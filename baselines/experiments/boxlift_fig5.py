@@ -7,9 +7,11 @@ Two out of three grasps failed for the bottle, as it tended to topple rather tha
 the table. Two of the grasps of the green box also failed as a result of low-friction contacts
 between metal and metal. The grasps of the other objects all succeeded."
 
-Here: the library learned by ``boxlift_fig4`` (``--variant``, default REPS on the stochastic
-model; read from ``results/boxlift_fig4/library_<variant>.npz``, learned there first if
-missing) runs the sequence 1->2->3->4 on every object of ``BoxLift-v0`` but the box
+Here: the libraries learned by ``boxlift_fig4`` (``--variant``, default REPS on the stochastic
+model; read from ``results/boxlift_fig4/library_<variant>_reps<k>.npz``, learned there first if
+missing; trial j of every object runs REPS run j mod ``--reps-runs``, so the objects are
+compared on the same learning runs) run the sequence 1->2->3->4 on every object of
+``BoxLift-v0`` but the box
 (``lfd_gym.envs.box_lift.OBJECTS``: our stand-ins for the paper's six, plus a heavy box),
 ``--trials`` random poses each, under the protocol of ``boxlift_fig4.execute`` (the task frames
 take the object's width and grasp height; a round object is approached along world y). The
@@ -37,10 +39,12 @@ from baselines.experiments.boxlift_fig4 import (
     KERNEL_LABELS,
     LABELS,
     MODEL_KERNEL,
+    REPS_RUNS,
     SEQUENCES,
     execute,
     geometry,
     library,
+    run_of,
     wilson,
 )
 from baselines.library import VARIANTS
@@ -62,22 +66,32 @@ def main() -> None:
                         help="the model's initial clustering (boxlift_fig4.base_library); "
                         "--library-dir must hold a library of that model")  # fmt: skip
     parser.add_argument("--trials", type=int, default=3)
+    parser.add_argument("--reps-runs", type=int, default=REPS_RUNS,
+                        help="REPS runs of the library (boxlift_fig4 --reps-runs)")  # fmt: skip
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args()
     t0 = time.perf_counter()
     os.makedirs(args.out, exist_ok=True)
-    lib = library(args.variant, args.library_dir, 5, False, args.quiet, args.kernel)
-    along = lib.geometry["along"]
     objects = [o for o in OBJECTS if o != "box"]
     seeds = [EXECUTION_SEED + 500 + i for i in range(args.trials)]
+    plan = {s: run_of(args.variant, i, args.reps_runs) for i, s in enumerate(seeds)}
+    libs = {r: library(args.variant, args.library_dir, 5, False, args.quiet, args.kernel,
+                       max(r, 0)) for r in sorted(set(plan.values()))}  # fmt: skip
+    along = libs[plan[seeds[0]]].geometry["along"]
     path = os.path.join(args.out, "trials.csv")
-    # resume: trials already in the file (same object and seed) are kept, not rerun
+    # resume: trials already in the file (same object, seed and REPS run) are kept, not rerun;
+    # a file from before several REPS runs holds run 0's trials
     rows = pd.read_csv(path).to_dict("records") if os.path.exists(path) else []
+    for r in rows:
+        r.setdefault("reps_run", -1 if args.variant == "imitation" else 0)
+    rows = [r for r in rows if plan.get(r["seed"], r["reps_run"]) == r["reps_run"]]
     have = {(r["object"], r["seed"]) for r in rows}
     jobs = [(o, s) for o in objects for s in seeds if (o, s) not in have]
     for name, s in progress(jobs, desc="objects", unit="trial", quiet=args.quiet):
+        lib = libs[plan[s]]
         lib.geometry = {**geometry(name), "along": along}
-        rows.append({"object": name, **execute(lib, SEQUENCES["1-2-3-4"], s, object_name=name)})
+        rows.append({"object": name, "reps_run": plan[s],
+                     **execute(lib, SEQUENCES["1-2-3-4"], s, object_name=name)})  # fmt: skip
         atomic_write_text(path, pd.DataFrame(rows).to_csv(index=False))
     df = pd.DataFrame(rows)
     df = df[df.seed.isin(seeds) & df.object.isin(objects)]
@@ -85,8 +99,8 @@ def main() -> None:
         "# BoxLift-v0: Fig. 5 (issues 11, 22; the paper's Section IV-B)",
         "",
         f"The {LABELS[args.variant]} library (learned on the box), sequence 1->2->3->4, "
-        f"{args.trials} random poses per object; a lift = held 15 s; model: "
-        f"{KERNEL_LABELS[args.kernel]}.",
+        f"{args.trials} random poses per object (trial j: REPS run j mod {args.reps_runs}); a "
+        f"lift = held 15 s; model: {KERNEL_LABELS[args.kernel]}.",
         "",
         "| object | lifts | first failed transition | paper |",
         "|---|---|---|---|",
@@ -104,6 +118,14 @@ def main() -> None:
     lo, hi = wilson(k, n)
     lines += ["", f"All objects: {k}/{n} lifts (95 % CI {100 * lo:.0f}-{100 * hi:.0f} %); the "
               "paper: 14 of 18 (the bottle and the metal box 1 of 3 each)."]  # fmt: skip
+    if (df.reps_run >= 0).any():
+        per = df.groupby("reps_run").lifted.agg(["sum", "size"])
+        lines += [
+            "",
+            "Lifts per REPS run (all objects): "
+            + ", ".join(f"run {r}: {int(k)}/{n}" for r, (k, n) in per.iterrows())
+            + ".",
+        ]
     reached = {t: int(df[t].isin([True, "True"]).sum()) for t in ("1->2", "2->3", "3->4")}
     lines += [
         "",
@@ -111,7 +133,8 @@ def main() -> None:
         + ", ".join(f"{t} {v}/{n}" for t, v in reached.items())
         + (
             ". Below the paper's 14 of 18: where a transition fails, see boxlift_fig4's note "
-            "(the stochastic library's learned 3->4 leaves the left hand open)."
+            "(the learned 3->4 primitives' lifts vary from one REPS run to the next while the "
+            "model's return of them does not)."
             if k / n < 14 / 18
             else "."
         ),

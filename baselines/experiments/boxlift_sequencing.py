@@ -16,7 +16,9 @@ succeeds 20/20, left hand first when the box is left (10/10), right hand first i
 it is right; move-left: "in all of the trials, the robot placed its right hand on the box and
 then moved both hands to the left".
 
-Here: the library is ``boxlift_fig4``'s (``--variant``, default REPS on the stochastic model).
+Here: the libraries are ``boxlift_fig4``'s (``--variant``, default REPS on the stochastic model;
+its ``--reps-runs`` learning runs): each run's library gets its own prototypes and policies,
+and trial i runs REPS run i mod N, so the rates are over learning runs as well as box poses.
 Prototypes: for each start state (reset states, half with the box left of centre), the phase-1
 state and the MAP end state of every chain of transition DMPs (1->2->3->4 and 1->5->3->4):
 7 per start. For each prototype and each primitive applicable in its phase (the DMPs leaving
@@ -48,7 +50,14 @@ import numpy as np
 import pandas as pd
 
 import lfd_gym  # noqa: F401 - registers the ids
-from baselines.experiments.boxlift_fig4 import KERNEL_LABELS, LABELS, MODEL_KERNEL, library
+from baselines.experiments.boxlift_fig4 import (
+    KERNEL_LABELS,
+    LABELS,
+    MODEL_KERNEL,
+    REPS_RUNS,
+    library,
+    run_of,
+)
 from baselines.library import POSITION_STEP, TRANSITIONS, VARIANTS, DMPLibrary, rollout_model
 from baselines.results import atomic_write_text, write_meta
 from baselines.sequencing import NPDP, Outcome, run_sequence
@@ -213,6 +222,8 @@ def main() -> None:
     parser.add_argument("--starts", type=int, default=20, help="prototype start states")
     parser.add_argument("--samples", type=int, default=10, help="model samples per outcome")
     parser.add_argument("--trials", type=int, default=20, help="per task (half left)")
+    parser.add_argument("--reps-runs", type=int, default=REPS_RUNS,
+                        help="REPS runs of the library (boxlift_fig4 --reps-runs)")  # fmt: skip
     parser.add_argument("--summary-only", action="store_true",
                         help="only the summary and plot of the trials in trials.csv (the "
                         "prototype policies are not recomputed)")  # fmt: skip
@@ -223,6 +234,8 @@ def main() -> None:
     if args.summary_only:
         df = pd.read_csv(os.path.join(args.out, "trials.csv"))
         df = df[df.seed < TRIAL_SEED + args.trials]
+        df = df[[r == run_of(args.variant, s - TRIAL_SEED, args.reps_runs)
+                 for s, r in zip(df.seed, df.reps_run, strict=True)]]  # fmt: skip
         n_protos = 7 * args.starts
         text = _summary(df, args, n_protos, {"(not recomputed)": "see the code"})
         atomic_write_text(os.path.join(args.out, "summary.md"), text)
@@ -234,39 +247,52 @@ def main() -> None:
                           **vars(args)})  # fmt: skip
         print(text)
         return
-    lib = library(args.variant, args.library_dir, 5, False, args.quiet, args.kernel)
-    protos = prototypes(lib, args.starts, PROTOTYPE_SEED)
-    X = np.array([kernel_coords(p["state"]) for p in protos])
-    rows, policies = [], {}
-    jobs = [(task, i) for task in TASKS for i in range(args.trials)]
-    npdps: dict[str, NPDP] = {}
-    for task in TASKS:
-        outs = outcomes(lib, protos, task, args.samples)
-        npdps[task] = NPDP(X, np.array([p["phase"] for p in protos]), outs,
-                           gamma=TASK_GAMMA[task], bandwidth=BANDWIDTH).solve()  # fmt: skip
-        policies[task] = pd.Series(npdps[task].policy_).value_counts().to_dict()
+    plan = {TRIAL_SEED + i: run_of(args.variant, i, args.reps_runs) for i in range(args.trials)}
     path = os.path.join(args.out, "trials.csv")
-    # resume: trials already in the file (same task and seed) are kept, not rerun
+    # resume: trials already in the file (same task, seed and REPS run) are kept, not rerun; a
+    # file from before several REPS runs holds run 0's trials
     rows = pd.read_csv(path).to_dict("records") if os.path.exists(path) else []
+    for r in rows:
+        r.setdefault("reps_run", -1 if args.variant == "imitation" else 0)
+    rows = [r for r in rows if plan.get(r["seed"], r["reps_run"]) == r["reps_run"]]
     have = {(r["task"], r["seed"]) for r in rows}
-    jobs = [(task, i) for task, i in jobs if (task, TRIAL_SEED + i) not in have]
+    jobs = [(t, i) for t in TASKS for i in range(args.trials) if (t, TRIAL_SEED + i) not in have]
+    libs: dict[int, DMPLibrary] = {}
+    npdps: dict[tuple[int, str], NPDP] = {}
+    policies: dict[str, dict] = {}
+    n_protos = 0
+    for run in sorted(set(plan.values())):
+        lib = libs[run] = library(args.variant, args.library_dir, 5, False, args.quiet,
+                                  args.kernel, max(run, 0))  # fmt: skip
+        protos = prototypes(lib, args.starts, PROTOTYPE_SEED)
+        n_protos = len(protos)
+        X = np.array([kernel_coords(p["state"]) for p in protos])
+        for task in TASKS:
+            outs = outcomes(lib, protos, task, args.samples)
+            npdp = NPDP(X, np.array([p["phase"] for p in protos]), outs,
+                        gamma=TASK_GAMMA[task], bandwidth=BANDWIDTH).solve()  # fmt: skip
+            npdps[run, task] = npdp
+            counts = pd.Series(npdp.policy_).value_counts().to_dict()
+            policies[task if run <= 0 else f"{task} (run {run})"] = counts
 
     def report(plot: bool) -> str:
         df = pd.DataFrame(rows)
         df = df[df.seed < TRIAL_SEED + args.trials]
-        text = _summary(df, args, len(protos), policies)
+        text = _summary(df, args, n_protos, policies)
         atomic_write_text(os.path.join(args.out, "summary.md"), text)
         if plot:
             _plot(os.path.join(args.out, "sequencing.png"), df)
         write_meta(args.out, seeds=[*range(PROTOTYPE_SEED, PROTOTYPE_SEED + args.starts),
                                     *range(TRIAL_SEED, TRIAL_SEED + args.trials)],
                    wall_time_s=time.perf_counter() - t0,
-                   extra={"n_prototypes": len(protos), "policies": policies,
+                   extra={"n_prototypes": n_protos, "policies": policies,
                           "trials_in_summary": len(df), **vars(args)})  # fmt: skip
         return text
 
     for task, i in progress(jobs, desc="trials", unit="trial", quiet=args.quiet):
-        rows.append(trial(lib, npdps[task], task, TRIAL_SEED + i, box_left=i % 2 == 0))
+        run = plan[TRIAL_SEED + i]
+        rows.append({"reps_run": run, **trial(libs[run], npdps[run, task], task,
+                                              TRIAL_SEED + i, box_left=i % 2 == 0)})  # fmt: skip
         atomic_write_text(path, pd.DataFrame(rows).to_csv(index=False))
         report(plot=False)  # the table so far
     print(report(plot=True))
@@ -276,7 +302,9 @@ def _summary(df: pd.DataFrame, args: argparse.Namespace, n_protos: int, policies
     lines = [
         "# BoxLift-v0: sequencing by NPDP (issues 11, 22; the paper's Section IV-C)",
         "",
-        f"Library: {LABELS[args.variant]}; {n_protos} prototypes from {args.starts} start "
+        f"Library: {LABELS[args.variant]}, {args.reps_runs} REPS runs (trial i: run i mod "
+        f"{args.reps_runs}, each with its own prototypes and policy); {n_protos} prototypes "
+        f"a run from {args.starts} start "
         f"states (paper: 137 from 20); {args.samples} model samples per outcome; model: "
         f"{KERNEL_LABELS[args.kernel]}. The policy acts on the filter's phase estimate; a "
         "transition the estimate does not show is not retried from that phase; a task "
@@ -306,14 +334,19 @@ def _summary(df: pd.DataFrame, args: argparse.Namespace, n_protos: int, policies
                 f"\n{task}: {k}/{n}, below the paper's 20/20. Trials "
                 + (
                     "stop where the table's most common primitives show; a lift needs "
-                    "the library's 3->4 primitive, whose learned closure leaves the "
-                    "left hand open (boxlift_fig4's note)"
+                    "the library's 3->4 primitive, whose lifts vary from one REPS run to "
+                    "the next while the model's return of it does not (boxlift_fig4's "
+                    "summary and note)"
                     if task == "lift"
                     else "ended by the episode's end or with no primitive left to the policy"
                 )
                 + "; every trial ends within "
                 f"{int(g.primitives.str.split().str.len().max())} primitives."
             )
+    if "reps_run" in df and (df.reps_run >= 0).any():
+        per = df.groupby(["task", "reps_run"]).success.agg(["sum", "size"])
+        lines += ["", "Successes per REPS run: " + "; ".join(
+            f"{t} run {r}: {int(k)}/{n}" for (t, r), (k, n) in per.iterrows())]  # fmt: skip
     lines += ["", "Prototype policies (primitive: prototypes): "
               + "; ".join(f"{t}: {p}" for t, p in policies.items())]  # fmt: skip
     return "\n".join(lines) + "\n"

@@ -1,7 +1,7 @@
 """Issue 22: the box-lift approach primitives make contact, not the 1 cm threshold.
 
 The imitated 1->2 and 1->5 DMPs reproduce their demonstrations' end, and the primitives of the
-committed Fig. 4 libraries (``results/boxlift_fig4/library_<variant>.npz``, REPS on the
+committed Fig. 4 libraries (``results/boxlift_fig4/library_<variant>_reps0.npz``, REPS run 0 on the
 contact-kernel model) end with the moving hand touching the object, on the box and on a round
 object (the drum), by ``MARGIN_MM`` inside the env's 1 cm contact test.
 """
@@ -107,8 +107,44 @@ def _short(variant: str, transition: tuple[int, int], object_name: str, measured
     ],
 )
 def test_learned_primitives_end_in_contact(lib, variant, transition, object_name):
-    path = os.path.join(LIBRARIES, f"library_{variant}.npz")
+    path = os.path.join(LIBRARIES, f"library_{variant}_reps0.npz")
     if not os.path.exists(path):
         pytest.skip(f"{path} not there (python -m baselines.experiments.boxlift_fig4)")
     learned = base_library().load_primitives(path)
     assert max(_end_gaps(learned, transition, object_name)) <= MARGIN_MM
+
+
+@pytest.mark.slow
+def test_a_reps_run_is_its_seed(lib):
+    """One REPS seed is one learning run: the same seed learns the same library, another seed
+    another one, no seed is the library's own; a bad seed is named."""
+    from baselines.experiments.boxlift_fig4 import start_states
+
+    starts = start_states(lib, 1)
+    kw = dict(goal_updates=1, goal_episodes=4, weight_updates=1, weight_episodes=4)
+
+    def goals(seed):
+        learned = base_library().learn("map", starts, seed=seed, **kw)
+        return np.concatenate([p.goal for p in learned.primitives.values()])
+
+    assert np.array_equal(goals(3), goals(3))
+    assert not np.allclose(goals(3), goals(4))
+    assert np.array_equal(goals(None), goals(lib.seed))
+    with pytest.raises(ValueError, match="seed"):
+        base_library().learn("map", starts, seed=-1, **kw)
+
+
+def test_executions_cycle_through_the_reps_runs(tmp_path):
+    """Execution i of a learned variant runs REPS run i mod N (imitation: none, -1), and an
+    executions file from before several runs reads as run 0's."""
+    import pandas as pd
+
+    from baselines.experiments.boxlift_fig4 import read_executions, run_of
+
+    assert [run_of("stochastic", i, 5) for i in range(7)] == [0, 1, 2, 3, 4, 0, 1]
+    assert run_of("imitation", 3, 5) == -1
+    old = tmp_path / "executions_map_1-2-3-4.csv"
+    pd.DataFrame({"variant": ["map", "imitation"], "sequence": ["1-2-3-4"] * 2,
+                  "seed": [1, 2], "lifted": [True, False]}).to_csv(old, index=False)  # fmt: skip
+    assert [r["reps_run"] for r in read_executions(str(old))] == [0, -1]
+    assert read_executions(str(tmp_path / "missing.csv")) == []
