@@ -1,4 +1,6 @@
-# SAC hyperparameters in rl-zoo3's format (see ppo.yml for how they are used). Not tuned.
+# SAC hyperparameters in rl-zoo3's format (see ppo.yml for how they are used). Except the
+# entries marked "tuned" (issue 21: one Optuna study per id on the unshaped task, records in
+# baselines/hyperparams/tuning/, python -m baselines.bench.tune sac ID --trials 10 --steps 4000):
 # rl-zoo3's SAC MuJoCo defaults (the HalfCheetah-v4 anchor: MlpPolicy, learning_starts 10000,
 # everything else SB3's SAC defaults), with one deviation:
 continuous: &continuous
@@ -17,8 +19,39 @@ continuous: &continuous
 # entries plus that buffer and the callback that fills it (baselines.zoo_callbacks.
 # AddDemonstrations; keep the two files' shared keys equal, a test checks them); bc is not an RL
 # algorithm and has no yml (baselines.bc, config kwargs).
-lfd_gym/SitUpJoint-v0: *continuous
-lfd_gym/WalkJoint-v0: *continuous
+# Tuned once on the unshaped task (issue 21): the best of 10 Optuna trials, 4000 steps
+# each, training seed 0, objective the AUC of the normalised score (record:
+# baselines/hyperparams/tuning/sac-SitUpJoint-v0.json, command inside): best trial 7, AUC
+# 0.77, final score 0.99; three other trials (all train_freq 1, learning_starts 100) lie
+# within 0.06 of it, the train_freq 4 and 8 trials at 0.07-0.08. Every shaping and
+# demonstration use of this id runs with these settings.
+lfd_gym/SitUpJoint-v0:
+  <<: *continuous
+  learning_rate: 0.0012902902879256717 # tuned
+  batch_size: 256                  # tuned
+  gamma: 0.95                      # tuned
+  tau: 0.01                        # tuned
+  train_freq: 1                    # tuned
+  learning_starts: 100             # tuned
+  env_wrapper:
+    - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.95}
+    - lfd_gym.wrappers.PadSensorTrace
+# Tuned once on the unshaped task (issue 21): the best of 10 Optuna trials, 4000 steps
+# each, training seed 0, objective the AUC of the normalised score (record:
+# baselines/hyperparams/tuning/sac-WalkJoint-v0.json, command inside): best trial 0, AUC
+# 0.14, final score 0.14; the other nine lie at -0.03 to 0.06 (one seed each). Every shaping
+# and demonstration use of this id runs with these settings.
+lfd_gym/WalkJoint-v0:
+  <<: *continuous
+  learning_rate: 0.0006466422717414558 # tuned
+  batch_size: 64                   # tuned
+  gamma: 0.98                      # tuned
+  tau: 0.01                        # tuned
+  train_freq: 1                    # tuned
+  learning_starts: 100             # tuned
+  env_wrapper:
+    - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.98}
+    - lfd_gym.wrappers.PadSensorTrace
 lfd_gym/BoxLift-v0: *continuous  # the continuous defaults above, not tuned for the box lift
 lfd_gym/AppleReach-v0: *continuous  # its shaping reference: the human wrist paths (issue 20)
 

@@ -2,8 +2,8 @@
 # replay buffer, half of every mini-batch (RLPD's symmetric sampling; baselines.demo_replay):
 #   python -m rl_zoo3.train --algo sac --env lfd_gym/SitUpJoint-v0 --gym-packages lfd_gym \
 #       --conf-file baselines/hyperparams/sac_demo.yml
-# Every entry is its id's sac.yml entry (copied, not tuned; lfd-bench's sac-demo reads sac.yml
-# itself) plus three keys only (tests/baselines/test_demo_replay_zoo.py checks both):
+# Every entry is its id's sac.yml entry (copied, the tuned ones too; lfd-bench's sac-demo reads
+# sac.yml itself) plus three keys only (tests/baselines/test_demo_replay_zoo.py checks both):
 # - replay_buffer_class: baselines.demo_replay.DemoReplayBuffer. rl-zoo3 passes the string to
 #   `eval`, in whose scope its own get_class_by_name is (lfd-bench reads it as data,
 #   baselines.safe_literal: no other class may be named);
@@ -31,7 +31,38 @@ continuous: &continuous
     - baselines.zoo_callbacks.AddDemonstrations:
         {n_demos: 10, demo_seed: 0, shaping: none, mode: potential}
 
-lfd_gym/SitUpJoint-v0: *continuous
-lfd_gym/WalkJoint-v0: *continuous
+# Tuned once on the unshaped task (issue 21): the best of 10 Optuna trials, 4000 steps
+# each, training seed 0, objective the AUC of the normalised score (record:
+# baselines/hyperparams/tuning/sac-SitUpJoint-v0.json, command inside): best trial 7, AUC
+# 0.77, final score 0.99; three other trials (all train_freq 1, learning_starts 100) lie
+# within 0.06 of it, the train_freq 4 and 8 trials at 0.07-0.08. Every shaping and
+# demonstration use of this id runs with these settings.
+lfd_gym/SitUpJoint-v0:
+  <<: *continuous
+  learning_rate: 0.0012902902879256717 # tuned
+  batch_size: 256                  # tuned
+  gamma: 0.95                      # tuned
+  tau: 0.01                        # tuned
+  train_freq: 1                    # tuned
+  learning_starts: 100             # tuned
+  env_wrapper:
+    - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.95}
+    - lfd_gym.wrappers.PadSensorTrace
+# Tuned once on the unshaped task (issue 21): the best of 10 Optuna trials, 4000 steps
+# each, training seed 0, objective the AUC of the normalised score (record:
+# baselines/hyperparams/tuning/sac-WalkJoint-v0.json, command inside): best trial 0, AUC
+# 0.14, final score 0.14; the other nine lie at -0.03 to 0.06 (one seed each). Every shaping
+# and demonstration use of this id runs with these settings.
+lfd_gym/WalkJoint-v0:
+  <<: *continuous
+  learning_rate: 0.0006466422717414558 # tuned
+  batch_size: 64                   # tuned
+  gamma: 0.98                      # tuned
+  tau: 0.01                        # tuned
+  train_freq: 1                    # tuned
+  learning_starts: 100             # tuned
+  env_wrapper:
+    - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.98}
+    - lfd_gym.wrappers.PadSensorTrace
 lfd_gym/BoxLift-v0: *continuous
 lfd_gym/AppleReach-v0: *continuous
