@@ -338,9 +338,10 @@ def _summary(df: pd.DataFrame, args: argparse.Namespace, n_protos: int, policies
                     "the next while the model's return of it does not (boxlift_fig4's "
                     "summary and note)"
                     if task == "lift"
-                    else f"in {int((g.first_hand == 'none').sum())} of {n} the policy runs "
+                    else f"fail early: in {int((g.first_hand == 'none').sum())} of {n} the "
+                    "policy runs "
                     "a task primitive before any hand is on the box (first hand: none), which "
-                    "moves nothing; the others end by the episode's end or with no primitive "
+                    "moves nothing; the rest end by the episode's end or with no primitive "
                     "left to the policy"
                 )
                 + "; every trial ends within "

@@ -20,7 +20,10 @@
 # Cost, measured (CPU s a cell, per row in results/demo_learners/leaderboard.md): bc 3-7, on
 # BoxLift-v0 33 (evaluation); sac 7 (WalkJoint) to 29 (BoxLift); sac-demo 10 to 49 (the replay
 # of the demonstrations and, once a worker, making them); ppo on SitUp-v0 21. All 150 cells:
-# 2,207 CPU s (the store, resumed twice on the same config).
+# 2,207 CPU s (the store, resumed twice on the same config). Those cells ran on sac.yml's
+# untuned entries; SAC is now tuned per id (issue 21, sac.yml "tuned"), and a cell's key holds
+# its yml entry, so a rerun (--resume-committed) makes the sac and sac-demo cells of the tuned
+# ids anew and keeps the rest.
 experiment: demo_learners
 description: bc and sac-demo (replay) beside sac and ppo without demonstrations, every id, 10 seeds
 output: results/demo_learners
