@@ -53,7 +53,23 @@ lfd_gym/WalkJoint-v0:
     - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.98}
     - lfd_gym.wrappers.PadSensorTrace
 lfd_gym/BoxLift-v0: *continuous  # the continuous defaults above, not tuned for the box lift
-lfd_gym/AppleReach-v0: *continuous  # its shaping reference: the human wrist paths (issue 20)
+# Tuned once on the unshaped task (issue 21): the best of 10 Optuna trials, 4000 steps each,
+# training seed 0, objective the AUC of the normalised score (record:
+# baselines/hyperparams/tuning/sac-AppleReach-v0.json, command inside): best trial 3, AUC 0.29,
+# final score 0.43; trial 2 ties it (0.28); final scores -0.22 to 0.64 over the ten, one seed
+# each, so the study separates these settings no better than its noise. Every shaping and
+# demonstration use of this id runs with these settings.
+lfd_gym/AppleReach-v0:
+  <<: *continuous
+  learning_rate: 0.0002923653641656045 # tuned
+  batch_size: 128                  # tuned
+  gamma: 0.95                      # tuned
+  tau: 0.01                        # tuned
+  train_freq: 1                    # tuned
+  learning_starts: 500             # tuned
+  env_wrapper:
+    - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.95}
+    - lfd_gym.wrappers.PadSensorTrace
 
 # Gymnasium MuJoCo ids (lfd-bench wraps them in lfd_gym.wrappers.SensorTrace; configs/foreign.yaml):
 # rl-zoo3 2.x's SAC entries for Hopper-v4 and Walker2d-v4 (both `<<: *mujoco-defaults`, the
