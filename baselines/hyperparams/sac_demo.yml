@@ -64,7 +64,23 @@ lfd_gym/WalkJoint-v0:
   env_wrapper:
     - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.98}
     - lfd_gym.wrappers.PadSensorTrace
-lfd_gym/BoxLift-v0: *continuous
+# Tuned once on the unshaped task (issue 21): the best of 10 Optuna trials, 4000 steps each,
+# training seed 0, objective the AUC of the normalised score (record:
+# baselines/hyperparams/tuning/sac-BoxLift-v0.json, command inside): best trial 7, AUC 0.12, final
+# score 0.15; trial 5 is next (0.11), the other eight -0.03 to 0.06: at 4000 steps (10 episodes)
+# no trial gets far from a random policy, as PPO's study found at 8000. Every shaping and
+# demonstration use of this id runs with these settings.
+lfd_gym/BoxLift-v0:
+  <<: *continuous
+  learning_rate: 0.0019291109579038124 # tuned
+  batch_size: 256                  # tuned
+  gamma: 0.99                      # tuned
+  tau: 0.005                       # tuned
+  train_freq: 1                    # tuned
+  learning_starts: 1000            # tuned
+  env_wrapper:
+    - baselines.sb3.DemoShaping: {shaping: none, mode: potential, gamma: 0.99}
+    - lfd_gym.wrappers.PadSensorTrace
 # Tuned once on the unshaped task (issue 21): the best of 10 Optuna trials, 4000 steps each,
 # training seed 0, objective the AUC of the normalised score (record:
 # baselines/hyperparams/tuning/sac-AppleReach-v0.json, command inside): best trial 3, AUC 0.29,
