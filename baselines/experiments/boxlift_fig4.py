@@ -96,15 +96,32 @@ MODEL_RETURNS_COMMAND = "python -m baselines.experiments.boxlift_fig4 --model-re
 MODEL_RETURN_SEED = 7  # the model's draws in model_returns, the same for every library
 
 
-def read_executions(path: str) -> list[dict[str, Any]]:
-    """The rows of an ``executions_*.csv`` (none if it is not there); a file from before
-    several REPS runs were learned holds run 0's executions (the one library there was)."""
+def read_executions(path: str, variant: str | None = None) -> list[dict[str, Any]]:
+    """The rows of a trials CSV (``executions_*.csv``, Fig. 5's or the sequencing's
+    ``trials.csv``; none if it is not there). A file from before several REPS runs were learned
+    holds run 0's rows (the one library there was), or imitation's (-1); ``variant`` names the
+    file's library where its rows do not (no ``variant`` column)."""
     if not os.path.exists(path):
         return []
     df = pd.read_csv(path)
     if "reps_run" not in df:
-        df.insert(2, "reps_run", np.where(df.variant == "imitation", -1, 0))
+        imitation = df.variant == "imitation" if variant is None else variant == "imitation"
+        df.insert(min(2, df.shape[1]), "reps_run", np.where(imitation, -1, 0))
     return df.to_dict("records")
+
+
+def execution_plan(variant: str, seeds: list[int], runs: int) -> dict[int, int]:
+    """Seed -> the REPS run whose library makes that trial (:func:`run_of` of its index)."""
+    return {s: run_of(variant, i, runs) for i, s in enumerate(seeds)}
+
+
+def planned(rows: list[dict[str, Any]], plan: dict[int, int],
+            only: bool = False) -> list[dict[str, Any]]:  # fmt: skip
+    """The ``rows`` whose REPS run is the one ``plan`` gives their seed: a resumed run keeps
+    them and reruns the rest. Rows of seeds the plan lacks (a longer run's) are kept, so
+    nothing is lost, unless ``only`` (a summary of the plan's trials)."""
+    return [r for r in rows
+            if plan.get(r["seed"], -2 if only else r["reps_run"]) == r["reps_run"]]  # fmt: skip
 
 
 def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
@@ -526,17 +543,17 @@ def report(out: str, seeds: list[int], args: argparse.Namespace, t0: float,
            plot: bool = True) -> str:  # fmt: skip
     """Summary (and plot) of every ``executions_*.csv`` in ``out``, and ``meta.json``; the
     final one (``plot``) with the diagnosis of issue 22."""
-    parts = [os.path.join(out, f"executions_{v}_{q}.csv") for v in VARIANTS for q in SEQUENCES]
-    done = [pd.DataFrame(rows) for p in parts if (rows := read_executions(p))]
+    parts = [(v, os.path.join(out, f"executions_{v}_{q}.csv")) for v in VARIANTS for q in SEQUENCES]
+    done = [
+        pd.DataFrame(rows)
+        for v, p in parts
+        if (
+            rows := planned(read_executions(p), execution_plan(v, seeds, args.reps_runs), only=True)
+        )
+    ]
     if not done:
         return ""
     df = pd.concat(done, ignore_index=True)
-    index = {s: i for i, s in enumerate(seeds)}
-    planned = [
-        s in index and r == run_of(v, index[s], args.reps_runs)
-        for v, s, r in zip(df.variant, df.seed, df.reps_run, strict=True)
-    ]
-    df = df[planned].reset_index(drop=True)
     text, table = _summary(df, args.kernel)
     text += "\n".join(_model_return_lines(out, df)) + "\n"
     if plot:
@@ -614,9 +631,8 @@ def main() -> None:
         for seq in args.sequences:
             path = os.path.join(args.out, f"executions_{variant}_{seq}.csv")
             # resume: executions already in the file (same seed, same REPS run) are kept
-            rows = read_executions(path)
-            plan = {s: run_of(variant, i, args.reps_runs) for i, s in enumerate(seeds)}
-            rows = [r for r in rows if plan.get(r["seed"], r["reps_run"]) == r["reps_run"]]
+            plan = execution_plan(variant, seeds, args.reps_runs)
+            rows = planned(read_executions(path), plan)
             have = {(r["seed"], r["reps_run"]) for r in rows}
             todo = [s for s in seeds if (s, plan[s]) not in have]
             for s in progress(todo, desc=f"{variant} {seq}", unit="run", quiet=args.quiet):

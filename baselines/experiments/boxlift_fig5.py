@@ -42,9 +42,11 @@ from baselines.experiments.boxlift_fig4 import (
     REPS_RUNS,
     SEQUENCES,
     execute,
+    execution_plan,
     geometry,
     library,
-    run_of,
+    planned,
+    read_executions,
     wilson,
 )
 from baselines.library import VARIANTS
@@ -74,17 +76,14 @@ def main() -> None:
     os.makedirs(args.out, exist_ok=True)
     objects = [o for o in OBJECTS if o != "box"]
     seeds = [EXECUTION_SEED + 500 + i for i in range(args.trials)]
-    plan = {s: run_of(args.variant, i, args.reps_runs) for i, s in enumerate(seeds)}
+    plan = execution_plan(args.variant, seeds, args.reps_runs)
     libs = {r: library(args.variant, args.library_dir, 5, False, args.quiet, args.kernel,
                        max(r, 0)) for r in sorted(set(plan.values()))}  # fmt: skip
     along = libs[plan[seeds[0]]].geometry["along"]
     path = os.path.join(args.out, "trials.csv")
     # resume: trials already in the file (same object, seed and REPS run) are kept, not rerun;
     # a file from before several REPS runs holds run 0's trials
-    rows = pd.read_csv(path).to_dict("records") if os.path.exists(path) else []
-    for r in rows:
-        r.setdefault("reps_run", -1 if args.variant == "imitation" else 0)
-    rows = [r for r in rows if plan.get(r["seed"], r["reps_run"]) == r["reps_run"]]
+    rows = planned(read_executions(path, args.variant), plan)
     have = {(r["object"], r["seed"]) for r in rows}
     jobs = [(o, s) for o in objects for s in seeds if (o, s) not in have]
     for name, s in progress(jobs, desc="objects", unit="trial", quiet=args.quiet):

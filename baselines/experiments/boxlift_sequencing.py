@@ -55,8 +55,10 @@ from baselines.experiments.boxlift_fig4 import (
     LABELS,
     MODEL_KERNEL,
     REPS_RUNS,
+    execution_plan,
     library,
-    run_of,
+    planned,
+    read_executions,
 )
 from baselines.library import POSITION_STEP, TRANSITIONS, VARIANTS, DMPLibrary, rollout_model
 from baselines.results import atomic_write_text, write_meta
@@ -231,11 +233,11 @@ def main() -> None:
     args = parser.parse_args()
     t0 = time.perf_counter()
     os.makedirs(args.out, exist_ok=True)
+    seeds = [TRIAL_SEED + i for i in range(args.trials)]
+    plan = execution_plan(args.variant, seeds, args.reps_runs)
     if args.summary_only:
-        df = pd.read_csv(os.path.join(args.out, "trials.csv"))
-        df = df[df.seed < TRIAL_SEED + args.trials]
-        df = df[[r == run_of(args.variant, s - TRIAL_SEED, args.reps_runs)
-                 for s, r in zip(df.seed, df.reps_run, strict=True)]]  # fmt: skip
+        df = pd.DataFrame(planned(read_executions(os.path.join(args.out, "trials.csv"),
+                                                  args.variant), plan, only=True))  # fmt: skip
         n_protos = 7 * args.starts
         text = _summary(df, args, n_protos, {"(not recomputed)": "see the code"})
         atomic_write_text(os.path.join(args.out, "summary.md"), text)
@@ -247,14 +249,10 @@ def main() -> None:
                           **vars(args)})  # fmt: skip
         print(text)
         return
-    plan = {TRIAL_SEED + i: run_of(args.variant, i, args.reps_runs) for i in range(args.trials)}
     path = os.path.join(args.out, "trials.csv")
     # resume: trials already in the file (same task, seed and REPS run) are kept, not rerun; a
     # file from before several REPS runs holds run 0's trials
-    rows = pd.read_csv(path).to_dict("records") if os.path.exists(path) else []
-    for r in rows:
-        r.setdefault("reps_run", -1 if args.variant == "imitation" else 0)
-    rows = [r for r in rows if plan.get(r["seed"], r["reps_run"]) == r["reps_run"]]
+    rows = planned(read_executions(path, args.variant), plan)
     have = {(r["task"], r["seed"]) for r in rows}
     jobs = [(t, i) for t in TASKS for i in range(args.trials) if (t, TRIAL_SEED + i) not in have]
     libs: dict[int, DMPLibrary] = {}
@@ -276,8 +274,7 @@ def main() -> None:
             policies[task if run <= 0 else f"{task} (run {run})"] = counts
 
     def report(plot: bool) -> str:
-        df = pd.DataFrame(rows)
-        df = df[df.seed < TRIAL_SEED + args.trials]
+        df = pd.DataFrame(planned(rows, plan, only=True))
         text = _summary(df, args, n_protos, policies)
         atomic_write_text(os.path.join(args.out, "summary.md"), text)
         if plot:

@@ -148,3 +148,25 @@ def test_executions_cycle_through_the_reps_runs(tmp_path):
                   "seed": [1, 2], "lifted": [True, False]}).to_csv(old, index=False)  # fmt: skip
     assert [r["reps_run"] for r in read_executions(str(old))] == [0, -1]
     assert read_executions(str(tmp_path / "missing.csv")) == []
+
+
+def test_a_resume_keeps_the_planned_trials_and_nothing_else_is_lost(tmp_path):
+    """A trials file without a ``variant`` column (Fig. 5, sequencing) reads as the named
+    library's; a resume keeps rows whose REPS run is the plan's for their seed and those of
+    seeds the plan lacks, a summary (``only``) keeps just the plan's."""
+    import pandas as pd
+
+    from baselines.experiments.boxlift_fig4 import execution_plan, planned, read_executions
+
+    trials = tmp_path / "trials.csv"
+    pd.DataFrame({"seed": [10, 11, 12, 99], "reps_run": [0, 0, 2, 4],
+                  "lifted": [1, 0, 1, 1]}).to_csv(trials, index=False)  # fmt: skip
+    plan = execution_plan("stochastic", [10, 11, 12], 5)
+    assert plan == {10: 0, 11: 1, 12: 2}
+    rows = read_executions(str(trials), "stochastic")
+    assert [r["seed"] for r in planned(rows, plan)] == [10, 12, 99]  # 11 ran run 0, not 1
+    assert [r["seed"] for r in planned(rows, plan, only=True)] == [10, 12]
+    old = tmp_path / "old.csv"
+    pd.DataFrame({"seed": [10, 11], "lifted": [1, 0]}).to_csv(old, index=False)
+    assert [r["reps_run"] for r in read_executions(str(old), "imitation")] == [-1, -1]
+    assert [r["reps_run"] for r in read_executions(str(old), "map")] == [0, 0]
