@@ -16,6 +16,7 @@ SHIPPED = (
     "demo_learners",
     "foreign",
     "init_demo",
+    "init_demo_apple",
     "init_demo_boxlift",
     "leaderboard",
     "leaderboard_cluster",
