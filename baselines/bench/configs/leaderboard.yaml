@@ -32,7 +32,9 @@
 # run yet from those run. Per cell, as measured before the run: PPO ~24 s on SitUp-v0, ~20 s
 # SitUpJoint-v0, ~60 s WalkJoint-v0, ~110 s AppleReach-v0, ~230 s BoxLift-v0 (half of it
 # evaluation: 5 episodes x 400 steps x 5 points); PI²/REPS 5 s, 2.5 s, 11 s; tabular Q 7 s on
-# SitUp-v0 and 57 s on Walk-v0 (4 decisions of 0.4 s of simulation an episode); bc 5-40 s. What the headline tier leaves to the cluster tier, for its cost: SAC,
+# SitUp-v0, and on Walk-v0 190-200 CPU s, measured on its first cells (4000 decisions in ~1530
+# episodes, none converged; the estimate before the run, 57 s, was 3.5 times too low); bc 5-40 s.
+# What the headline tier leaves to the cluster tier, for its cost: SAC,
 # TD3, A2C and sac-demo (SB3's SAC trains at ~50 steps/s on one core: a budget where it learns
 # costs ~10 min a cell), DQN, PPO on Walk-v0, the potential form of tabular Q on Walk-v0 and of
 # PI²/REPS on AppleReach-v0, PPO with Euclidean and time warping on AppleReach-v0, PPO with
@@ -42,9 +44,9 @@
 #
 # python -m baselines.bench.cost leaderboard --from results/leaderboard results/calibration
 # results/quick <the pilots' folders> --rate ppo=110 --rate qlearning=70 --rate bc=50
-# --rate pi2=100 priced the grid at 6.6 CPU h, plus Walk-v0's tabular Q (57 CPU s a cell, 0.8
-# h), which it could not price: cpu_hours 7.5, about 3.8 hours on 2 cores, 50% over the
-# issue's 2.5; the box lift's cells (400-step episodes, ~115 env steps a CPU second) are a
+# --rate pi2=100 priced the grid at 6.6 CPU h, plus Walk-v0's tabular Q, which it could not
+# price (estimated 57 CPU s a cell, 0.8 h; measured 195, 2.7 h): cpu_hours 9.3, about 4.7 hours
+# on 2 cores, nearly twice the issue's 2.5; the box lift's cells (400-step episodes, ~115 env steps a CPU second) are a
 # third of it. Its raw cells are committed as it goes, so that it spans sessions.
 experiment: leaderboard
 description: >-
@@ -77,7 +79,7 @@ learners:
     steps: {lfd_gym/SitUpJoint-v0: 80, lfd_gym/WalkJoint-v0: 80, lfd_gym/AppleReach-v0: 80,
             lfd_gym/BoxLift-v0: 80}
     kwargs: {n_consecutive: 3}
-  - name: qlearning          # Walk-v0: the paper's form only (57 CPU s a cell)
+  - name: qlearning          # Walk-v0: the paper's form only (~195 CPU s a cell)
     steps: {lfd_gym/Walk-v0: 4000}
     modes: [paper]
     kwargs: {n_consecutive: 3}
@@ -134,4 +136,4 @@ learners:
 seeds: 10
 evaluation: {episodes: 5, points: 4}
 reference: {n_demos: 10, demo_seed: 0}
-cpu_hours: 7.5
+cpu_hours: 9.3
