@@ -742,16 +742,28 @@ class DMPLibrary:
             new_targets[h, 3] += acts[:, 5 * h + 3].sum() * YAW_STEP
             new_closure[h] = 0.5 * (acts[-1, 5 * h + 4] + 1.0)
         end = s[0, -1].copy()
-        # contacts as the goal phase's template (the model state's absolute contact dims)
+        # the features (contacts, finger PCA, distances) as the demonstrations' on entering the
+        # goal phase (the template); the model's own extrapolation of them is not kept
         end[13:45] = self.templates[t][0]
         return end, new_targets, new_closure
 
+    def _imitated_goals(self) -> dict[tuple[int, int], np.ndarray]:
+        """The goals :meth:`imitate` gives (REPS's start, the centre of its goal cost), without
+        touching this library's primitives."""
+        saved = dict(self.primitives)
+        try:
+            return {t: p.goal.copy() for t, p in self.imitate().primitives.items()}
+        finally:
+            self.primitives = saved
+
     def model_score(self, variant: str, start_states: Sequence, n_episodes: int = 50) -> dict:
         """Mean model return of each DMP at its parameters, from ``start_states`` (1->2, 1->5)
-        or the chained end states, for comparing libraries on the model."""
+        or the chained end states, for comparing libraries on the model: the return REPS
+        maximised, its goal cost about the imitated goals included (also on a loaded library)."""
         out = {}
         starts = {(1, 2): list(start_states), (1, 5): list(start_states)}
-        self._g0 = getattr(self, "_g0", {t: p.goal.copy() for t, p in self.primitives.items()})
+        if not hasattr(self, "_g0"):  # a loaded library: its REPS started from the imitation
+            self._g0 = self._imitated_goals()
         for t in ((1, 2), (1, 5), (2, 3), (5, 3), (3, 4)):
             p = self.primitives[t]
             r = self._returns(t, starts[t], np.repeat(p.goal[None], n_episodes, 0),

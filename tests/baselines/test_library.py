@@ -107,7 +107,7 @@ def test_bad_input(setup):
         DMPLibrary(model, feats, demos, KINDS[:1], GEOMETRY)
 
 
-def test_reps_on_the_model_improves_the_transition_likelihood(setup):
+def test_reps_on_the_model_improves_the_transition_likelihood(setup, tmp_path):
     model, feats, demos, lib, starts, _ = setup
     before = lib.model_score("map", starts)
     learned = DMPLibrary(model, feats, demos, KINDS, GEOMETRY, seed=1)
@@ -120,3 +120,10 @@ def test_reps_on_the_model_improves_the_transition_likelihood(setup):
     for t in TRANSITIONS:  # the mean return of REPS's samples never falls far
         h = learned.primitives[t].history
         assert len(h) == 4 and h[-1] >= h[0] - 0.5
+    # the same library loaded from its file scores the same: its goal cost is still taken
+    # about the imitated goals (REPS's start), not about the learned ones
+    path = str(tmp_path / "learned.npz")
+    learned.save(path)
+    loaded = DMPLibrary(model, feats, demos, KINDS, GEOMETRY, seed=1).load_primitives(path)
+    assert loaded.model_score("map", starts) == pytest.approx(after, abs=1e-9)
+    assert set(loaded.primitives) == set(TRANSITIONS)
