@@ -12,6 +12,8 @@ two-sided Mann-Whitney U p-value. For ``AppleReach-v0`` it quotes the success of
 ``baselines.apple_stages``' simulation stage from ``results/apple/success/success.md``.
 
     python -m baselines.experiments.init_demo        # after lfd-bench run init_demo
+    python -m baselines.experiments.init_demo --start-end --experiments init_demo_apple \\
+        --out results/init_demo_apple/start_end     # what PI²/REPS did to the start
 
 Written by hand: a table over the store (pandas, rliable through the report's helpers).
 """
@@ -24,7 +26,7 @@ import re
 import numpy as np
 import pandas as pd
 
-__all__ = ["init_table"]
+__all__ = ["init_table", "start_end_table"]
 
 
 def init_table(df: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
@@ -64,6 +66,59 @@ def init_table(df: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def start_end_table(df: pd.DataFrame) -> pd.DataFrame:
+    """What a learner did to its start, one row per (task, learner) of the done cells: the
+    mean success, return and final task progress (``info["task_progress"]``, curve points
+    ``[step, success, return, progress]``) at step 0 and at the end of the budget, and in how
+    many seeds the return rose while the progress fell (the learner's objective and the task
+    pulling apart)."""
+    from baselines.bench.report import _point_progress
+
+    done = df[df.status == "done"]
+    rows = []
+    for (task, learner), g in done.groupby(["task", "learner"], sort=True):
+        first = [r.curve[0] for r in g.itertuples()]
+        last = [r.curve[-1] for r in g.itertuples()]
+        ret0, ret1 = (np.array([c[2] for c in x], dtype=float) for x in (first, last))
+        pro0, pro1 = (np.array([_point_progress(c) for c in x]) for x in (first, last))
+        rows.append({
+            "task": task, "learner": learner, "seeds": len(g),
+            "budget": ", ".join(map(str, sorted({c[0] for c in last}))),
+            "start success": float(np.mean([c[1] for c in first])),
+            "end success": float(np.mean([c[1] for c in last])),
+            "start return": float(ret0.mean()), "end return": float(ret1.mean()),
+            "start progress": float(np.mean(pro0)), "end progress": float(np.mean(pro1)),
+            "return up": int((ret1 > ret0).sum()),
+            "return up, progress down": int(((ret1 > ret0) & (pro1 < pro0)).sum()),
+        })  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def _start_end_lines(table: pd.DataFrame, experiments: list[str]) -> list[str]:
+    lines = [
+        "# What the learner did to its start: success, return and task progress",
+        "",
+        "Mean over the seeds of the evaluation at step 0 (the start) and at the end of the "
+        "budget (deterministic mean policy, unshaped task): success rate, return (what PI² and "
+        'REPS maximise) and final task progress (`info["task_progress"]`, 1 on success); '
+        "the seeds whose return rose, and those whose return rose while the progress fell. "
+        f"Grids: {', '.join(experiments)} (`baselines/bench/configs/`).",
+        "",
+        "| task | learner | seeds | budget (steps) | success start → end | return start → end "
+        "| progress start → end | return up | return up, progress down |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in table.to_dict("records"):
+        lines.append(
+            f"| {r['task'].removeprefix('lfd_gym/')} | {r['learner']} | {r['seeds']} | "
+            f"{r['budget']} | {r['start success']:.2f} → {r['end success']:.2f} | "
+            f"{r['start return']:.1f} → {r['end return']:.1f} | "
+            f"{r['start progress']:.2f} → {r['end progress']:.2f} | "
+            f"{r['return up']}/{r['seeds']} | {r['return up, progress down']}/{r['seeds']} |"
+        )
+    return lines
+
+
 def _apple_stage_line(
     paths: tuple[str, ...] = (
         "results/apple/success/success.md",
@@ -95,6 +150,9 @@ def main(argv: list[str] | None = None) -> None:
         help="grids whose cells the table reads",
     )  # fmt: skip
     parser.add_argument("--out", default="results/init_demo/init")
+    parser.add_argument("--start-end", action="store_true",
+                        help="only start_end.md: what each learner did to its start (success, "
+                        "return, task progress), e.g. --experiments init_demo_apple")  # fmt: skip
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     with Store(args.store) as store:
@@ -103,6 +161,18 @@ def main(argv: list[str] | None = None) -> None:
             for e in args.experiments
         ]
     df = pd.concat([f for f in frames if len(f)], ignore_index=True)
+    if args.start_end:
+        os.makedirs(args.out, exist_ok=True)
+        table = start_end_table(df)
+        table.to_csv(os.path.join(args.out, "start_end.csv"), index=False)
+        text = "\n".join(_start_end_lines(table, args.experiments)) + "\n"
+        atomic_write_text(os.path.join(args.out, "start_end.md"), text)
+        grids = "; ".join(f"lfd-bench run {e}" for e in args.experiments)
+        write_meta(args.out, seeds=sorted({int(s) for s in df.seed}),
+                   wall_time_s=time.perf_counter() - t0,
+                   extra={"experiments": args.experiments, "grids": grids})  # fmt: skip
+        print(text)
+        return
     table = init_table(df)
     os.makedirs(args.out, exist_ok=True)
     table.to_csv(os.path.join(args.out, "init.csv"), index=False)

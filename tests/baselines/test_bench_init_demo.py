@@ -104,3 +104,28 @@ def test_apple_shaping_references_come_from_the_human_demonstrations():
     env.reset(seed=0)
     _, _, _, _, info = env.step(np.zeros(7, np.float32))
     assert np.isfinite(info["shaping"])
+
+
+def test_start_end_table_counts_the_seeds_whose_return_rose_as_the_progress_fell():
+    """The table of what a learner did to its start reads the curves' first and last points
+    ([step, success, return, progress]) and counts the seeds where the objective and the task
+    part."""
+    import pandas as pd
+
+    from baselines.experiments.init_demo import start_end_table
+
+    curves = [
+        [[0, 1.0, -30.0, 1.0], [400, 0.0, -20.0, 0.3]],  # return up, progress down
+        [[0, 0.0, -40.0, 0.5], [400, 0.0, -25.0, 0.6]],  # both up
+        [[0, 0.0, -40.0, 0.5], [400, 0.0, -45.0, 0.2]],  # both down
+    ]
+    df = pd.DataFrame({"status": ["done"] * 3 + ["failed"], "task": ["lfd_gym/T-v0"] * 4,
+                       "learner": ["pi2"] * 4, "curve": [*curves, None]})  # fmt: skip
+    row = start_end_table(df).iloc[0]
+    assert row["seeds"] == 3 and row["budget"] == "400"
+    assert row["start success"] == pytest.approx(1 / 3) and row["end success"] == 0.0
+    assert row["start return"] == pytest.approx(-110 / 3)
+    assert row["end return"] == pytest.approx(-30.0)
+    assert row["start progress"] == pytest.approx(2 / 3)
+    assert row["end progress"] == pytest.approx(1.1 / 3)
+    assert row["return up"] == 2 and row["return up, progress down"] == 1
