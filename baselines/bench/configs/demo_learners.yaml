@@ -19,6 +19,11 @@
 #   tuned entry. Walk-v0 (0.7 s a keyframe decision) runs bc only: its row has no P(improve) here
 #   (results/leaderboard has bc beside tabular Q on it).
 # - evaluation: 3 episodes at step 0, halfway and at the end (points: 2).
+# Cost, measured on this config's first run (CPU s a cell, mean over the seeds): sac 124
+# SitUpJoint, 72 BoxLift, 81 AppleReach; sac-demo 108, 95, 88 (the replay of the demonstrations
+# included); bc 14, on BoxLift-v0 56 (its evaluation's 400-step episodes); ppo on SitUp-v0 28.
+# About 3.3 CPU h for the 150 cells: more than one session on 2 cores shared with other runs, so
+# the raw cells are committed and --resume-committed continues.
 # The committed results before this config (300 SAC steps on the untuned entries, learning_starts
 # 100 and batch 64 by kwargs, bc 300 steps, evaluation points 1) found every sac and sac-demo row
 # at 0 and are replaced.
