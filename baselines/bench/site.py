@@ -247,16 +247,18 @@ def _tasks(table: pd.DataFrame, skipped: pd.DataFrame) -> list[str]:
 
 
 def _rerun_best(config: dict, task: str, learner: str, condition: str, seed: int) -> dict:
-    """Re-run the cell ``(task, learner, condition, seed)`` of ``config``, keeping its policy."""
+    """Re-run the cell ``(task, learner, condition, seed)`` of ``config``, keeping its policy;
+    ``learner`` is the row's label (``pi2 [init demo]``: the learner and its start)."""
     from baselines.bench.cells import run_cell
     from baselines.bench.config import expand, load_config
+    from baselines.bench.report import learner_label
     from baselines.references import build_reference
 
     cells = [
         c
         for c in expand(load_config(config))
         if c.task == task
-        and c.learner == learner
+        and learner_label(c.learner, {"learner_kwargs": c.learner_kwargs}) == learner
         and c.seed == seed
         and _condition(c.shaping, c.mode, c.learner) == condition
     ]

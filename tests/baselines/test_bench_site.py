@@ -415,3 +415,21 @@ def test_committed_site_in_a_real_browser(tmp_path: Path) -> None:
         _screenshot(driver, tmp_path, "committed_site.png", max_height=16000)
     finally:
         driver.quit()
+
+
+def test_rerun_best_finds_a_demo_started_row_by_its_label() -> None:
+    """The site films the best row's seed again; a PI² row's label names its start
+    (``pi2 [init demo]``), and the re-run finds that cell, not none or both starts."""
+    from baselines.bench.site import _rerun_best
+
+    config = {
+        "experiment": "t", "tasks": [{"id": "lfd_gym/SitUpJoint-v0"}],
+        "shapings": [{"name": "none"}],
+        "learners": [{"name": "pi2", "steps": 60, "kwargs": {"init": "demo"}},
+                     {"name": "pi2", "steps": 60, "kwargs": {"init": "zero"}}],
+        "seeds": 1, "evaluation": {"episodes": 1, "points": 1}, "reference": {"n_demos": 2},
+    }  # fmt: skip
+    row = _rerun_best(config, "lfd_gym/SitUpJoint-v0", "pi2 [init demo]", "none", 0)
+    assert row["status"] == "done" and row["cell"].learner_kwargs["init"] == "demo"
+    with pytest.raises(ValueError, match=r"0 cells .* pi2 \[init one\]"):
+        _rerun_best(config, "lfd_gym/SitUpJoint-v0", "pi2 [init one]", "none", 0)
