@@ -10,10 +10,12 @@ probability of improvement of ``demo`` over ``zero`` on the final success rate (
 P(X = Y) / 2 over seed pairs, 95 % bootstrap CI, ``baselines.bench.report.poi_ci``) with the
 two-sided Mann-Whitney U p-value. For ``AppleReach-v0`` it quotes the success of
 ``baselines.apple_stages``' simulation stage from ``results/apple/success/success.md``.
+With ``--start-end`` it writes ``start_end.md`` instead: what each learner did to its start
+(success, return and task progress at step 0 and at the end, :func:`start_end_table`)::
 
     python -m baselines.experiments.init_demo        # after lfd-bench run init_demo
     python -m baselines.experiments.init_demo --start-end --experiments init_demo_apple \\
-        --out results/init_demo_apple/start_end     # what PI²/REPS did to the start
+        --out results/init_demo_apple/start_end
 
 Written by hand: a table over the store (pandas, rliable through the report's helpers).
 """
