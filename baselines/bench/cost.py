@@ -125,6 +125,8 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
             p.error(f"--rate must be LEARNER=STEPS_PER_S with a positive number, got {item!r}")
     rows: list[dict[str, Any]] = []
     for d in args.sources:
+        if not os.path.isfile(os.path.join(d, RAW_CELLS)):
+            p.error(f"--from: {d!r} has no {RAW_CELLS} (a results folder with committed raw cells)")
         rows += read_raw_cells(os.path.join(d, RAW_CELLS))
     config = load_config(resolve(args.config))
     est = estimate(config, rows, rates)

@@ -58,3 +58,10 @@ def test_the_command_refuses_a_bad_rate(capsys):
     with pytest.raises(SystemExit):
         main(["quick", "--from", "results/quick", "--rate", "sac=fast"])
     assert "--rate must be LEARNER=STEPS_PER_S" in capsys.readouterr().err
+
+
+def test_the_command_names_a_results_folder_without_raw_cells(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        main(["quick", "--from", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert "--from" in err and str(tmp_path) in err and "cells.jsonl.gz" in err

@@ -36,18 +36,20 @@
 # episodes, none converged; the estimate before the run, 57 s, was 3.5 times too low); bc 5-40 s.
 # What the headline tier leaves to the cluster tier, for its cost: SAC,
 # TD3, A2C and sac-demo (SB3's SAC trains at ~50 steps/s on one core: a budget where it learns
-# costs ~10 min a cell), DQN, PPO on Walk-v0, the potential form of tabular Q on Walk-v0 and of
-# PI²/REPS on AppleReach-v0, PPO with Euclidean and time warping on AppleReach-v0, PPO with
-# shaping on BoxLift-v0 (its unshaped baseline stays, to show where it is: PI² started from the
-# demonstrations is this tier's learner of the box, with PTS-LCS and the phase likelihood), and
-# REPS on BoxLift-v0 (its start is PI²'s).
+# costs ~10 min a cell), DQN, PPO on Walk-v0, the potential form of tabular Q on Walk-v0 and its
+# phase likelihood (not in the walk paper; 20 runs of it in results/walk_learning), the potential
+# form of PI²/REPS on AppleReach-v0, PPO with Euclidean and time warping on AppleReach-v0, PPO on
+# BoxLift-v0 (its unshaped tuned baseline reaches 0.11 at 8000 steps: results/calibration; PI²
+# started from the demonstrations is this tier's learner of the box, with PTS-LCS and the phase
+# likelihood), and REPS on BoxLift-v0 (its start is PI²'s).
 #
 # python -m baselines.bench.cost leaderboard --from results/leaderboard results/calibration
-# results/quick <the pilots' folders> --rate ppo=110 --rate qlearning=70 --rate bc=50
-# --rate pi2=100 priced the grid at 6.6 CPU h, plus Walk-v0's tabular Q, which it could not
-# price (estimated 57 CPU s a cell, 0.8 h; measured 195, 2.7 h): cpu_hours 9.3, about 4.7 hours
-# on 2 cores, nearly twice the issue's 2.5; the box lift's cells (400-step episodes, ~115 env steps a CPU second) are a
-# third of it. Its raw cells are committed as it goes, so that it spans sessions.
+# results/quick results/demo_learners --rate pi2=100 prices the grid from the measured cells
+# (Walk-v0's tabular Q from its first 8, BoxLift-v0's PI² at 100 steps a CPU second) at 7.6 CPU h,
+# plus bc on Walk-v0 (~0.05): cpu_hours 7.7, about 3.9 hours on 2 cores, half again the
+# issue's 2.5 (the 9.3 stated before, with PPO on the box and Walk-v0's phase likelihood, failed
+# this tier's test, <= 8). Walk-v0's tabular Q is a third of it, the box lift's cells a fifth.
+# Its raw cells are committed as it goes, so that it spans sessions.
 experiment: leaderboard
 description: >-
   Headline tier: every id x shapings x the learners that learn at these budgets (tuned PPO on
@@ -79,9 +81,10 @@ learners:
     steps: {lfd_gym/SitUpJoint-v0: 80, lfd_gym/WalkJoint-v0: 80, lfd_gym/AppleReach-v0: 80,
             lfd_gym/BoxLift-v0: 80}
     kwargs: {n_consecutive: 3}
-  - name: qlearning          # Walk-v0: the paper's form only (~195 CPU s a cell)
-    steps: {lfd_gym/Walk-v0: 4000}
+  - name: qlearning          # Walk-v0: the paper's form only (~195 CPU s a cell), the walk
+    steps: {lfd_gym/Walk-v0: 4000}  # paper's shapings (phase-likelihood: results/walk_learning)
     modes: [paper]
+    shapings: [none, pts-lcs, euclidean, time-warping]
     kwargs: {n_consecutive: 3}
   - name: ppo                # the potential form only (policy-invariant: where deep RL starts)
     modes: [potential]
@@ -90,9 +93,6 @@ learners:
     modes: [potential]
     shapings: [none, pts-lcs, phase-likelihood]
     steps: {lfd_gym/AppleReach-v0: 10000}
-  - name: ppo                # the box lift: the unshaped baseline only (0.11 at 8000 steps)
-    shapings: [none]
-    steps: {lfd_gym/BoxLift-v0: 8000}
   - name: pi2                # started from θ = 0: every shaping, both forms (from the demo
     kwargs: {init: zero}     # the sit-up is at the ceiling: IQM 1.0, AUC 0.98)
     steps: {lfd_gym/SitUpJoint-v0: 2400, lfd_gym/WalkJoint-v0: 2400}
@@ -136,4 +136,4 @@ learners:
 seeds: 10
 evaluation: {episodes: 5, points: 4}
 reference: {n_demos: 10, demo_seed: 0}
-cpu_hours: 9.3
+cpu_hours: 7.7
