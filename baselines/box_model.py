@@ -26,7 +26,10 @@ columns  content (``BoxLift-v0`` observation indices)
 Choice where the paper is silent: the distances are part of the state (the paper lists them as
 features only) so that a state sampled from the model carries its own features: the forward
 model of the DMP library (Section III-B) rolls states forward and scores them with
-``p(rho_{t+1} | s_{t+1}, rho_t)``, which needs ``phi(s)``. ``phi(s)`` is the columns 13-44
+``p(rho_{t+1} | s_{t+1}, rho_t)``, which needs ``phi(s)``. The fitted dynamics of the fingertip
+columns are not used for that: the roll-out recomputes them from the rolled-forward box pose and
+palms (``baselines.library.TipDistances``; the linear dynamics of a distance the env caps at
+0.1 m announced contact 20-30 cm early, issue 22). ``phi(s)`` is the columns 13-44
 (contacts, finger PCA, distances) and the clustering uses the contacts (columns 13-25 of the
 state = feature columns 0-12). The action is the env's 10-dim action (the change of the
 impedance targets and the finger closure), as the paper's "change in the desired trajectory".

@@ -39,6 +39,20 @@ the end states of the learned previous DMP's MAP rollouts in the model ("Once a 
 has been learned, it can be executed using the learned model to get the starting states for the
 next phase").
 
+**The fingertip distances in the forward model** (issue 22). The paper's state is the box's
+pose, the hands' positions and the contact features; the fingertip-to-box distances are features
+``phi(s)`` of it (IV-A). This package's state carries them as columns (``baselines.box_model``)
+so that a sampled state has its features, and the STARHMM first rolled them forward like any
+column, by linear per-phase dynamics. Those dynamics are fitted on distances that the env caps at
+0.1 m, so for most of an approach they predict a steady fall where the real distance does not
+move: on the approaches of Fig. 4 the model's nearest fingertip reached 0 (median -7 to -39 mm)
+while the palm was still 18-32 cm from its face (the real fingertips: 100 mm, the cap), and the
+roll-out ended 140-375 mm "inside" the box. REPS then learned on a contact the model announced
+before the hand got there, and the MAP libraries lifted 0 of 50. :func:`rollout_model` therefore
+recomputes them after every step from the state it rolled forward (:class:`TipDistances`): the
+palm's gap to the object minus a per-fingertip offset fitted on the demonstrations, clipped to
+[0, 0.1] m, which reproduces the demonstrations' distances to 3-4 mm RMS.
+
 Constants where the paper is silent are module constants (exploration scales, costs, DMP
 durations). Hand-written: the library logic (the paper's contribution); DMPs, REPS and the
 STARHMM are this project's modules.
@@ -64,6 +78,7 @@ __all__ = [
     "VARIANTS",
     "DMPLibrary",
     "PrimitiveParams",
+    "TipDistances",
     "episode_return",
     "name_phases",
     "task_frames",
@@ -318,6 +333,73 @@ def episode_return(
     return (q * goal).sum(axis=1) - ACTION_COST * np.square(actions).sum(axis=(1, 2))
 
 
+#: The env's cap of the fingertip-to-object distances (m; ``BoxLift-v0`` obs 110-119).
+DIST_CAP = 0.1
+#: State columns of the fingertip distances of each hand (right, left; thumb..little).
+TIP_COLUMNS: tuple[tuple[int, ...], tuple[int, ...]] = (tuple(range(34, 39)), tuple(range(39, 44)))
+
+
+def palm_gap(states: np.ndarray, hand: int, geometry: dict[str, float]) -> np.ndarray:
+    """Signed gap (m, > 0 outside) of hand ``hand``'s palm centre to the object in ``states``
+    ``(..., 45)``: to its face's plane for a box (the right hand's face is -y of the box frame,
+    the left's +y), radial for a round object (``geometry["round"]``), ``half_width`` being the
+    half width or the radius."""
+    s = np.asarray(states, dtype=np.float64)
+    d = s[..., 7 + 3 * hand : 9 + 3 * hand] - s[..., 0:2]
+    if geometry.get("round", False):
+        return np.sqrt(np.square(d).sum(axis=-1)) - geometry["half_width"]
+    q = s[..., 3:7]
+    yaw = np.arctan2(2 * (q[..., 0] * q[..., 3] + q[..., 1] * q[..., 2]),
+                     1 - 2 * (q[..., 2] ** 2 + q[..., 3] ** 2))  # fmt: skip
+    side = -1.0 if hand == 0 else 1.0
+    return side * (d[..., 1] * np.cos(yaw) - d[..., 0] * np.sin(yaw)) - geometry["half_width"]
+
+
+class TipDistances:
+    """The fingertip distances of a state as a feature of its object pose and palm positions.
+
+    ``d_f = clip(palm_gap - c_f, 0, DIST_CAP)`` per fingertip ``f`` of each hand, ``c_f`` the
+    median of ``palm_gap - d_f`` over the demonstrations' samples with ``d_f`` in (5, 95) mm
+    (where neither bound holds it; about -5 mm: the fingertips reach past the palm's centre).
+    See the module docstring (issue 22) for why the forward model needs it.
+
+    Parameters
+    ----------
+    offsets : array, shape (2, 5)
+        ``c_f`` (m), right and left hand, thumb..little.
+    """
+
+    def __init__(self, offsets: np.ndarray) -> None:
+        offsets = np.asarray(offsets, dtype=np.float64)
+        if offsets.shape != (2, 5) or not np.isfinite(offsets).all():
+            raise ValueError(f"offsets must be a finite array of shape (2, 5), got {offsets.shape}")
+        self.offsets = offsets
+
+    @classmethod
+    def fit(cls, states: np.ndarray, geometry: dict[str, float]) -> TipDistances:
+        """Offsets from demonstration states ``(N, 45)`` of the object of ``geometry``."""
+        states = np.asarray(states, dtype=np.float64)
+        offsets = np.zeros((2, 5))
+        for hand in (0, 1):
+            gap = palm_gap(states, hand, geometry)
+            for f, col in enumerate(TIP_COLUMNS[hand]):
+                d = states[:, col]
+                inside = (d > 0.005) & (d < DIST_CAP - 0.005)
+                if not inside.any():
+                    lim = 1000 * DIST_CAP - 5
+                    raise ValueError(f"states: no sample with fingertip column {col} between "
+                                     f"5 and {lim:.0f} mm to fit its offset")  # fmt: skip
+                offsets[hand, f] = np.median(gap[inside] - d[inside])
+        return cls(offsets)
+
+    def __call__(self, states: np.ndarray, geometry: dict[str, float]) -> np.ndarray:
+        """Overwrite the fingertip columns of ``states`` ``(..., 45)`` in place; return it."""
+        for hand in (0, 1):
+            gap = palm_gap(states, hand, geometry)[..., None]
+            states[..., list(TIP_COLUMNS[hand])] = np.clip(gap - self.offsets[hand], 0.0, DIST_CAP)
+        return states
+
+
 def rollout_model(
     model: Any,
     s0: np.ndarray,
@@ -326,6 +408,7 @@ def rollout_model(
     *,
     stochastic: bool,
     rng: np.random.Generator,
+    derive: Any = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Batched forward model: the STARHMM's ``sample`` for many episodes at once.
 
@@ -337,6 +420,10 @@ def rollout_model(
         rho_0 (model phase) of every episode.
     stochastic : bool
         Sample states and phases (``STARHMM.sample``); else MAP states and the phase fixed.
+    derive : callable, optional
+        ``derive(states)`` recomputes feature columns of the rolled-forward states ``(n, 45)``
+        in place after each step, before the phase is drawn from them
+        (:meth:`DMPLibrary.derive`: the fingertip distances, :class:`TipDistances`).
 
     Returns
     -------
@@ -356,6 +443,8 @@ def rollout_model(
         mean = model.delta_ * states[:, t] + np.einsum("nij,nj->ni", model.W_[rho], x)
         if stochastic:
             mean = mean + np.einsum("nij,nj->ni", L[rho], rng.standard_normal(mean.shape))
+        if derive is not None:
+            derive(mean)
         states[:, t + 1] = mean
         if stochastic and t + 1 < T:
             p = model.transition_prob(mean, rho)
@@ -415,7 +504,16 @@ class DMPLibrary:
         self.names = name_phases(self.paths, self.kinds)
         self._label = {m: k for k, m in self.names.items()}
         self._prepare_templates()
+        self.tips = TipDistances.fit(np.concatenate(self.states), self.geometry)
+        #: False: the roll-out keeps the model's own linear dynamics of the fingertip
+        #: distances (before issue 22), for measuring what :class:`TipDistances` changes.
+        self.derive_tips = True
         self.primitives: dict[tuple[int, int], PrimitiveParams] = {}
+
+    def derive(self, states: np.ndarray) -> np.ndarray:
+        """The fingertip distances of model states ``(..., 45)`` from their object pose and
+        palms, for the object of :attr:`geometry` (in place; :class:`TipDistances`)."""
+        return self.tips(states, self.geometry) if self.derive_tips else states
 
     # -- demonstrations --------------------------------------------------------------------
     def _labels(self, i: int) -> np.ndarray:
@@ -506,7 +604,8 @@ class DMPLibrary:
                 S = self.states[i]
                 acts = np.asarray(self.demos[i].actions, dtype=float)[start:stop]
                 s, _ = rollout_model(self.model, S[start][None], acts[None], self.names[t[0]],
-                                     stochastic=False, rng=np.random.default_rng(0))  # fmt: skip
+                                     stochastic=False, rng=np.random.default_rng(0),
+                                     derive=self.derive)  # fmt: skip
                 e = (s[0] - S[start : stop + 1])[:, dims] / sd[dims]
                 out.setdefault(t, []).append(float(np.sqrt(np.mean(np.square(e)))))
         return out
@@ -615,7 +714,7 @@ class DMPLibrary:
             acts = self.plan(t, s0, targets, closure, goals, weights)
             s, ph = rollout_model(self.model, np.repeat(s0[None], n, axis=0), acts,
                                   self.names[a], stochastic=variant == "stochastic",
-                                  rng=self.rng)  # fmt: skip
+                                  rng=self.rng, derive=self.derive)  # fmt: skip
             total += episode_return(self.model, s, ph, self.names[a], self.names[b], acts)
         scale = np.array([GOAL_SIGMA[k] for k in _dim_kinds(t)])
         g0 = self._g0[t]
@@ -734,7 +833,7 @@ class DMPLibrary:
         targets, closure) to start the next DMP from."""
         acts = self.plan(t, s0, targets, closure)
         s, _ = rollout_model(self.model, s0[None], acts[None], self.names[t[0]],
-                             stochastic=False, rng=self.rng)  # fmt: skip
+                             stochastic=False, rng=self.rng, derive=self.derive)  # fmt: skip
         new_targets = targets.copy()
         new_closure = closure.copy()
         for h in (0, 1):

@@ -63,11 +63,14 @@ from baselines.library import (
     GOAL_EPISODES,
     GOAL_UPDATES,
     N_BASIS,
+    TIP_COLUMNS,
     TRANSITIONS,
     VARIANTS,
     WEIGHT_EPISODES,
     WEIGHT_UPDATES,
     DMPLibrary,
+    palm_gap,
+    rollout_model,
 )
 from baselines.results import atomic_write_text, write_meta
 from lfd_gym.envs.box_lift import OBJECTS, TABLE_HEIGHT
@@ -468,6 +471,57 @@ def approach_end_error_mm(lib: DMPLibrary, n_basis: int) -> dict[str, float]:
     return out
 
 
+def fingertip_model_check(lib: DMPLibrary, n_starts: int = 5, deeper_mm: float = 20.0) -> dict:
+    """What deriving the fingertip distances changes in the model (issue 22), on the imitated
+    2->3 and 5->3 from ``n_starts`` learning start states (chained through 1->2 / 1->5 as REPS
+    chains them), with ``derive_tips`` off (the linear dynamics) and on:
+
+    - ``palm_gap_mm_at_touch``: the model palm's gap to its face (median, mm) at the first step
+      its nearest fingertip distance reaches 0 (None: never);
+    - ``tip_end_mm``: the nearest fingertip distance at the roll-out's end (median, mm);
+    - ``map_return`` / ``map_return_deeper``: the MAP model's return (REPS's objective, without
+      the goal cost) with the goal on the face and ``deeper_mm`` into the box.
+    """
+    starts0 = start_states(lib, n_starts)
+    g0 = {t: p.goal.copy() for t, p in lib.primitives.items()}
+    lib._g0 = g0
+    out: dict[str, dict] = {}
+    saved = lib.derive_tips
+    try:
+        for derived in (False, True):
+            lib.derive_tips = derived
+            for first, t in (((1, 2), (2, 3)), ((1, 5), (5, 3))):
+                hand = TRANSITIONS[t][0]
+                cols = list(TIP_COLUMNS[hand])
+                starts = [lib._end_state(first, *s) for s in starts0]
+                gaps, ends = [], []
+                for s0, targets, closure in starts:
+                    acts = lib.plan(t, s0, targets, closure)
+                    s, _ = rollout_model(lib.model, s0[None], acts[None], lib.names[t[0]],
+                                         stochastic=False, rng=np.random.default_rng(0),
+                                         derive=lib.derive)  # fmt: skip
+                    tip = s[0, 1:][:, cols].min(axis=1)
+                    hit = np.flatnonzero(tip <= 0.0)
+                    if hit.size:
+                        gaps.append(1000.0 * float(palm_gap(s[0, 1 + hit[0]], hand, lib.geometry)))
+                    ends.append(1000.0 * float(tip[-1]))
+                into = 1.0 if hand == 0 else -1.0  # the right hand approaches along +y
+                deeper = g0[t].copy()
+                deeper[1] += into * deeper_mm / 1000.0
+                w = lib.primitives[t].weights[None]
+                ret = [float(lib._returns(t, starts, g[None], w, "map")[0])
+                       for g in (g0[t], deeper)]  # fmt: skip
+                out[f"{'derived' if derived else 'linear'} {t[0]}->{t[1]}"] = {
+                    "palm_gap_mm_at_touch": float(np.median(gaps)) if gaps else None,
+                    "tip_end_mm": float(np.median(ends)),
+                    "map_return": ret[0],
+                    "map_return_deeper": ret[1],
+                }
+    finally:
+        lib.derive_tips = saved
+    return out
+
+
 def _runs_note(out: str, df: pd.DataFrame) -> str:
     """What the REPS runs show (issue 22): the stochastic runs' lifts against the model's
     return of their 3->4 DMP (``model_returns.csv``), when both are there."""
@@ -525,17 +579,76 @@ def _diagnosis(kernel: str, out: str, df: pd.DataFrame) -> str:
         "by the model's open-loop error on the demonstrated "
         f"primitives (results/boxlift_model: {MODEL_REG_DYNAMICS:g}; now 3->4 "
         f"{fmt(f'{e:.2f}' for e in lib.rollout_error()[(3, 4)])} spreads, the approaches "
-        "under 0.1), and the stochastic library lifts. " + _runs_note(out, df) + "Imitation alone "
+        "under 0.1), and the stochastic library lifts. "
+        + _runs_note(out, df)
+        + _tips_note(lib, df)
+        + "Imitation alone "
         "lifts far more often than the paper's 38 %: the paper's imitated primitives made light "
         "single-fingertip contact, ours (from the simulated teacher's consistent "
-        "demonstrations) end touching. Where REPS stays below the paper: with the MAP model "
-        "(phase held, no noise), REPS moves the approach goals outward in every run (2->3 and "
-        "5->3 end 1-5 cm off the face): the MAP return rises as the moving hand's goal "
-        "leaves the face outward, beyond anything the two demonstrations show (the model's "
-        "state transitions and its logistic phase transitions are linear in the state there, "
-        "and extrapolate); the stochastic variant's approaches end touching the box (but in "
-        "one run's 1->5). Not changed: the paper's own remedy, a forward model that enforces "
-        "each phase's contact constraints, is beyond its method.\n"
+        "demonstrations) end touching.\n"
+    )
+
+
+def _first_failures(df: pd.DataFrame) -> dict[str, int]:
+    """Failed executions of the learned libraries by their first failed transition."""
+
+    def ok(v: Any) -> bool:
+        return v is not None and not (isinstance(v, float) and math.isnan(v)) and bool(v)
+
+    out: dict[str, int] = {}
+    for _, r in df[(df.variant != "imitation") & ~df.lifted.astype(bool)].iterrows():
+        phases = SEQUENCES[r["sequence"]]
+        names = [f"{a}->{b}" for a, b in itertools.pairwise(phases)]
+        bad = next((n for n in names if not ok(r.get(n))), "the hold")
+        out[bad] = out.get(bad, 0) + 1
+    return dict(sorted(out.items()))
+
+
+def _tips_note(lib: DMPLibrary, df: pd.DataFrame) -> str:
+    """The fourth defect of issue 22 (the model's fingertip distances), measured."""
+    m = fingertip_model_check(lib)
+    lin = [m[f"linear {t}"] for t in ("2->3", "5->3")]
+    der = [m[f"derived {t}"] for t in ("2->3", "5->3")]
+    touch = [x["palm_gap_mm_at_touch"] for x in lin]
+    fails = _first_failures(df)
+
+    def depth(ms: list[dict]) -> str:
+        return ", ".join(f"{t} {x['map_return']:.2f} -> {x['map_return_deeper']:.2f}"
+                         for t, x in zip(("2->3", "5->3"), ms, strict=True))  # fmt: skip
+
+    n_fail = sum(fails.values())
+    return (
+        "A fourth defect failed every MAP lift and moved the approach goals of both learned "
+        "libraries by centimetres: the forward model rolled the fingertip distances forward by "
+        "their linear per-phase dynamics, fitted on distances the env caps at 0.1 m, so on the "
+        "imitated 2->3 and 5->3 (MAP, from REPS's start states) the model's nearest fingertip "
+        "reached 0 while its palm was still "
+        + " and ".join(f"{g:.0f} mm" for g in touch if g is not None)
+        + " from the face and ended at "
+        + " and ".join(f"{x['tip_end_mm']:.0f} mm" for x in lin)
+        + ". Its MAP return with the goal 20 mm deeper: "
+        + depth(lin)
+        + " (no reason to go in; REPS moved the MAP goals 4-10 cm outside the face, 0/50 lifts "
+        "before this change). In the paper the distances are features of the state (box pose, "
+        "hand positions, contacts), and the roll-out now computes them from the rolled-forward "
+        "palm and box (baselines.library.TipDistances: the palm's gap to its face minus a "
+        "fingertip offset fitted on the demonstrations, 3.4 mm RMS on them): the model's "
+        "fingertip reaches 0 at "
+        + " and ".join(f"{x['palm_gap_mm_at_touch']:.0f} mm" for x in der)
+        + " and the MAP return rises with depth ("
+        + depth(der)
+        + "). Bounding the columns to their range instead (contacts [0, 1], distances "
+        "[0, 0.1] m; a probe of two REPS runs a variant) fixed MAP's 2->3 but not its 5->3 and "
+        "moved the stochastic variant's goals outside the face. Where ours stays below the "
+        f"paper now: of the learned libraries' {n_fail} failed executions, "
+        + ", ".join(f"{k} {v}" for k, v in fails.items())
+        + " (first failed transition). The 3->4 failures come in whole REPS runs and sequences "
+        "(the lifts per run above), and the model's return of 3->4 is alike for the runs that "
+        "hold the box and those that drop it (the table above), so the goal dimensions the "
+        "two demonstrations do not vary (the finger closures, the yaws) end where REPS's "
+        "sampling noise leaves them. Not changed: a 3->4 reward that sees whether the grasp "
+        "holds (the model's phase 4 is 'both hands on the box, the box off the table', which "
+        "the dropped and the held box share for a while). "
     )
 
 

@@ -141,14 +141,15 @@ def outcomes(lib: DMPLibrary, protos: list[dict], task: str, n_samples: int) -> 
             acts = lib.plan(t, s0, tg, cl)
             states, phases = rollout_model(lib.model, np.repeat(s0[None], n_samples, 0),
                                            np.repeat(acts[None], n_samples, 0),
-                                           lib.names[ph], stochastic=True, rng=rng)  # fmt: skip
+                                           lib.names[ph], stochastic=True, rng=rng,
+                                           derive=lib.derive)  # fmt: skip
             nxt = np.array([label[int(k)] for k in phases[:, -1]])
             here[f"{t[0]}->{t[1]}"] = Outcome(0.0, kernel_coords(states[:, -1]), nxt,
                                               np.zeros(n_samples, dtype=bool))  # fmt: skip
         for name in TASK_PRIMITIVES:
             acts = task_actions(name, cl)
             states, _ = rollout_model(lib.model, s0[None], acts[None], lib.names[ph],
-                                      stochastic=False, rng=rng)  # fmt: skip
+                                      stochastic=False, rng=rng, derive=lib.derive)  # fmt: skip
             here[name] = Outcome(task_reward(task, s0, states[0, -1]),
                                  kernel_coords(states[:, -1]), np.array([ph]),
                                  np.ones(1, dtype=bool))  # fmt: skip

@@ -2,7 +2,7 @@
 
 REPS scores every DMP on open-loop rollouts of the STARHMM (the paper's Section III-B). With the
 STARHMM's generic ridge (``reg_dynamics = 1e-3``) the phase "both hands on the box" diverged
-(spectral radius 1.62) and the demonstrated 3->4 primitive's own actions ended hundreds of
+(spectral radius 1.62) and the demonstrated 3->4 primitive's own actions ended thousands of
 spreads away from the demonstration in the model, so REPS learned the 3->4 closure on noise.
 ``MODEL_REG_DYNAMICS`` is the ridge of ``GRID`` with the smallest open-loop error
 (``baselines.experiments.boxlift_model``, ``results/boxlift_model``).
@@ -44,7 +44,7 @@ def test_the_generic_ridge_diverges_on_the_demonstrated_lift():
         model, feats = fit_box_model([x.observations for x in demos], [x.actions for x in demos],
                                      n_phases=5, seed=0, reg_dynamics=1e-3)  # fmt: skip
     errors = DMPLibrary(model, feats, demos, KINDS, geometry("box"), seed=0).rollout_error()
-    assert min(errors[(3, 4)]) > 50 * BOUND[(3, 4)]  # 160 and 480 spreads
+    assert min(errors[(3, 4)]) > 50 * BOUND[(3, 4)]  # thousands of spreads (results/boxlift_model)
     assert max(max(errors[t]) for t in TRANSITIONS if t != (3, 4)) < BOUND[(1, 2)]
     n = model.delta_.shape[0]
     radius = max(np.abs(np.linalg.eigvals(np.diag(model.delta_) + model.W_[k][:, :n])).max()

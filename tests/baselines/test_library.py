@@ -12,11 +12,16 @@ import lfd_gym  # noqa: F401
 from baselines.box_model import fit_box_model
 from baselines.experiments.boxlift_phases import demonstrations
 from baselines.library import (
+    DIST_CAP,
     N_BASIS,
+    TIP_COLUMNS,
     TRANSITIONS,
     DMPLibrary,
+    TipDistances,
     from_frame,
     name_phases,
+    palm_gap,
+    rollout_model,
     to_frame,
 )
 from lfd_gym.envs.box_lift import OBJECTS, TABLE_HEIGHT
@@ -87,6 +92,50 @@ def test_approach_frame_is_on_the_hands_face(setup):
         side = (f[:2] - box) @ ey
         assert side == pytest.approx(-0.18 if hand == 0 else 0.18, abs=1e-6)
         assert f[3] == pytest.approx(yaw)
+
+
+def test_fingertip_distances_are_features_of_the_palms_and_the_box(setup):
+    """Issue 22: the forward model's fingertip distances follow the palm's gap to the face.
+
+    On the demonstrations the derived distances reproduce the recorded ones (RMS below 5 mm),
+    and a roll-out keeps them in the env's range [0, DIST_CAP]: at the cap while the palm is
+    more than 10 cm from its face. The linear dynamics alone (no ``derive``) drive them below 0
+    on the same imitated approach (this fixture's model: -31 mm; the contact-kernel model of
+    Fig. 4: metres)."""
+    _, _, _, lib, starts, _ = setup
+    S = np.concatenate(lib.states)
+    cols = list(TIP_COLUMNS[0] + TIP_COLUMNS[1])
+    derived = lib.derive(S.copy())
+    assert np.sqrt(np.mean(np.square(derived[:, cols] - S[:, cols]))) < 0.005
+    np.testing.assert_array_equal(np.delete(derived, cols, axis=1), np.delete(S, cols, axis=1))
+    s0, targets, closure = starts[0]
+    acts = lib.plan((1, 2), s0, targets, closure)
+    kw = dict(stochastic=True, rng=np.random.default_rng(0))
+    s, _ = rollout_model(lib.model, np.repeat(s0[None], 8, 0), np.repeat(acts[None], 8, 0),
+                         lib.names[1], derive=lib.derive, **kw)  # fmt: skip
+    tips = s[:, 1:, list(TIP_COLUMNS[0])]
+    assert tips.min() >= 0.0 and tips.max() <= DIST_CAP
+    far = palm_gap(s[:, 1:], 0, lib.geometry) > 0.1
+    assert far.any() and np.all(tips[far] == DIST_CAP)
+    free, _ = rollout_model(lib.model, s0[None], acts[None], lib.names[1], **kw)
+    assert free[0, -1, list(TIP_COLUMNS[0])].min() < -0.01  # m: what the model did before
+
+
+def test_palm_gap_of_a_box_face_and_of_a_round_object():
+    state = np.zeros(45)
+    state[0:3] = [0.6, 0.0, 0.8]
+    state[3] = 1.0  # identity quaternion: the box frame is the world's
+    state[7:10] = [0.6, -0.25, 0.85]  # right palm 25 cm on -y
+    state[10:13] = [0.65, 0.30, 0.85]  # left palm 30 cm on +y, 5 cm along x
+    box = {"half_width": 0.18, "grasp_z": 0.85}
+    assert palm_gap(state, 0, box) == pytest.approx(0.07)
+    assert palm_gap(state, 1, box) == pytest.approx(0.12)
+    drum = {**box, "half_width": 0.15, "round": True}
+    assert palm_gap(state, 1, drum) == pytest.approx(np.hypot(0.05, 0.30) - 0.15)
+    with pytest.raises(ValueError, match="offsets"):
+        TipDistances(np.zeros((2, 4)))
+    with pytest.raises(ValueError, match="fingertip column 34"):
+        TipDistances.fit(np.zeros((3, 45)), box)
 
 
 def test_bad_input(setup):
