@@ -139,10 +139,22 @@ def learner_label(learner: str, config: Any) -> str:
     """A row's learner label, saying how the learner itself used the demonstrations: PI² and
     REPS read ``pi2 [init demo]`` (started from the DMP imitated from a demonstration) or
     ``pi2 [init zero]``; a cell stored before ``init`` existed started at zero and reads
-    ``pi2``. The shaping column says the rest (``none`` or the shaping's name)."""
+    ``pi2``. A PI²/REPS setting that differs from the learner's default
+    (``baselines.bench.episodic.DEFAULTS``) follows, ``pi2 [init demo, noise_std=0.1]``, so that
+    two entries of one learner that differ in it are two rows, never one. The shaping column
+    says the rest (``none`` or the shaping's name)."""
     kwargs = (config or {}).get("learner_kwargs") or {} if isinstance(config, dict) else {}
+    if learner not in ("pi2", "reps"):
+        return learner
+    from baselines.bench.episodic import DEFAULTS
+
     init = kwargs.get("init")
-    return f"{learner} [init {init}]" if learner in ("pi2", "reps") and init else learner
+    parts = [f"init {init}"] if init else []
+    parts += [
+        f"{k}={v}" for k, v in sorted(kwargs.items())
+        if k != "init" and DEFAULTS[learner].get(k) != v
+    ]  # fmt: skip
+    return f"{learner} [{', '.join(parts)}]" if parts else learner
 
 
 def _flatten(df: pd.DataFrame) -> pd.DataFrame:

@@ -20,6 +20,7 @@ SHIPPED = (
     "init_demo_boxlift",
     "leaderboard",
     "leaderboard_cluster",
+    "pi2_sigma_boxlift",
     "quick",
     "situp_table4_10",
     "situp_table4_100",

@@ -81,6 +81,12 @@ def test_cells_name_their_start_and_rows_say_it():
     assert learner_label("pi2", {"learner_kwargs": {"init": "demo"}}) == "pi2 [init demo]"
     assert learner_label("pi2", {"learner_kwargs": {}}) == "pi2"  # a cell from before init
     assert learner_label("ppo", {"learner_kwargs": {"init": "demo"}}) == "ppo"
+    # a setting other than the default is part of the row (two sigmas are two rows)
+    small = {"learner_kwargs": {"init": "demo", "noise_std": 0.1}}
+    assert learner_label("pi2", small) == "pi2 [init demo, noise_std=0.1]"
+    default = {"learner_kwargs": {"init": "demo", "noise_std": 0.5, "h": 10.0}}
+    assert learner_label("pi2", default) == "pi2 [init demo]"
+    assert learner_label("reps", {"learner_kwargs": {"epsilon": 1.0}}) == "reps [epsilon=1.0]"
 
 
 @pytest.mark.slow

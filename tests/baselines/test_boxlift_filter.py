@@ -1,0 +1,58 @@
+"""The filter diagnostic of issue 22 (``baselines.experiments.boxlift_filter``): its floors, the
+floored model, and the summary's counts."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from baselines.box_model import CONTACT_COLUMNS
+from baselines.experiments.boxlift_filter import floors, summary, with_floor
+from reward_shaping.starhmm import STARHMM
+
+A = np.array([np.eye(2), np.eye(2)])
+B = np.zeros((2, 2, 1))
+C = np.array([[0.01, 0.0], [0.0, 0.01]])
+SIGMA = np.array([np.diag([1e-6, 1e-6])] * 2)
+TERM = np.array([[0.0, 0.0, -20.0], [0.0, 0.0, -20.0]])
+INIT = np.zeros((2, 3))
+
+
+def _model() -> STARHMM:
+    return STARHMM.from_params(A, B, C, SIGMA, TERM, INIT, seed=0)
+
+
+def test_floors_touch_their_columns_only():
+    f = floors()
+    assert list(f) == ["fitted", "positions", "flags", "both"]
+    assert not f["fitted"].any()
+    assert set(np.flatnonzero(f["flags"])) == set(CONTACT_COLUMNS)
+    assert not set(np.flatnonzero(f["positions"])) & set(CONTACT_COLUMNS)
+    np.testing.assert_array_equal(f["both"], f["positions"] + f["flags"])
+
+
+def test_a_floor_widens_the_emissions_and_leaves_the_model_alone():
+    model = _model()
+    s = np.cumsum(np.full((12, 2), [0.01, 0.0]), axis=0)  # phase 0's drift exactly
+    s[6:, 1] += 0.03  # one step 30 fitted sigmas off both phases' dynamics (3 floored ones)
+    a = np.zeros((11, 1))
+    floored = with_floor(model, np.full(2, 1e-4))
+    np.testing.assert_allclose(floored.Sigma_, SIGMA + np.diag([1e-4, 1e-4]))
+    np.testing.assert_array_equal(model.Sigma_, SIGMA)  # a copy, the fitted one unchanged
+    assert floored.log_likelihood(s, a) > model.log_likelihood(s, a)
+    # phase 0's drift is +x: both read it as phase 0
+    assert model.filter(s, a)[-1].argmax() == floored.filter(s, a)[-1].argmax() == 0
+
+
+@pytest.mark.parametrize("var", [np.full(3, 1e-4), np.array([1e-4, -1.0]), np.array([np.nan, 0])])
+def test_a_bad_floor_is_refused(var):
+    with pytest.raises(ValueError, match="var must be finite"):
+        with_floor(_model(), var)
+
+
+def test_the_summary_counts_the_right_estimates_and_the_confusions():
+    rows = [("fitted", 5, 5), ("fitted", 5, 2), ("fitted", 3, 2), ("fitted", 3, 2),
+            ("both", 4, 4)]  # fmt: skip
+    df = pd.DataFrame(rows, columns=["candidate", "env_phase", "filter_phase"])
+    text = summary(df)
+    assert "| fitted | 1 | 4 | 3->2: 2, 5->2: 1 |" in text
+    assert "| both | 1 | 1 | none |" in text
