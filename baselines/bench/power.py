@@ -34,7 +34,16 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-__all__ = ["ALPHA", "METHOD", "POWER", "mde", "mde_normal", "power_sentence", "power_table"]
+__all__ = [
+    "ALPHA",
+    "METHOD",
+    "POWER",
+    "converged",
+    "mde",
+    "mde_normal",
+    "power_sentence",
+    "power_table",
+]
 
 #: Two-sided significance level and power of the stated MDE.
 ALPHA = 0.05
@@ -137,6 +146,14 @@ def _row(task: str, learner: str, measure: str, groups: dict[str, np.ndarray], s
     }
 
 
+def converged(g: pd.DataFrame) -> np.ndarray:
+    """Which tabular-Q runs of ``g`` converged (their ``n_consecutive`` successes came within
+    the budget); a cell stored without the flag counts as converged (the rule before it)."""
+    if "converged" not in g:
+        return np.ones(len(g), dtype=bool)
+    return g.converged.map(lambda v: True if pd.isna(v) else bool(v)).to_numpy(dtype=bool)
+
+
 def power_table(runs: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
     """Per task x learner, the MDE in IQM of the score vs ``none`` (``measure="score"``), and for
     tabular Q-learning of the training episodes to convergence (``measure="train_episodes"``).
@@ -148,7 +165,9 @@ def power_table(runs: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
     for i, ((task, learner), g) in enumerate(runs.groupby(["task", "learner"], sort=True)):
         by = {c: h.score.to_numpy(dtype=float) for c, h in g.groupby("condition", sort=True)}
         rows.append(_row(task, learner, "score", by, seed + 2 * i))
-        if learner == "qlearning" and g.train_episodes.notna().all():
+        # episodes to convergence: only where every run converged (a censored count has no
+        # variance to speak of; the report's table says how many converged)
+        if learner == "qlearning" and g.train_episodes.notna().all() and converged(g).all():
             ep = {
                 c: h.train_episodes.to_numpy(dtype=float)
                 for c, h in g.groupby("condition", sort=True)

@@ -62,7 +62,7 @@ import numpy as np
 import pandas as pd
 
 from baselines.bench.power import METHOD as POWER_METHOD
-from baselines.bench.power import power_sentence, power_table
+from baselines.bench.power import converged, power_sentence, power_table
 from baselines.bench.reference import normalised_score
 from baselines.bench.store import RAW_CELLS, Store, write_raw_cells
 from baselines.results import (
@@ -274,6 +274,18 @@ def _mwu(x: np.ndarray, y: np.ndarray) -> float:
     return float(mannwhitneyu(x, y, alternative="two-sided").pvalue)
 
 
+def episodes_to_convergence(*groups: pd.DataFrame) -> list[np.ndarray]:
+    """Tabular Q's training episodes to convergence of each of ``groups``, *censored*: a run
+    whose budget ran out before it converged has no episodes to convergence, only "more than
+    its budget's", so it counts as one more episode than the most of any run of the groups
+    (slower than every run that converged, tied with the others; P(improvement) and the
+    Mann-Whitney U need only that order). Its raw count, the episodes its step budget held,
+    measures episode length, not learning speed."""
+    eps = [g.train_episodes.to_numpy(dtype=float) for g in groups]
+    censor = max(float(np.nanmax(e)) for e in eps) + 1.0
+    return [np.where(converged(g), e, censor) for g, e in zip(groups, eps, strict=True)]
+
+
 def summarise(runs: pd.DataFrame, reps: int = 2000, seed: int = 0) -> pd.DataFrame:
     """The leaderboard table from the flattened done cells (see the module docstring)."""
     return _summarise(runs, reps, seed)[0]
@@ -308,6 +320,7 @@ def _summarise(runs: pd.DataFrame, reps: int, seed: int) -> tuple[pd.DataFrame, 
             "first_success": int(first.size),
             "auc": g.auc.mean(),
             "train_episodes": g.train_episodes.mean(),
+            "converged": int(converged(g).sum()) if learner == "qlearning" else np.nan,
             "wall_time_s": g.wall_time_s.mean(),
             "cpu_time_s": g.cpu_time_s.mean() if "cpu_time_s" in g else np.nan,
             "score_random": g.score_random.mean(),
@@ -334,8 +347,7 @@ def _summarise(runs: pd.DataFrame, reps: int, seed: int) -> tuple[pd.DataFrame, 
                 row["poi_auc"], row["poi_auc_low"], row["poi_auc_high"] = poi_ci(a, ab, reps, seed)
                 row["p_auc"] = _mwu(a, ab)
             if learner == "qlearning":
-                e = -g.train_episodes.to_numpy(dtype=float)  # fewer episodes is better
-                eb = -base.train_episodes.to_numpy(dtype=float)
+                e, eb = (-v for v in episodes_to_convergence(g, base))  # fewer is better
                 row["poi_episodes"], row["poi_episodes_low"], row["poi_episodes_high"] = poi_ci(
                     e, eb, reps, seed
                 )
@@ -515,16 +527,21 @@ def markdown(
         q = t[t.learner == "qlearning"]
         if "poi_episodes" in t and q.poi_episodes.notna().any():
             lines += ["", "Tabular Q-learning, the paper's learning speed (training episodes "
-                      "of a run; the run stops after its n_consecutive successes):", "",
-                      "| shaping | mean episodes | P(fewer episodes than none) [95% CI] | p |",
-                      "|---|---|---|---|"]  # fmt: skip
+                      "of a run; the run stops after its n_consecutive successes; a run whose "
+                      "budget ran out first counts as slower than every run that converged and "
+                      "ties with the others):", "",
+                      "| shaping | converged | mean episodes | P(fewer episodes than none) "
+                      "[95% CI] | p |",
+                      "|---|---|---|---|---|"]  # fmt: skip
             for _, r in q.iterrows():
                 poi = "—"
                 if not pd.isna(r.get("poi_episodes", np.nan)):
                     poi = (f"{r.poi_episodes:.2f} [{r.poi_episodes_low:.2f}, "
                            f"{r.poi_episodes_high:.2f}]")  # fmt: skip
+                done = r.get("converged", np.nan)
+                done = "—" if pd.isna(done) else f"{int(done)}/{r.seeds}"
                 lines.append(
-                    f"| {r.shaping} | {r.train_episodes:.1f} | {poi} | "
+                    f"| {r.shaping} | {done} | {r.train_episodes:.1f} | {poi} | "
                     f"{_fmt(r.get('p_episodes'), 3)} |"
                 )
         if power is not None and len(power):

@@ -67,6 +67,7 @@ _COLUMNS: tuple[tuple[str, str, str, str], ...] = (
     ("steps_to_first_success", "steps to first success (k/n)", "first", ".0f"),
     ("auc", "AUC", "number", ".2f"),
     ("train_episodes", "train episodes", "number", ".1f"),
+    ("converged", "converged runs", "number", "d"),
     ("wall_time_s", "wall s", "number", ".1f"),
     ("cpu_time_s", "CPU s", "number", ".1f"),
     ("poi", "P(improve) over none [95% CI]", "ci", ".2f"),
@@ -78,7 +79,7 @@ _COLUMNS: tuple[tuple[str, str, str, str], ...] = (
 )
 #: columns shown only where some row of the task has a value (tabular Q-learning's; the AUC
 #: comparison, which tables written before it lack)
-_OPTIONAL = ("poi_episodes", "p_episodes", "poi_auc", "p_auc")
+_OPTIONAL = ("converged", "poi_episodes", "p_episodes", "poi_auc", "p_auc")
 _TITLES = {
     "success_rate": "mean over seeds of the final evaluation's success rate",
     "iqm": "interquartile mean of the final normalised score over seeds (lfd-gym ids: task "
@@ -91,8 +92,9 @@ _TITLES = {
     "poi": "rliable's probability of improvement of the shaping over none, same learner "
     "(replay: over sac's none; bc: over sac's none, or ppo's where SAC does not apply)",
     "p_mwu": "two-sided Mann-Whitney U p-value against none",
+    "converged": "tabular Q's runs that converged (n_consecutive successes) within the budget",
     "poi_episodes": "P(a run takes fewer training episodes than with none): the paper's "
-    "learning speed",
+    "learning speed; a run that did not converge counts as slower than every run that did",
     "poi_auc": "probability of improvement of the AUC over none, same learner and budget: the "
     "learning speed",
 }

@@ -99,3 +99,32 @@ def test_the_report_prints_the_mde_under_each_task():
     assert "difference in IQM of training episodes to convergence of at least" in situp
     assert "ppo: with 10 seeds per condition, no variance observed" in other
     assert "score 1" in other
+
+
+def test_a_run_that_did_not_converge_is_slower_not_faster():
+    """Tabular Q's episodes to convergence are censored at the budget: a run whose budget ran
+    out before convergence counts as slower than every run that converged (its raw episode
+    count, the episodes its step budget held, would read as "fast" when its episodes are long),
+    and the MDE in episodes is not printed for a learner with such runs."""
+    key = ("lfd_gym/Walk-v0", "qlearning")
+    scores = {(*key, c): [0.5] * 6 for c in ("none", "pts-lcs [paper]")}
+    # none converges in 300-400 episodes; the shaping's runs all stop at the budget, in
+    # fewer (longer) episodes
+    episodes = {(*key, "none"): [300.0, 320, 340, 360, 380, 400],
+                (*key, "pts-lcs [paper]"): [250.0, 250, 260, 260, 270, 270]}  # fmt: skip
+    runs = _runs(scores, episodes)
+    runs["converged"] = runs.condition == "none"
+    table, _ = _summarise(runs, reps=200, seed=0)
+    row = table[table.shaping == "pts-lcs [paper]"].iloc[0]
+    assert row.poi_episodes == 0.0 and row.poi_episodes_high == 0.0  # slower than every run
+    assert row.converged == 0 and table[table.shaping == "none"].iloc[0].converged == 6
+    runs["converged"] = False  # nobody converged: all tied, nothing to tell
+    table, _ = _summarise(runs, reps=200, seed=0)
+    row = table[table.shaping == "pts-lcs [paper]"].iloc[0]
+    assert (row.poi_episodes, row.poi_episodes_low, row.poi_episodes_high) == (0.5, 0.5, 0.5)
+    assert set(power_table(runs).measure) == {"score"}
+    text = markdown(table, pd.DataFrame(), pd.DataFrame(), "t", power=power_table(runs))
+    assert "| pts-lcs [paper] | 0/6 | 260.0 | 0.50 [0.50, 0.50] |" in text
+    runs["converged"] = True  # without censoring the raw counts would say the shaping is faster
+    table, _ = _summarise(runs, reps=200, seed=0)
+    assert table[table.shaping == "pts-lcs [paper]"].iloc[0].poi_episodes == 1.0
