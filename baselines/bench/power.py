@@ -165,14 +165,17 @@ def power_table(runs: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
     for i, ((task, learner), g) in enumerate(runs.groupby(["task", "learner"], sort=True)):
         by = {c: h.score.to_numpy(dtype=float) for c, h in g.groupby("condition", sort=True)}
         rows.append(_row(task, learner, "score", by, seed + 2 * i))
-        # episodes to convergence: only where every run converged (a censored count has no
-        # variance to speak of; the report's table says how many converged)
-        if learner == "qlearning" and g.train_episodes.notna().all() and converged(g).all():
+        # episodes to convergence, over the runs that converged (a run whose budget ran out
+        # has no such count; the row says how many are left out), if each condition has two
+        if learner == "qlearning" and g.train_episodes.notna().all():
+            ok = converged(g)
             ep = {
-                c: h.train_episodes.to_numpy(dtype=float)
+                c: h.train_episodes.to_numpy(dtype=float)[ok[(g.condition == c).to_numpy()]]
                 for c, h in g.groupby("condition", sort=True)
             }
-            rows.append(_row(task, learner, "train_episodes", ep, seed + 2 * i + 1))
+            if min(len(v) for v in ep.values()) >= 2:
+                row = _row(task, learner, "train_episodes", ep, seed + 2 * i + 1)
+                rows.append(row | {"not_converged": int((~ok).sum())})
     return pd.DataFrame(rows)
 
 
@@ -196,8 +199,12 @@ def power_sentence(r: pd.Series | dict) -> str:
             f"to {int(0.25 * n)} of them."
         )
     digits = 2 if r["measure"] == "score" else 1
+    left = r.get("not_converged", 0)
+    left = 0 if left is None or (isinstance(left, float) and np.isnan(left)) else int(left)
+    out = (f"; {left} run{'s' if left > 1 else ''} that did not converge left out"
+           if left else "")  # fmt: skip
     return (
         f"{head}, this table detects a difference in {what} of at least "
         f"{r['mde']:.{digits}f} ({POWER:.0%} power, α = {ALPHA}, at the observed variance: "
-        f"pooled SD {r['pooled_sd']:.{digits}f} over {r['conditions']} conditions)."
+        f"pooled SD {r['pooled_sd']:.{digits}f} over {r['conditions']} conditions{out})."
     )

@@ -122,9 +122,14 @@ def test_a_run_that_did_not_converge_is_slower_not_faster():
     table, _ = _summarise(runs, reps=200, seed=0)
     row = table[table.shaping == "pts-lcs [paper]"].iloc[0]
     assert (row.poi_episodes, row.poi_episodes_low, row.poi_episodes_high) == (0.5, 0.5, 0.5)
-    assert set(power_table(runs).measure) == {"score"}
+    assert set(power_table(runs).measure) == {"score"}  # no converged run to measure
     text = markdown(table, pd.DataFrame(), pd.DataFrame(), "t", power=power_table(runs))
     assert "| pts-lcs [paper] | 0/6 | 260.0 | 0.50 [0.50, 0.50] |" in text
+    runs["converged"] = runs.seed != 0  # the MDE in episodes over the converged runs
+    pw = power_table(runs)
+    (ep,) = pw[pw.measure == "train_episodes"].itertuples()
+    assert ep.seeds == 5 and ep.not_converged == 2
+    assert "; 2 runs that did not converge left out)." in power_sentence(ep._asdict())
     runs["converged"] = True  # without censoring the raw counts would say the shaping is faster
     table, _ = _summarise(runs, reps=200, seed=0)
     assert table[table.shaping == "pts-lcs [paper]"].iloc[0].poi_episodes == 1.0
