@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import os
 import re
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -41,6 +42,7 @@ def init_table(df: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
         ``curve``, ``metrics``).
     """
     from baselines.bench.report import _mwu, poi_ci
+    from lfd_gym.scores import normalized_score
 
     done = df[df.status == "done"]
     rows = []
@@ -52,20 +54,45 @@ def init_table(df: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
                 "start": np.array([r.curve[0][1] for r in cells], dtype=float),
                 "final": np.array([r.curve[-1][1] for r in cells], dtype=float),
                 "return": np.array([r.curve[-1][2] for r in cells], dtype=float),
+                "score start": _scores(task, [r.curve[0] for r in cells], normalized_score),
+                "score final": _scores(task, [r.curve[-1] for r in cells], normalized_score),
                 "steps": sorted({r.curve[-1][0] for r in cells}),
             }
         d, z = by["demo"], by["zero"]
         row = {"task": task, "learner": learner, "seeds": f"{len(d['final'])}/{len(z['final'])}"}
         for init, v in by.items():
-            row[f"{init} start"] = float(v["start"].mean()) if len(v["start"]) else np.nan
-            row[f"{init} final"] = float(v["final"].mean()) if len(v["final"]) else np.nan
-            row[f"{init} return"] = float(v["return"].mean()) if len(v["return"]) else np.nan
+            for k in ("start", "final", "return", "score start", "score final"):
+                row[f"{init} {k}"] = float(np.mean(v[k])) if len(v[k]) else np.nan
         row["budget"] = ", ".join(map(str, sorted(set(d["steps"]) | set(z["steps"]))))
         if len(d["final"]) and len(z["final"]):
             row["poi"], row["poi_low"], row["poi_high"] = poi_ci(d["final"], z["final"], reps)
             row["p"] = _mwu(d["final"], z["final"])
+            ds, zs = d["score final"], z["score final"]
+            if np.isfinite(ds).all() and np.isfinite(zs).all():
+                row["poi_score"], row["poi_score_low"], row["poi_score_high"] = poi_ci(ds, zs, reps)
+                row["p_score"] = _mwu(ds, zs)
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _poi(r: dict, key: str) -> str:
+    if np.isnan(r.get(key, np.nan)):
+        return "—"
+    return f"{r[key]:.2f} [{r[key + '_low']:.2f}, {r[key + '_high']:.2f}]"
+
+
+def _p(r: dict, key: str) -> str:
+    return "—" if np.isnan(r.get(key, np.nan)) else f"{r[key]:.3g}"
+
+
+def _scores(task: str, points: list, normalized_score: Any) -> np.ndarray:
+    """The normalised score (``lfd_gym.scores``: the task progress between a random policy, 0,
+    and the demonstrator, 1) of curve points ``[step, success, return, progress]``; NaN where a
+    cell recorded no progress."""
+    from baselines.bench.report import _point_progress
+
+    progress = np.array([_point_progress(p) for p in points], dtype=float)
+    return np.asarray(normalized_score(task, progress), dtype=float)
 
 
 def start_end_table(df: pd.DataFrame) -> pd.DataFrame:
@@ -186,23 +213,35 @@ def main(argv: list[str] | None = None) -> None:
         "P(demo > zero) = rliable's probability of improvement on the final success rate "
         "[95% bootstrap CI], p = two-sided Mann-Whitney U. Seed s starts from demonstration "
         "s of `lfd_gym.demos.action_demos(id, 10, 0)` (the learner's condition). Configs: "
-        "`baselines/bench/configs/init_demo.yaml`, `init_demo_boxlift.yaml` (BoxLift-v0: the "
-        "starts only, one training episode and no update, 3 evaluation episodes).",
+        f"{', '.join(f'`baselines/bench/configs/{e}.yaml`' for e in args.experiments)}. "
+        "The second table is the same on the graded score (the leaderboard's measure: the "
+        "final task progress normalised between a random policy, 0, and the demonstrator, 1, "
+        "`lfd_gym.scores`), which tells apart starts and ends that the success rate scores "
+        "alike.",
         "",
         "| task | learner | seeds demo/zero | budget (steps) | start demo | start zero | "
         "final demo | final zero | return demo | return zero | P(demo > zero) [95% CI] | p |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in table.to_dict("records"):
-        poi = "—" if np.isnan(r.get("poi", np.nan)) else (
-            f"{r['poi']:.2f} [{r['poi_low']:.2f}, {r['poi_high']:.2f}]"
-        )  # fmt: skip
-        p = "—" if np.isnan(r.get("p", np.nan)) else f"{r['p']:.3g}"
         lines.append(
             f"| {r['task'].removeprefix('lfd_gym/')} | {r['learner']} | {r['seeds']} | "
             f"{r['budget']} | {r['demo start']:.2f} | {r['zero start']:.2f} | "
             f"{r['demo final']:.2f} | {r['zero final']:.2f} | {r['demo return']:.1f} | "
-            f"{r['zero return']:.1f} | {poi} | {p} |"
+            f"{r['zero return']:.1f} | {_poi(r, 'poi')} | {_p(r, 'p')} |"
+        )
+    lines += [
+        "",
+        "| task | learner | score start demo | score start zero | score final demo | "
+        "score final zero | P(demo > zero) on the score [95% CI] | p |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in table.to_dict("records"):
+        lines.append(
+            f"| {r['task'].removeprefix('lfd_gym/')} | {r['learner']} | "
+            f"{r['demo score start']:.2f} | {r['zero score start']:.2f} | "
+            f"{r['demo score final']:.2f} | {r['zero score final']:.2f} | "
+            f"{_poi(r, 'poi_score')} | {_p(r, 'p_score')} |"
         )
     lines += [
         "",
@@ -217,7 +256,7 @@ def main(argv: list[str] | None = None) -> None:
         wall_time_s=time.perf_counter() - t0,
         extra={
             "experiments": args.experiments,
-            "grids": "lfd-bench run init_demo; lfd-bench run init_demo_boxlift",
+            "grids": "; ".join(f"lfd-bench run {e}" for e in args.experiments),
         },
     )
     print("\n".join(lines))

@@ -125,7 +125,7 @@ def test_shipped_configs_validate():
     assert sorted(t.id for t in board.tasks) == sorted(lfd_gym.ENV_IDS)
     assert {s.name for s in board.shapings} == set(reward_shaping.SHAPINGS)
     assert len(board.seeds) == 10  # issue 21: the power its report states is for 10 seeds
-    # the issue asked ~2.5 h on 2 cores (5 CPU h); the tier states 7.5 (its header: PI²/REPS from
+    # the issue asked ~2.5 h on 2 cores (5 CPU h); the tier states 7.7 (its header: PI²/REPS from
     # θ = 0 with every shaping and from the demonstration), and must stay within two 2-core
     # sessions' worth, resumable from its committed raw cells
     assert board.cpu_hours is not None and board.cpu_hours <= 8.0

@@ -135,3 +135,30 @@ def test_start_end_table_counts_the_seeds_whose_return_rose_as_the_progress_fell
     assert row["start progress"] == pytest.approx(2 / 3)
     assert row["end progress"] == pytest.approx(1.1 / 3)
     assert row["return up"] == 2 and row["return up, progress down"] == 1
+
+
+def test_init_table_compares_the_starts_on_the_graded_score_too():
+    """demo against zero: on the success rate both end at 0 (a tie), on the graded score the
+    demonstration's end is higher on every seed (lfd_gym.scores: random policy 0,
+    demonstrator 1)."""
+    import pandas as pd
+
+    from baselines.experiments.init_demo import init_table
+    from lfd_gym.scores import REF_DEMONSTRATOR, REF_RANDOM
+
+    task = "lfd_gym/BoxLift-v0"
+    lo, hi = REF_RANDOM[task], REF_DEMONSTRATOR[task]
+    rows = []
+    for seed in range(4):
+        for init, end in (("demo", 0.6), ("zero", 0.1)):
+            p0, p1 = lo + 0.9 * (hi - lo), lo + (end + 0.01 * seed) * (hi - lo)
+            rows.append({"status": "done", "task": task, "learner": "pi2", "seed": seed,
+                         "config": {"learner_kwargs": {"init": init}},
+                         "curve": [[0, 1.0, -10.0, p0], [8000, 0.0, -50.0, p1]]})  # fmt: skip
+    (r,) = init_table(pd.DataFrame(rows), reps=200).to_dict("records")
+    assert r["seeds"] == "4/4" and r["budget"] == "8000"
+    assert (r["poi"], r["poi_low"], r["poi_high"]) == (0.5, 0.5, 0.5)  # success: all 0
+    assert r["demo score start"] == pytest.approx(0.9)
+    assert r["demo score final"] == pytest.approx(0.615)
+    assert r["zero score final"] == pytest.approx(0.115)
+    assert r["poi_score"] == 1.0 and r["p_score"] < 0.05
