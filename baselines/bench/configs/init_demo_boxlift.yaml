@@ -1,15 +1,13 @@
-# Issue 20, item 2 on BoxLift-v0: PI² started from the DMP imitated from the box teacher's
-# impedance-target changes (init: demo) against θ = 0 (init: zero), 10 seeds, no shaping.
+# Issue 20, item 2 on BoxLift-v0: PI² and REPS started from the DMP imitated from the box
+# teacher's impedance-target changes (init: demo) against θ = 0 (init: zero), 10 seeds, no
+# shaping, at the leaderboard's budget of the box (8000 steps: PI² 2 iterations of K = 10 x 400
+# steps, REPS 1 of K = 20) and its evaluation (5 episodes x 4 points plus step 0).
 #   lfd-bench run init_demo_boxlift --workers 2      # writes results/init_demo_boxlift/
-# Sized to the CPU this session had (2 cores shared with three other sessions): one measured
-# cell (400 steps, 5 evaluation episodes x 2 points) took 41 CPU s; a PI² iteration (K = 10 x 400
-# steps) would add ~36 CPU s a cell. So this grid compares the *starts* only: one training
-# episode (no update; the unchanged mean is evaluated once, at step 0, and that evaluation is
-# also the final point), 3 evaluation episodes, ~15-21 CPU s a cell, ~360 CPU s for its 20
-# cells. REPS is left out: its start is the same θ0 and the evaluated policy the deterministic
-# mean, so its start row would repeat PI²'s numbers.
+# Measured before the run: PI² init demo, unshaped, ~40 CPU s a cell (the leaderboard's first 10
+# box cells), so ~0.45 CPU h for the 40 cells. (Before this change the grid compared the starts
+# only, 400 steps, PI² alone.)
 experiment: init_demo_boxlift
-description: BoxLift-v0, PI² init demo against init zero (the starts), no shaping, 10 seeds
+description: BoxLift-v0, PI² and REPS, init demo against init zero, 8000 steps, no shaping, 10 seeds
 output: results/init_demo_boxlift
 tasks:
   - id: lfd_gym/BoxLift-v0
@@ -17,11 +15,18 @@ shapings:
   - name: none
 learners:
   - name: pi2
-    steps: 400
+    steps: 8000
     kwargs: {init: demo}
   - name: pi2
-    steps: 400
+    steps: 8000
+    kwargs: {init: zero}
+  - name: reps
+    steps: 8000
+    kwargs: {init: demo}
+  - name: reps
+    steps: 8000
     kwargs: {init: zero}
 seeds: 10
-evaluation: {episodes: 3, points: 1}
+evaluation: {episodes: 5, points: 4}
 reference: {n_demos: 10, demo_seed: 0}
+cpu_hours: 0.45
