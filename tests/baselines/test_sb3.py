@@ -154,3 +154,29 @@ def test_the_lean_deterministic_policy_is_predict_bit_for_bit(algo, task):
             model.learn(300 if algo != "sac" else 50)
     env.close()
     assert n_compared == 80
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", lfd_gym.ENV_IDS)
+def test_every_ids_yml_entries_load_and_train_a_few_hundred_steps(task):
+    """Issue 21: each id's PPO entry (the tuned one where it is tuned) and, on the continuous
+    ids, its SAC entry build a model that takes its gradient steps on a few hundred env steps
+    (the rollout and warm-up shortened so that updates happen within them; every other value
+    the yml's)."""
+    kind = type(gym.make(task).action_space).__name__
+    # a keyframe id's step is a decision over 0.4-0.6 s of physics: fewer of them
+    runs = [("ppo", {"n_steps": 64, "batch_size": 32}, 128 if kind == "Discrete" else 256)]
+    if kind == "Box":
+        runs.append(("sac", {"learning_starts": 100}, 200))
+    for algo, shorter, steps in runs:
+        entry = load_hyperparams(algo, task)
+        model = make_model(algo, task, seed=0, overrides=shorter)
+        assert model.gamma == pytest.approx(float(entry.get("gamma", 0.99)))  # the entry's
+        before = [p.detach().clone() for p in model.policy.parameters()]
+        model.learn(steps)
+        assert model.num_timesteps >= steps
+        assert model._n_updates > 0, (algo, task)
+        after = list(model.policy.parameters())
+        pairs = zip(after, before, strict=True)
+        assert any(not np.allclose(a.detach().numpy(), b.numpy()) for a, b in pairs)
+        model.get_env().close()
