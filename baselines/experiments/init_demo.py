@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import os
 import re
-from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -42,7 +41,6 @@ def init_table(df: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
         ``curve``, ``metrics``).
     """
     from baselines.bench.report import _mwu, poi_ci
-    from lfd_gym.scores import normalized_score
 
     done = df[df.status == "done"]
     rows = []
@@ -54,8 +52,8 @@ def init_table(df: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
                 "start": np.array([r.curve[0][1] for r in cells], dtype=float),
                 "final": np.array([r.curve[-1][1] for r in cells], dtype=float),
                 "return": np.array([r.curve[-1][2] for r in cells], dtype=float),
-                "score start": _scores(task, [r.curve[0] for r in cells], normalized_score),
-                "score final": _scores(task, [r.curve[-1] for r in cells], normalized_score),
+                "score start": _scores(task, [r.curve[0] for r in cells]),
+                "score final": _scores(task, [r.curve[-1] for r in cells]),
                 "steps": sorted({r.curve[-1][0] for r in cells}),
             }
         d, z = by["demo"], by["zero"]
@@ -75,21 +73,16 @@ def init_table(df: pd.DataFrame, reps: int = 2000) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _poi(r: dict, key: str) -> str:
-    if np.isnan(r.get(key, np.nan)):
-        return "—"
-    return f"{r[key]:.2f} [{r[key + '_low']:.2f}, {r[key + '_high']:.2f}]"
-
-
 def _p(r: dict, key: str) -> str:
     return "—" if np.isnan(r.get(key, np.nan)) else f"{r[key]:.3g}"
 
 
-def _scores(task: str, points: list, normalized_score: Any) -> np.ndarray:
+def _scores(task: str, points: list) -> np.ndarray:
     """The normalised score (``lfd_gym.scores``: the task progress between a random policy, 0,
     and the demonstrator, 1) of curve points ``[step, success, return, progress]``; NaN where a
     cell recorded no progress."""
     from baselines.bench.report import _point_progress
+    from lfd_gym.scores import normalized_score
 
     progress = np.array([_point_progress(p) for p in points], dtype=float)
     return np.asarray(normalized_score(task, progress), dtype=float)
@@ -169,6 +162,7 @@ def main(argv: list[str] | None = None) -> None:
     import argparse
     import time
 
+    from baselines.bench.report import _ci
     from baselines.bench.store import Store
     from baselines.results import atomic_write_text, write_meta
 
@@ -228,7 +222,7 @@ def main(argv: list[str] | None = None) -> None:
             f"| {r['task'].removeprefix('lfd_gym/')} | {r['learner']} | {r['seeds']} | "
             f"{r['budget']} | {r['demo start']:.2f} | {r['zero start']:.2f} | "
             f"{r['demo final']:.2f} | {r['zero final']:.2f} | {r['demo return']:.1f} | "
-            f"{r['zero return']:.1f} | {_poi(r, 'poi')} | {_p(r, 'p')} |"
+            f"{r['zero return']:.1f} | {_ci(r, 'poi')} | {_p(r, 'p')} |"
         )
     lines += [
         "",
@@ -241,7 +235,7 @@ def main(argv: list[str] | None = None) -> None:
             f"| {r['task'].removeprefix('lfd_gym/')} | {r['learner']} | "
             f"{r['demo score start']:.2f} | {r['zero score start']:.2f} | "
             f"{r['demo score final']:.2f} | {r['zero score final']:.2f} | "
-            f"{_poi(r, 'poi_score')} | {_p(r, 'p_score')} |"
+            f"{_ci(r, 'poi_score')} | {_p(r, 'p_score')} |"
         )
     lines += [
         "",
