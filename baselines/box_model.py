@@ -85,6 +85,9 @@ CONTACT_COLUMNS: tuple[int, ...] = tuple(range(13, 26))
 CONTACT_GROUPS: tuple[tuple[int, ...], ...] = (tuple(range(0, 6)), tuple(range(6, 12)), (12,))
 #: State columns that form the features phi(s) of termination and initiation.
 FEATURE_COLUMNS: tuple[int, ...] = tuple(range(13, 45))
+#: Feature columns (indices into ``FEATURE_COLUMNS``) of the termination in the paper's form:
+#: the finger PCA and the distances, not the contacts (Section IV-A).
+TERMINATION_COLUMNS: tuple[int, ...] = tuple(range(len(CONTACT_COLUMNS), len(FEATURE_COLUMNS)))
 #: Palm position columns of the state (right x, y, z, left x, y, z).
 PALM_COLUMNS: tuple[int, ...] = tuple(range(7, 13))
 
@@ -146,6 +149,7 @@ def fit_box_model(
     max_iter: int = 100,
     kernel: str = "contact",
     reg_dynamics: float | None = None,
+    termination: str = "all",
 ) -> tuple[STARHMM, BoxFeatures]:
     """Fit the paper's STARHMM on box-lift demonstrations (Sections II-C, IV-A).
 
@@ -166,6 +170,12 @@ def fit_box_model(
         (what this package used before: on the two demonstrations its criterion picks 2
         phases, the contact kernel's picks the paper's 5; ``results/boxlift_phases``).
 
+    termination : {"all", "paper"}, default "all"
+        The features the phases' termination weighs: ``"all"``, every feature (contacts,
+        finger PCA, distances); ``"paper"``, Section IV-A's transition features without the
+        contacts (finger PCA and distances, ``TERMINATION_COLUMNS``: "the contact features were
+        also used for computing the phase initiation distribution").
+
     Returns
     -------
     (STARHMM, BoxFeatures)
@@ -174,6 +184,8 @@ def fit_box_model(
     """
     if kernel not in ("contact", "rbf"):
         raise ValueError(f"kernel must be 'contact' or 'rbf', got {kernel!r}")
+    if termination not in ("all", "paper"):
+        raise ValueError(f"termination must be 'all' or 'paper', got {termination!r}")
     obs = _check_observations(observations)
     acts = [np.asarray(a, dtype=np.float64) for a in actions]
     if len(acts) != len(obs) or any(
@@ -193,6 +205,7 @@ def fit_box_model(
         contact_groups=CONTACT_GROUPS if kernel == "contact" else None,
         max_iter=max_iter,
         reg_dynamics=MODEL_REG_DYNAMICS if reg_dynamics is None else reg_dynamics,
+        termination_features=TERMINATION_COLUMNS if termination == "paper" else None,
     ).fit(states, acts)
     return model, feats
 

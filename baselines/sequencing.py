@@ -19,10 +19,10 @@ contribute no value.
 Executing the policy (:func:`run_sequence`, IV-C): the robot runs the most likely primitive for
 its phase estimate ``rho~`` (the model's filter over the last primitive's trajectory); a task
 primitive ends the trial (the absorbing state). A transition primitive whose transition did not
-happen (the estimate is not its goal phase) is not offered again from that phase in that trial,
-so a transition that keeps failing cannot hold the policy in a loop: the policy moves on to
-another primitive (a task primitive, which absorbs), and a trial ends after at most
-``max_primitives``.
+happen (the estimate is not its goal phase) is offered again from that phase at most
+``attempts - 1`` times in that trial, so a transition that keeps failing cannot hold the policy
+in a loop: the policy moves on to another primitive (a task primitive, which absorbs), and a
+trial ends after at most ``max_primitives``.
 
 Hand-written: the paper's algorithm (a few matrix lines; no library implements NPDP).
 """
@@ -193,6 +193,7 @@ def run_sequence(
     transitions: Sequence[tuple[int, int]],
     task_primitives: Sequence[str],
     max_primitives: int,
+    attempts: int = 1,
 ) -> SequenceRun:
     """Run a high-level policy on the phase estimate until an absorbing state (III-C, IV-C).
 
@@ -212,6 +213,11 @@ def run_sequence(
         Primitives executable from any phase; running one ends the trial (absorbing).
     max_primitives : int
         Most primitives per trial, >= 1.
+    attempts : int, default 1
+        Times a transition primitive may run from one phase estimate in a trial without its
+        transition showing, >= 1; after that it is not offered from that phase again. A
+        retry runs from the state the failed attempt reached (a hand already at the box) and
+        gives the estimate the rest of that trajectory.
 
     Returns
     -------
@@ -221,13 +227,15 @@ def run_sequence(
         raise ValueError(f"max_primitives must be an int >= 1, got {max_primitives!r}")
     if not task_primitives:
         raise ValueError("task_primitives must name at least one (absorbing) primitive")
+    if isinstance(attempts, bool) or int(attempts) != attempts or attempts < 1:
+        raise ValueError(f"attempts must be an int >= 1, got {attempts!r}")
     goal = {f"{a}->{b}": int(b) for a, b in transitions}
-    failed: set[tuple[int, str]] = set()  # (phase, transition primitive) that did not happen
+    misses: dict[tuple[int, str], int] = {}  # (phase, transition primitive) -> failed runs
     run = SequenceRun()
     phase = int(start_phase)
     for _ in range(int(max_primitives)):
         allowed = [f"{a}->{b}" for a, b in transitions
-                   if a == phase and (phase, f"{a}->{b}") not in failed]  # fmt: skip
+                   if a == phase and misses.get((phase, f"{a}->{b}"), 0) < attempts]  # fmt: skip
         allowed += list(task_primitives)
         try:
             prim = choose(phase, allowed)
@@ -246,7 +254,7 @@ def run_sequence(
             run.end = "done"
             return run
         if int(new) != goal[prim]:
-            failed.add((phase, prim))
+            misses[(phase, prim)] = misses.get((phase, prim), 0) + 1
         phase = int(new)
     run.end = "max primitives"
     return run

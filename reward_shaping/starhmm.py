@@ -310,6 +310,12 @@ class STARHMM:
         The clustering columns (indices into ``cluster_dims``' selection) of each pair of
         objects in contact: the similarity is then :func:`contact_affinity`, the paper's
         contact distribution kernel; ``None``: an RBF kernel on the standardised features.
+    termination_features : sequence of int, or None, default None
+        Feature columns the termination weighs (the others keep weight 0; the initiation
+        weighs every feature). The paper's box model (IV-A): the transition features are the
+        distances, the joint angles and torques, and "the contact features were also used for
+        computing the phase initiation distribution", i.e. the termination does not see the
+        contacts. ``None``: every feature.
 
     Attributes
     ----------
@@ -360,6 +366,7 @@ class STARHMM:
         init_samples: int = 1000,
         cluster_dims: Sequence[int] | None = None,
         contact_groups: Sequence[Sequence[int]] | None = None,
+        termination_features: Sequence[int] | None = None,
     ) -> None:
         if n_phases is not None and (
             isinstance(n_phases, bool) or int(n_phases) != n_phases or n_phases < 1
@@ -403,6 +410,13 @@ class STARHMM:
                     f"got {contact_groups!r}"
                 )
             self.contact_groups = tuple(groups)
+        self.termination_features = (
+            None if termination_features is None else tuple(int(i) for i in termination_features)
+        )
+        if self.termination_features is not None and not self.termination_features:
+            raise ValueError(
+                "termination_features must name at least one feature column, or be None"
+            )
         self.rng = np.random.default_rng(self.seed)
         self.history_: list[float] = []
         self.criterion_scores_: dict[int, float] = {}
@@ -626,13 +640,16 @@ class STARHMM:
         mask[:, -1] = 0.0
         mass = resp.sum(axis=1)
         both = pos + neg
+        # the termination's features: the others are 0, so their weights get no gradient and
+        # stay at their initial 0 (every other code path then ignores them as well)
+        phi_t = phi * self._termination_mask(d1)
 
         def f(w):
             T = w[: k * d1].reshape(k, d1)
             W = w[k * d1 :].reshape(k, d1)
-            zt = phi @ T.T
+            zt = phi_t @ T.T
             val = -((pos * log_expit(zt)).sum() + (neg * log_expit(-zt)).sum())
-            g_t = (both * expit(zt) - pos).T @ phi
+            g_t = (both * expit(zt) - pos).T @ phi_t
             zi = phi @ W.T
             lz = logsumexp(zi, axis=1)
             val += mass @ lz - (resp * zi).sum()
@@ -642,6 +659,20 @@ class STARHMM:
             return val, grad
 
         return f
+
+    def _termination_mask(self, d1: int) -> np.ndarray:
+        """``(d_phi + 1,)``: 1 on the termination's feature columns and the bias, else 0."""
+        if self.termination_features is None:
+            return np.ones(d1)
+        if not all(-(d1 - 1) <= i < d1 - 1 for i in self.termination_features):
+            raise ValueError(
+                f"termination_features {self.termination_features} must index the {d1 - 1} "
+                "feature columns"
+            )
+        out = np.zeros(d1)
+        out[list(self.termination_features)] = 1.0
+        out[-1] = 1.0
+        return out
 
     def _mstep_phases(self, data: _Data, pos, neg, init_r) -> None:
         """Maximise the termination and initiation terms jointly (they share no parameters, so
@@ -1033,6 +1064,55 @@ class STARHMM:
         out[rows, ph] += np.exp(ls[rows, ph])
         return out[0] if single else out
 
+    def track(
+        self, states: np.ndarray, start: np.ndarray, features: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Phase estimate through the phase-transition distribution alone (Section IV-C).
+
+        The paper's sequencing experiment: "the phase estimates were computed using the
+        model's phase transition distribution ``p(rho_t | s_t, rho_{t-1})`` and the trajectory
+        from the previous motor primitive". From ``start = p(rho_0)`` (the estimate before the
+        primitive) each new state updates ``p(rho_t) = sum_i p(rho_{t-1} = i) p(rho_t | s_t,
+        rho_{t-1} = i)`` (:meth:`transition_prob`). Unlike :meth:`filter`, the state-transition
+        densities do not enter: the estimate follows the phases' entry and exit conditions on
+        the features (contacts, distances), not which phase's linear dynamics fit the motion
+        best.
+
+        Parameters
+        ----------
+        states : array, shape (T, d_s)
+            The states ``s_1 .. s_T`` reached after the estimate ``start``.
+        start : array, shape (kappa,)
+            ``p(rho_0)``, a distribution over the phases (0-based), e.g. one-hot.
+        features : array, shape (T, d_phi), optional
+            ``phi(states)``; default ``feature_fn(states)``.
+
+        Returns
+        -------
+        array, shape (T, kappa)
+            ``p(rho_t | s_{1:t}, rho_0)`` after each state.
+        """
+        self._check_fitted()
+        s = np.asarray(states, dtype=np.float64)
+        if s.ndim != 2 or s.shape[1] != self.d_s_:
+            raise ValueError(f"states must have shape (T, {self.d_s_}), got {s.shape}")
+        p = np.asarray(start, dtype=np.float64)
+        if p.shape != (self.n_phases_,) or (p < 0).any() or not np.isclose(p.sum(), 1.0):
+            raise ValueError(
+                f"start must be a distribution over the {self.n_phases_} phases (shape "
+                f"({self.n_phases_},), >= 0, summing to 1), got {start!r}"
+            )
+        f = self._features(s, None if features is None else np.asarray(features, np.float64))
+        if f.shape != (len(s), self.d_phi_):
+            raise ValueError(f"features must have shape ({len(s)}, {self.d_phi_}), got {f.shape}")
+        lt, ls, li = self._phase_terms(self._std_features(f))
+        stay, leave, enter = np.exp(ls), np.exp(lt), np.exp(li)
+        out = np.empty((len(s), self.n_phases_))
+        for t in range(len(s)):
+            p = p * stay[t] + (p @ leave[t]) * enter[t]
+            out[t] = p
+        return out
+
     def sample(
         self,
         s0: np.ndarray,
@@ -1129,6 +1209,9 @@ class STARHMM:
             "contact_groups": None
             if self.contact_groups is None
             else [list(g) for g in self.contact_groups],
+            "termination_features": None
+            if self.termination_features is None
+            else list(self.termination_features),
             "dims": [self.d_s_, self.d_a_, self.d_phi_],
             "converged_": bool(getattr(self, "converged_", False)),
             "n_iter_": int(getattr(self, "n_iter_", 0)),

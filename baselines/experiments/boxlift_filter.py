@@ -1,21 +1,28 @@
-"""How often the box model's online filter reads the phase an executed primitive ended in.
+"""How often the box model's phase estimate reads the phase an executed primitive ended in.
 
-Issue 22, item 3: the sequencing policy (``boxlift_sequencing``) acts on the STARHMM filter's
-phase estimate after each primitive (the last row of ``STARHMM.filter`` over the primitive's
-trajectory, as the paper's Section IV-C). This measures that estimate against the env's own
-phase (``info["phase"]``, the paper's five contact phases) on executions of the learned
-libraries (``boxlift_fig4``'s REPS runs, ``--variant``): for each run, ``--poses`` box poses
-(alternately left and right of centre, as the sequencing trials) and both demonstrated chains
-(1->2->3->4, 1->5->3->4), a chain stopping where the episode ends.
+Issue 22, item 3: the sequencing policy (``boxlift_sequencing``) acts on the model's phase
+estimate after each primitive. This measures candidate estimates against the env's own phase
+(``info["phase"]``, the paper's five contact phases) on executions of the learned libraries
+(``boxlift_fig4``'s REPS runs, ``--variant``): for each run, ``--poses`` box poses (alternately
+left and right of centre, as the sequencing trials) and both demonstrated chains (1->2->3->4,
+1->5->3->4), a chain stopping where the episode ends.
 
-Beside the fitted model it scores the same model with a *sensing floor* added to every phase's
-state-transition covariance Sigma (inference only, the fit is unchanged): the fitted Sigma is
-the demonstrations' within-phase spread, about 5 um on the resting box's position and 1-3e-3 on
-the binary contact flags, so one flag that differs from a phase's demonstrated pattern costs
-~1e5 nats and the estimate goes to whichever phase's dynamics miss least. Candidates (variance
-added, state units squared): ``positions``: 1e-6 (1 mm) on the box pose, palm positions and the
-distance columns; ``flags``: 0.1 on the 13 contact flags (a flip then costs ~5 nats, a sensor
-wrong one time in a hundred); ``both``.
+The paper's estimate (Section IV-C: "computed using the model's phase transition distribution
+p(rho_t | s_t, rho_{t-1}) and the trajectory from the previous motor primitive"):
+``transitions`` (``STARHMM.track`` over the primitive's trajectory from the estimate before
+it; the sequencing's estimate). ``transitions, paper termination``: the same with the model
+refitted so that its termination weighs the paper's transition features only (finger PCA and
+distances, no contacts; ``fit_box_model(termination="paper")``).
+
+The forward filter (``STARHMM.filter``, which weighs the state-transition densities as well,
+what the sequencing used before it took the paper's): ``fitted``, and the same model with a
+*sensing floor* added to every phase's Sigma (inference only, the fit is unchanged): the fitted
+Sigma is the demonstrations' within-phase spread, about 5 um on the resting box's position and
+1-3e-3 on the binary contact flags, so one flag that differs from a phase's demonstrated
+pattern costs ~1e5 nats and the estimate goes to whichever phase's dynamics miss least.
+Floors (variance added, state units squared): ``positions``: 1e-6 (1 mm) on the box pose, palm
+positions and the distance columns; ``flags``: 0.1 on the 13 contact flags (a flip then costs
+~5 nats, a sensor wrong one time in a hundred); ``both``.
 
 Writes ``results/boxlift_filter/``: ``estimates.csv`` (one row per executed primitive and
 candidate), ``summary.md``, ``meta.json``. Usage: ``python -m
@@ -26,8 +33,10 @@ from __future__ import annotations
 
 import argparse
 import copy
+import functools
 import os
 import time
+import warnings
 from typing import Any
 
 import gymnasium as gym
@@ -35,10 +44,17 @@ import numpy as np
 import pandas as pd
 
 import lfd_gym  # noqa: F401 - registers the ids
-from baselines.box_model import CONTACT_COLUMNS
-from baselines.experiments.boxlift_fig4 import REPS_RUNS, library
+from baselines.box_model import CONTACT_COLUMNS, fit_box_model
+from baselines.experiments.boxlift_fig4 import (
+    KINDS,
+    MODEL_KERNEL,
+    REPS_RUNS,
+    _fit,
+    geometry,
+    library,
+)
 from baselines.experiments.boxlift_sequencing import ENV_ID, _start
-from baselines.library import VARIANTS
+from baselines.library import VARIANTS, DMPLibrary
 from baselines.results import atomic_write_text, write_meta
 from lfd_gym.progress import progress
 
@@ -48,6 +64,15 @@ SEED = 500
 METRIC_COLUMNS = (*range(0, 13), *range(34, 45))
 POSITION_FLOOR = 1e-6
 FLAG_FLOOR = 0.1
+#: The estimates scored: the filter with each floor, and the paper's estimate (``transitions``).
+CANDIDATES = (
+    "fitted",
+    "positions",
+    "flags",
+    "both",
+    "transitions",
+    "transitions, paper termination",
+)
 
 
 def floors(d_s: int = 45) -> dict[str, np.ndarray]:
@@ -69,20 +94,39 @@ def with_floor(model: Any, var: np.ndarray) -> Any:
     return out
 
 
+@functools.lru_cache(maxsize=1)
+def paper_termination() -> DMPLibrary:
+    """The box model refitted with the termination in the paper's form (``fit_box_model(
+    termination="paper")``: no contacts among its features) and its phase names; only its
+    estimate is scored (the executions are the committed libraries')."""
+    model0, _, demos = _fit(0, MODEL_KERNEL)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # EM convergence notes, as boxlift_fig4's fit
+        model, feats = fit_box_model([d.observations for d in demos], [d.actions for d in demos],
+                                     n_phases=model0.n_phases_, seed=0, kernel=MODEL_KERNEL,
+                                     termination="paper")  # fmt: skip
+    return DMPLibrary(model, feats, demos, KINDS, geometry("box"), seed=0)
+
+
 def estimates(variant: str, runs: int, poses: int, quiet: bool) -> pd.DataFrame:
-    """One row per executed primitive and candidate: the env's phase and the filter's."""
+    """One row per executed primitive and candidate: the env's phase and the estimate's."""
     rows = []
     jobs = [(r, i, c) for r in range(runs) for i in range(poses) for c in range(len(CHAINS))]
     libs: dict[int, Any] = {}
     for run, i, c in progress(jobs, desc="chains", unit="chain", quiet=quiet):
         if run not in libs:
             lib = library(variant, "results/boxlift_fig4", 20, False, True, run=run)
-            libs = {run: (lib, {k: with_floor(lib.model, v) for k, v in floors().items()})}
+            # candidate -> (model, library naming its phases and mapping observations)
+            models = {k: (with_floor(lib.model, v), lib) for k, v in floors().items()}
+            models["transitions"] = (lib.model, lib)
+            models["transitions, paper termination"] = (paper_termination().model,
+                                                        paper_termination())  # fmt: skip
+            libs = {run: (lib, models)}
         lib, models = libs[run]
-        label = {m: k for k, m in lib.names.items()}
         seed = SEED + 10 * run + i
         env = gym.make(ENV_ID, task="lift")
         obs, info = env.reset(seed=seed, options=_start(i % 2 == 0, np.random.default_rng(seed)))
+        prev = {k: np.eye(m.n_phases_)[named.names[1]] for k, (m, named) in models.items()}
         for t in CHAINS[c]:
             acts = lib.plan(t, *lib.state_of(obs))
             traj, done = [obs], False
@@ -92,9 +136,13 @@ def estimates(variant: str, runs: int, poses: int, quiet: bool) -> pd.DataFrame:
                 if term or trunc:
                     done = True
                     break
-            states = lib.features.state(np.array(traj))
-            for name, m in models.items():
-                post = m.filter(states, np.asarray(acts[: len(traj) - 1]))[-1]
+            for name, (m, named) in models.items():
+                states = named.features.state(np.array(traj))
+                if name.startswith("transitions"):
+                    post = prev[name] = m.track(states[1:], prev[name])[-1]
+                else:
+                    post = m.filter(states, np.asarray(acts[: len(traj) - 1]))[-1]
+                label = {v: k for k, v in named.names.items()}
                 rows.append({"variant": variant, "reps_run": run, "seed": seed,
                              "chain": "-".join(str(p) for p in (1, *[s[1] for s in CHAINS[c]])),
                              "primitive": f"{t[0]}->{t[1]}", "candidate": name,
@@ -108,11 +156,11 @@ def estimates(variant: str, runs: int, poses: int, quiet: bool) -> pd.DataFrame:
 
 def summary(df: pd.DataFrame) -> str:
     """Markdown: per candidate the estimates that match the env's phase, and the confusions."""
-    lines = ["# BoxLift-v0: the online filter's phase estimate after each primitive (issue 22)",
-             "", __doc__.split("\n\n")[1].replace("\n", " "), "",
+    lines = ["# BoxLift-v0: the model's phase estimate after each primitive (issue 22)",
+             "", *(p.replace("\n", " ") + "\n" for p in __doc__.split("\n\n")[1:4]),
              "| candidate | right | of | (env phase -> read as): count |",
              "|---|---|---|---|"]  # fmt: skip
-    for name in floors():
+    for name in CANDIDATES:
         d = df[df.candidate == name]
         wrong = d[d.env_phase != d.filter_phase]
         conf = wrong.groupby(["env_phase", "filter_phase"]).size().sort_values(ascending=False)

@@ -71,6 +71,9 @@ ENV_ID = "lfd_gym/BoxLift-v0"
 TASKS = ("lift", "move-left")
 PRIMITIVE_STEPS = 10  # a task primitive: 1 s (the env's default)
 MAX_PRIMITIVES = 6
+#: Runs of a transition primitive from one phase estimate before it is not offered again
+#: (``run_sequence(attempts=...)``).
+ATTEMPTS = 2
 BANDWIDTH = 0.05  # m, squared-exponential length scale on the kernel's positions
 PROTOTYPE_SEED, TRIAL_SEED = 300, 400
 REST_Z = TABLE_HEIGHT + OBJECTS["box"].half_height
@@ -157,7 +160,9 @@ def outcomes(lib: DMPLibrary, protos: list[dict], task: str, n_samples: int) -> 
     return out
 
 
-def trial(lib: DMPLibrary, npdp: NPDP, task: str, seed: int, box_left: bool) -> dict[str, Any]:
+def trial(
+    lib: DMPLibrary, npdp: NPDP, task: str, seed: int, box_left: bool, attempts: int = ATTEMPTS
+) -> dict[str, Any]:
     """One trial in ``BoxLift-v0`` under the high-level policy (``run_sequence``: the policy
     acts on the filter's phase estimate; a transition that did not happen is not retried from
     that phase; a task primitive ends the trial)."""
@@ -166,7 +171,8 @@ def trial(lib: DMPLibrary, npdp: NPDP, task: str, seed: int, box_left: bool) -> 
     obs, info = env.reset(seed=seed, options=_start(box_left, rng))
     y0 = float(obs[1])
     label = {m: k for k, m in lib.names.items()}
-    cur = {"obs": obs, "info": info, "success": False}
+    cur = {"obs": obs, "info": info, "success": False,
+           "belief": np.eye(lib.model.n_phases_)[lib.names[1]]}  # fmt: skip
 
     def choose(phase: int, allowed: list[str]) -> str:
         return npdp.act(kernel_coords(lib.state_of(cur["obs"])[0]), phase, allowed)
@@ -186,13 +192,14 @@ def trial(lib: DMPLibrary, npdp: NPDP, task: str, seed: int, box_left: bool) -> 
             done = term or trunc
             if done:
                 break
-        states = lib.features.state(np.array(traj))
-        post = lib.model.filter(states, np.array(acts[: len(traj) - 1]))[-1]
-        return label[int(np.argmax(post))], done
+        # IV-C: the estimate through the phase-transition distribution over the primitive's
+        # trajectory, from the estimate before it (STARHMM.track)
+        cur["belief"] = lib.model.track(lib.features.state(np.array(traj[1:])), cur["belief"])[-1]
+        return label[int(np.argmax(cur["belief"]))], done
 
     run = run_sequence(choose, execute, start_phase=1, transitions=list(TRANSITIONS),
                        task_primitives=list(TASK_PRIMITIVES),
-                       max_primitives=MAX_PRIMITIVES)  # fmt: skip
+                       max_primitives=MAX_PRIMITIVES, attempts=attempts)  # fmt: skip
     obs, info = cur["obs"], cur["info"]
     first = next((p for p in run.primitives if p in ("1->2", "1->5")), None)
     env.close()
@@ -225,6 +232,9 @@ def main() -> None:
     parser.add_argument("--starts", type=int, default=20, help="prototype start states")
     parser.add_argument("--samples", type=int, default=10, help="model samples per outcome")
     parser.add_argument("--trials", type=int, default=20, help="per task (half left)")
+    parser.add_argument("--attempts", type=int, default=ATTEMPTS,
+                        help="runs of a transition primitive from one phase estimate while "
+                        "its transition does not show")  # fmt: skip
     parser.add_argument("--reps-runs", type=int, default=REPS_RUNS,
                         help="REPS runs of the library (boxlift_fig4 --reps-runs)")  # fmt: skip
     parser.add_argument("--summary-only", action="store_true",
@@ -232,6 +242,9 @@ def main() -> None:
                         "prototype policies are not recomputed)")  # fmt: skip
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args()
+    for name in ("starts", "samples", "trials", "reps_runs", "attempts"):
+        if getattr(args, name) < 1:
+            parser.error(f"--{name.replace('_', '-')} must be an int >= 1")
     t0 = time.perf_counter()
     os.makedirs(args.out, exist_ok=True)
     seeds = [TRIAL_SEED + i for i in range(args.trials)]
@@ -290,7 +303,8 @@ def main() -> None:
     for task, i in progress(jobs, desc="trials", unit="trial", quiet=args.quiet):
         run = plan[TRIAL_SEED + i]
         rows.append({"reps_run": run, **trial(libs[run], npdps[run, task], task,
-                                              TRIAL_SEED + i, box_left=i % 2 == 0)})  # fmt: skip
+                                              TRIAL_SEED + i, box_left=i % 2 == 0,
+                                              attempts=args.attempts)})  # fmt: skip
         atomic_write_text(path, pd.DataFrame(rows).to_csv(index=False))
         report(plot=False)  # the table so far
     print(report(plot=True))

@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from baselines.box_model import CONTACT_COLUMNS
-from baselines.experiments.boxlift_filter import floors, summary, with_floor
+from baselines.experiments.boxlift_filter import CANDIDATES, floors, summary, with_floor
 from reward_shaping.starhmm import STARHMM
 
 A = np.array([np.eye(2), np.eye(2)])
@@ -24,6 +24,8 @@ def _model() -> STARHMM:
 def test_floors_touch_their_columns_only():
     f = floors()
     assert list(f) == ["fitted", "positions", "flags", "both"]
+    # and the paper's estimate beside them, with the model's termination in either form
+    assert CANDIDATES == (*f, "transitions", "transitions, paper termination")
     assert not f["fitted"].any()
     assert set(np.flatnonzero(f["flags"])) == set(CONTACT_COLUMNS)
     assert not set(np.flatnonzero(f["positions"])) & set(CONTACT_COLUMNS)
@@ -56,3 +58,31 @@ def test_the_summary_counts_the_right_estimates_and_the_confusions():
     text = summary(df)
     assert "| fitted | 1 | 4 | 3->2: 2, 5->2: 1 |" in text
     assert "| both | 1 | 1 | none |" in text
+
+
+def test_the_papers_estimate_sees_a_first_contact_once_the_retry_has_run():
+    """Sequencing trial 401 (REPS run 1, box right of centre): the learned 1->2 ends with four
+    fingers on the box but not the palm, so the phase-transition estimate (Section IV-C) is
+    still 1 after it; the retry from where the first run stopped keeps the contact and the
+    estimate reads 2 (boxlift_sequencing's ``attempts`` = 2)."""
+    import gymnasium as gym
+
+    from baselines.experiments.boxlift_fig4 import library
+    from baselines.experiments.boxlift_sequencing import ENV_ID, _start
+
+    lib = library("stochastic", "results/boxlift_fig4", 20, False, True, run=1)
+    label = {m: k for k, m in lib.names.items()}
+    env = gym.make(ENV_ID, task="lift")
+    obs, _ = env.reset(seed=401, options=_start(False, np.random.default_rng(401)))
+    belief, read, env_phase = np.eye(lib.model.n_phases_)[lib.names[1]], [], []
+    for _ in range(2):
+        traj = [obs]
+        for a in lib.plan((1, 2), *lib.state_of(obs)):
+            obs, _, term, trunc, info = env.step(a.astype(np.float32))
+            traj.append(obs)
+            assert not (term or trunc)
+        belief = lib.model.track(lib.features.state(np.array(traj[1:])), belief)[-1]
+        read.append(label[int(belief.argmax())])
+        env_phase.append(int(info["phase"]))
+    env.close()
+    assert env_phase == [2, 2] and read == [1, 2]

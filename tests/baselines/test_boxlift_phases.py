@@ -61,5 +61,7 @@ def test_match_phases_and_bad_input():
         fit_box_model([np.zeros((5, 121))], [np.zeros((5, 10))])
     with pytest.raises(ValueError, match="kernel"):
         fit_box_model([np.zeros((5, 121))], [np.zeros((4, 10))], kernel="cosine")
+    with pytest.raises(ValueError, match="termination must be 'all' or 'paper'"):
+        fit_box_model([np.zeros((5, 121))], [np.zeros((4, 10))], termination="contacts")
     with pytest.raises(RuntimeError, match="not fitted"):
         BoxFeatures().state(np.zeros((3, 121)))

@@ -88,6 +88,32 @@ def test_a_transition_that_keeps_failing_ends_the_trial_in_bounded_primitives():
     assert run.phases == [1, 1, 1]
 
 
+def test_a_failed_transition_is_retried_at_most_attempts_times():
+    calls = []
+
+    def second_time(prim: str) -> tuple[int, bool]:  # 1->2 shows only on its second run
+        calls.append(prim)
+        if prim == "1->2":
+            return (2 if calls.count("1->2") == 2 else 1, False)
+        return (int(prim.split("->")[1]) if "->" in prim else 4, False)
+
+    run = run_sequence(_prefer_transitions, second_time, start_phase=1, transitions=TRANSITIONS,
+                       task_primitives=TASKS, max_primitives=10, attempts=2)  # fmt: skip
+    assert run.primitives == ["1->2", "1->2", "2->3", "3->4", "move-left"]
+    assert run.phases == [1, 2, 3, 4, 4]
+    calls.clear()
+    never = run_sequence(_prefer_transitions, lambda p: (1, False), start_phase=1,
+                         transitions=TRANSITIONS, task_primitives=TASKS, max_primitives=50,
+                         attempts=3)  # fmt: skip
+    # a transition that never shows: 3 runs of each of phase 1's two, then absorbing
+    assert never.primitives == ["1->2"] * 3 + ["1->5"] * 3 + ["move-left"]
+    for bad in (0, 1.5, True):
+        with pytest.raises(ValueError, match="attempts must be an int >= 1"):
+            run_sequence(_prefer_transitions, lambda p: (1, False), start_phase=1,
+                         transitions=TRANSITIONS, task_primitives=TASKS, max_primitives=3,
+                         attempts=bad)  # fmt: skip
+
+
 def test_successful_transitions_run_through_and_the_hard_bound_holds():
     def works(prim: str) -> tuple[int, bool]:
         return (int(prim.split("->")[1]) if "->" in prim else 4, False)

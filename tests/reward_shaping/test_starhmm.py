@@ -242,6 +242,50 @@ def test_transition_prob_and_sample(fitted):
     assert len(set(ph1.tolist())) == 3  # the stochastic model goes through the phases
 
 
+def test_track_follows_the_entry_and_exit_conditions_alone():
+    """Section IV-C's estimate: phase 0 until x passes ~1.05, then phase 1 until y passes ~1.1,
+    then phase 2, on a path whose motion no phase's dynamics fit (the filter would weigh it)."""
+    model = true_model()
+    path = np.vstack([np.c_[np.linspace(0, 1.5, 10), np.zeros(10)],
+                      np.c_[np.full(10, 1.5), np.linspace(0, 1.5, 10)]])  # fmt: skip
+    est = model.track(path, np.array([1.0, 0.0, 0.0]))
+    assert est.shape == (20, 3)
+    np.testing.assert_allclose(est.sum(axis=1), 1.0)
+    assert est[:6].argmax(axis=1).tolist() == [0] * 6  # x <= 1.0
+    assert est[9].argmax() == 1 and est[-1].argmax() == 2
+    # one step is sum_i p_i p(rho' | s, rho = i), the transition distribution of each phase
+    start = np.array([0.2, 0.5, 0.3])
+    step = start @ model.transition_prob(np.repeat(path[12:13], 3, axis=0), np.arange(3))
+    np.testing.assert_allclose(model.track(path[12:13], start)[0], step)
+    # the dynamics do not enter: a model with other dynamics gives the same estimate
+    other = STARHMM.from_params(A_TRUE, -B_TRUE, 3 * C_TRUE, 9 * SIGMA_TRUE, TERMINATION,
+                                INITIATION, seed=0)  # fmt: skip
+    np.testing.assert_allclose(other.track(path, start), model.track(path, start))
+
+
+@pytest.mark.parametrize("start", [np.ones(3), np.array([1.0, 0.0]), np.array([1.5, -0.5, 0])])
+def test_track_refuses_a_start_that_is_not_a_distribution(start):
+    with pytest.raises(ValueError, match="start must be a distribution over the 3 phases"):
+        true_model().track(np.zeros((4, 2)), start)
+
+
+def test_termination_features_keep_the_others_out_of_the_termination(tmp_path, data):
+    states, actions, phases = data
+    model = STARHMM(3, seed=0, termination_features=[0]).fit(states, actions)
+    # the termination weighs x only (and its bias); the initiation still weighs both
+    assert (model.termination_[:, 1] == 0.0).all() and (model.termination_[:, 0] != 0).any()
+    assert (model.initiation_[:, 1] != 0).any()
+    accuracy, _ = matched_accuracy(np.concatenate(phases),
+                                   np.concatenate(model.predict(states, actions)))  # fmt: skip
+    assert accuracy >= 0.9  # phase 1 ends on y: the initiation still carries it
+    loaded = STARHMM.load(model.save(tmp_path / "m"))
+    assert loaded.termination_features == (0,)
+    with pytest.raises(ValueError, match="termination_features must name at least one"):
+        STARHMM(3, seed=0, termination_features=[])
+    with pytest.raises(ValueError, match="must index the 2 feature columns"):
+        STARHMM(3, seed=0, termination_features=[5]).fit(states, actions)
+
+
 def test_save_and_load_round_trip(tmp_path, data, fitted):
     states, actions, _ = data
     path = fitted.save(tmp_path / "model")
