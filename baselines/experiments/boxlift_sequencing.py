@@ -27,10 +27,15 @@ and phase (the last sampled phase); a task primitive's reward is that of the env
 (``BoxLiftEnv``: lift ``10 h - |y|``; move-left ``10 (y' - y) - 10 max(h, 0)``, h the box's rise,
 y its left-right position, m) at its MAP end state in the prototype's phase; the DMPs earn 0.
 In ``BoxLift-v0`` (``task=`` the task), each trial starts in phase 1, runs the policy's most
-likely primitive among those applicable to the phase estimate (the model's filter over the
-last primitive's trajectory, as IV-C; ``baselines.sequencing.run_sequence``): a transition
-primitive whose transition the estimate does not show is not offered again from that phase, a
-task primitive ends the trial (absorbing), and no trial runs more than 6 primitives.
+likely primitive among those applicable to the phase estimate (IV-C: "computed using the
+model's phase transition distribution p(rho_t | s_t, rho_{t-1}) and the trajectory from the
+previous motor primitive", ``STARHMM.track`` from the estimate before it;
+``baselines.sequencing.run_sequence``): a transition primitive whose transition the estimate
+does not show runs at most ``--attempts`` (2) times from that phase (the retry starts where the
+first run stopped), a task primitive ends the trial (absorbing), and no trial runs more than 6
+primitives. (Before issue 22's fix the estimate was the forward filter ``STARHMM.filter``,
+which also weighs the state-transition densities and read 70 of 120 phases right against the
+paper's estimate's 86, ``boxlift_filter``; and a transition was not retried.)
 
 Writes ``results/boxlift_sequencing/``: ``trials.csv`` (extended by a later run, which resumes
 a run cut short), ``summary.md`` (beside the paper's),
@@ -164,8 +169,9 @@ def trial(
     lib: DMPLibrary, npdp: NPDP, task: str, seed: int, box_left: bool, attempts: int = ATTEMPTS
 ) -> dict[str, Any]:
     """One trial in ``BoxLift-v0`` under the high-level policy (``run_sequence``: the policy
-    acts on the filter's phase estimate; a transition that did not happen is not retried from
-    that phase; a task primitive ends the trial)."""
+    acts on the phase estimate through the phase-transition distribution, IV-C; a transition
+    that did not happen runs at most ``attempts`` times from that phase; a task primitive ends
+    the trial)."""
     env = gym.make(ENV_ID, task=task)
     rng = np.random.default_rng(seed)
     obs, info = env.reset(seed=seed, options=_start(box_left, rng))
@@ -318,9 +324,11 @@ def _summary(df: pd.DataFrame, args: argparse.Namespace, n_protos: int, policies
         f"{args.reps_runs}, each with its own prototypes and policy); {n_protos} prototypes "
         f"a run from {args.starts} start "
         f"states (paper: 137 from 20); {args.samples} model samples per outcome; model: "
-        f"{KERNEL_LABELS[args.kernel]}. The policy acts on the filter's phase estimate; a "
-        "transition the estimate does not show is not retried from that phase; a task "
-        f"primitive ends the trial (absorbing); at most {MAX_PRIMITIVES} primitives.",
+        f"{KERNEL_LABELS[args.kernel]}. The policy acts on the paper's phase estimate (IV-C: "
+        "the model's phase-transition distribution over the last primitive's trajectory); a "
+        f"transition the estimate does not show runs at most {args.attempts} times from that "
+        "phase; a task primitive ends the trial (absorbing); at most "
+        f"{MAX_PRIMITIVES} primitives.",
         "",
         "| task | box | trials | success | first hand (right/left/none) | primitives (most "
         "common) | primitives per trial (max) | trial ended by | final box y (m, mean) | "
