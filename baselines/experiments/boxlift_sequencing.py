@@ -40,7 +40,9 @@ paper's estimate's 86, ``boxlift_filter``; and a transition was not retried.)
 Writes ``results/boxlift_sequencing/``: ``trials.csv`` (extended by a later run, which resumes
 a run cut short), ``summary.md`` (beside the paper's),
 ``sequencing.png``, ``meta.json``. Usage: ``python -m baselines.experiments.boxlift_sequencing
-[--quiet]``.
+[--quiet]``. ``--paper-policy`` runs only the move-left trials under the sequence the paper's
+policy chose (``paper_move_left``: 1->2, then move-left), to ``paper_policy/``: whether the env
+affords the paper's outcome where NPDP's policy does not find it.
 """
 
 from __future__ import annotations
@@ -165,13 +167,27 @@ def outcomes(lib: DMPLibrary, protos: list[dict], task: str, n_samples: int) -> 
     return out
 
 
+def paper_move_left(phase: int, allowed: list[str]) -> str:
+    """The move-left sequence the paper's policy ran in all 20 trials (IV-C: "the robot placed
+    its right hand on the box and then moved both hands to the left"), as a policy on the
+    phase estimate: ``1->2`` from phase 1 while it is allowed, then ``move-left``."""
+    return "1->2" if phase == 1 and "1->2" in allowed else "move-left"
+
+
 def trial(
-    lib: DMPLibrary, npdp: NPDP, task: str, seed: int, box_left: bool, attempts: int = ATTEMPTS
+    lib: DMPLibrary,
+    npdp: NPDP | None,
+    task: str,
+    seed: int,
+    box_left: bool,
+    attempts: int = ATTEMPTS,
+    policy: Any = None,
 ) -> dict[str, Any]:
     """One trial in ``BoxLift-v0`` under the high-level policy (``run_sequence``: the policy
     acts on the phase estimate through the phase-transition distribution, IV-C; a transition
     that did not happen runs at most ``attempts`` times from that phase; a task primitive ends
-    the trial)."""
+    the trial). ``policy(phase, allowed) -> primitive`` in place of the NPDP policy (``npdp``
+    None), e.g. :func:`paper_move_left`."""
     env = gym.make(ENV_ID, task=task)
     rng = np.random.default_rng(seed)
     obs, info = env.reset(seed=seed, options=_start(box_left, rng))
@@ -181,6 +197,10 @@ def trial(
            "belief": np.eye(lib.model.n_phases_)[lib.names[1]]}  # fmt: skip
 
     def choose(phase: int, allowed: list[str]) -> str:
+        if policy is not None:
+            return policy(phase, allowed)
+        if npdp is None:
+            raise ValueError("trial needs an npdp policy or a policy callable")
         return npdp.act(kernel_coords(lib.state_of(cur["obs"])[0]), phase, allowed)
 
     def execute(prim: str) -> tuple[int, bool]:
@@ -243,6 +263,10 @@ def main() -> None:
                         "its transition does not show")  # fmt: skip
     parser.add_argument("--reps-runs", type=int, default=REPS_RUNS,
                         help="REPS runs of the library (boxlift_fig4 --reps-runs)")  # fmt: skip
+    parser.add_argument("--paper-policy", action="store_true",
+                        help="only the move-left trials under the sequence the paper's policy "
+                        "ran (1->2, then move-left: paper_move_left) in place of NPDP's, to "
+                        "paper_policy/: does the env afford the paper's outcome")  # fmt: skip
     parser.add_argument("--summary-only", action="store_true",
                         help="only the summary and plot of the trials in trials.csv (the "
                         "prototype policies are not recomputed)")  # fmt: skip
@@ -255,6 +279,38 @@ def main() -> None:
     os.makedirs(args.out, exist_ok=True)
     seeds = [TRIAL_SEED + i for i in range(args.trials)]
     plan = execution_plan(args.variant, seeds, args.reps_runs)
+    if args.paper_policy:
+        rows = []
+        for i in progress(range(args.trials), desc="trials", unit="trial", quiet=args.quiet):
+            run = plan[TRIAL_SEED + i]
+            lib = library(args.variant, args.library_dir, 5, False, args.quiet, args.kernel,
+                          max(run, 0))  # fmt: skip
+            rows.append({"reps_run": run, **trial(lib, None, "move-left", TRIAL_SEED + i,
+                                                  box_left=i % 2 == 0, attempts=args.attempts,
+                                                  policy=paper_move_left)})  # fmt: skip
+        df, sub = pd.DataFrame(rows), os.path.join(args.out, "paper_policy")
+        os.makedirs(sub, exist_ok=True)
+        df.to_csv(os.path.join(sub, "trials.csv"), index=False)
+        k = int(df.success.sum())
+        sides = ", ".join(f"{side} {int(g.success.sum())}/{len(g)}"
+                          for side, g in df.groupby("box_side", sort=False))  # fmt: skip
+        text = (
+            "# BoxLift-v0 move-left under the paper's sequence (issue 22)\n\n"
+            f"The {len(df)} move-left trials of summary.md (same seeds, box poses and REPS runs), "
+            "each running the sequence the paper's policy chose in all of its trials (1->2, "
+            f"retried up to {args.attempts} times while the estimate does not show phase 2, "
+            "then move-left; `paper_move_left`) in place of NPDP's policy: "
+            f"**{k}/{len(df)} succeed** (box {sides}; mean leftward "
+            f"move {100 * (df.final_y - df.start_y).mean():.1f} cm). The env affords the "
+            "paper's outcome; NPDP's policy does not choose it because the model fitted on the "
+            "two demonstrations predicts no box motion for a leftward palm command in any phase "
+            "(the note of issue 22).\n"
+        )
+        atomic_write_text(os.path.join(sub, "summary.md"), text)
+        write_meta(sub, seeds=seeds,
+                   wall_time_s=time.perf_counter() - t0, extra=vars(args))  # fmt: skip
+        print(text)
+        return
     if args.summary_only:
         df = pd.DataFrame(planned(read_executions(os.path.join(args.out, "trials.csv"),
                                                   args.variant), plan, only=True))  # fmt: skip

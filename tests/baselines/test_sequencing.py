@@ -73,6 +73,18 @@ def _prefer_transitions(phase: int, allowed: list[str]) -> str:
     return next((m for m in allowed if m not in TASKS), allowed[-1])
 
 
+def test_the_papers_move_left_sequence_as_a_policy():
+    from baselines.experiments.boxlift_sequencing import paper_move_left
+
+    assert paper_move_left(1, ["1->2", "1->5", *TASKS]) == "1->2"
+    assert paper_move_left(1, ["1->5", *TASKS]) == "move-left"  # 1->2 used up its attempts
+    assert paper_move_left(2, ["2->3", *TASKS]) == "move-left"
+    run = run_sequence(paper_move_left, lambda p: (2, False),
+                       start_phase=1, transitions=TRANSITIONS, task_primitives=TASKS,
+                       max_primitives=6)  # fmt: skip
+    assert run.primitives == ["1->2", "move-left"] and run.end == "absorbing"
+
+
 def test_a_transition_that_keeps_failing_ends_the_trial_in_bounded_primitives():
     calls = []
 
