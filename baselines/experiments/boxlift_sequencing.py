@@ -182,12 +182,15 @@ def trial(
     box_left: bool,
     attempts: int = ATTEMPTS,
     policy: Any = None,
+    with_prediction: bool = False,
 ) -> dict[str, Any]:
     """One trial in ``BoxLift-v0`` under the high-level policy (``run_sequence``: the policy
     acts on the phase estimate through the phase-transition distribution, IV-C; a transition
     that did not happen runs at most ``attempts`` times from that phase; a task primitive ends
     the trial). ``policy(phase, allowed) -> primitive`` in place of the NPDP policy (``npdp``
-    None), e.g. :func:`paper_move_left`."""
+    None), e.g. :func:`paper_move_left`. ``with_prediction``: the row also holds the box's y
+    where the task primitive started (``task_start_y``) and the model's MAP prediction of its
+    end (``model_final_y``, ``model_final_rise_m``), from that state in the estimated phase."""
     env = gym.make(ENV_ID, task=task)
     rng = np.random.default_rng(seed)
     obs, info = env.reset(seed=seed, options=_start(box_left, rng))
@@ -207,6 +210,13 @@ def trial(
         s, tg, cl = lib.state_of(cur["obs"])
         if prim in TASK_PRIMITIVES:
             acts = env.unwrapped.task_primitive(prim)
+            # what the model (MAP, in the estimated phase) predicts the primitive does to the
+            # box, from the state the policy is in (outcomes' prediction for a prototype)
+            phase = label_of(cur["belief"])
+            pred, _ = rollout_model(lib.model, s[None], task_actions(prim, cl)[None],
+                                    lib.names[phase], stochastic=False, rng=rng,
+                                    derive=lib.derive)  # fmt: skip
+            cur["task_start"] = (s, pred[0, -1])
         else:
             a, b = (int(v) for v in prim.split("->"))
             acts = lib.plan((a, b), s, tg, cl)
@@ -223,6 +233,9 @@ def trial(
         cur["belief"] = lib.model.track(lib.features.state(np.array(traj[1:])), cur["belief"])[-1]
         return label[int(np.argmax(cur["belief"]))], done
 
+    def label_of(belief: np.ndarray) -> int:
+        return label[int(np.argmax(belief))]
+
     run = run_sequence(choose, execute, start_phase=1, transitions=list(TRANSITIONS),
                        task_primitives=list(TASK_PRIMITIVES),
                        max_primitives=MAX_PRIMITIVES, attempts=attempts)  # fmt: skip
@@ -236,6 +249,10 @@ def trial(
         "first_hand": {"1->2": "right", "1->5": "left", None: "none"}[first],
         "final_x": float(obs[0]), "final_y": float(obs[1]),
         "final_rise_m": float(obs[2] - REST_Z), "final_phase": int(info.get("phase", 1)),
+        **({"task_start_y": float(cur["task_start"][0][1]),
+            "model_final_y": float(cur["task_start"][1][1]),
+            "model_final_rise_m": float(cur["task_start"][1][2] - REST_Z)}
+           if with_prediction and "task_start" in cur else {}),
     }  # fmt: skip
 
 
@@ -287,7 +304,8 @@ def main() -> None:
                           max(run, 0))  # fmt: skip
             rows.append({"reps_run": run, **trial(lib, None, "move-left", TRIAL_SEED + i,
                                                   box_left=i % 2 == 0, attempts=args.attempts,
-                                                  policy=paper_move_left)})  # fmt: skip
+                                                  policy=paper_move_left,
+                                                  with_prediction=True)})  # fmt: skip
         df, sub = pd.DataFrame(rows), os.path.join(args.out, "paper_policy")
         os.makedirs(sub, exist_ok=True)
         df.to_csv(os.path.join(sub, "trials.csv"), index=False)
@@ -302,9 +320,18 @@ def main() -> None:
             "then move-left; `paper_move_left`) in place of NPDP's policy: "
             f"**{k}/{len(df)} succeed** (box {sides}; mean leftward "
             f"move {100 * (df.final_y - df.start_y).mean():.1f} cm). The env affords the "
-            "paper's outcome; NPDP's policy does not choose it because the model fitted on the "
-            "two demonstrations predicts no box motion for a leftward palm command in any phase "
-            "(the note of issue 22).\n"
+            "paper's outcome. What the model (MAP, in the estimated phase, from the state "
+            "where move-left started) predicts for the same primitive: the box moves "
+            f"{1000 * (df.model_final_y - df.task_start_y).mean():+.2f} mm left on average "
+            f"(range {1000 * (df.model_final_y - df.task_start_y).min():+.2f} … "
+            f"{1000 * (df.model_final_y - df.task_start_y).max():+.2f} mm; the env: "
+            f"{1000 * (df.final_y - df.task_start_y).mean():+.0f} mm, the rest of the "
+            "10 cm came from the 1->2 approach pushing the box) and rises "
+            f"{1000 * df.model_final_rise_m.mean():.2f} mm, so the model's move-left reward "
+            "from phase 2 is no better than from phase 1 and NPDP's policy runs move-left "
+            "before any hand is on the box: the model fitted on the two demonstrations, in "
+            "which the box never moves sideways, cannot predict that a palm on the box "
+            "pushes it.\n"
         )
         atomic_write_text(os.path.join(sub, "summary.md"), text)
         write_meta(sub, seeds=seeds,
