@@ -27,15 +27,22 @@ and phase (the last sampled phase); a task primitive's reward is that of the env
 (``BoxLiftEnv``: lift ``10 h - |y|``; move-left ``10 (y' - y) - 10 max(h, 0)``, h the box's rise,
 y its left-right position, m) at its MAP end state in the prototype's phase; the DMPs earn 0.
 In ``BoxLift-v0`` (``task=`` the task), each trial starts in phase 1, runs the policy's most
-likely primitive among those applicable to the phase estimate (the model's filter over the
-last primitive's trajectory, as IV-C; ``baselines.sequencing.run_sequence``): a transition
-primitive whose transition the estimate does not show is not offered again from that phase, a
-task primitive ends the trial (absorbing), and no trial runs more than 6 primitives.
+likely primitive among those applicable to the phase estimate (IV-C: "computed using the
+model's phase transition distribution p(rho_t | s_t, rho_{t-1}) and the trajectory from the
+previous motor primitive", ``STARHMM.track`` from the estimate before it;
+``baselines.sequencing.run_sequence``): a transition primitive whose transition the estimate
+does not show runs at most ``--attempts`` (2) times from that phase (the retry starts where the
+first run stopped), a task primitive ends the trial (absorbing), and no trial runs more than 6
+primitives. (Before issue 22's fix the estimate was the forward filter ``STARHMM.filter``,
+which also weighs the state-transition densities and read 70 of 120 phases right against the
+paper's estimate's 86, ``boxlift_filter``; and a transition was not retried.)
 
 Writes ``results/boxlift_sequencing/``: ``trials.csv`` (extended by a later run, which resumes
 a run cut short), ``summary.md`` (beside the paper's),
 ``sequencing.png``, ``meta.json``. Usage: ``python -m baselines.experiments.boxlift_sequencing
-[--quiet]``.
+[--quiet]``. ``--paper-policy`` runs only the move-left trials under the sequence the paper's
+policy chose (``paper_move_left``: 1->2, then move-left), to ``paper_policy/``: whether the env
+affords the paper's outcome where NPDP's policy does not find it.
 """
 
 from __future__ import annotations
@@ -71,6 +78,9 @@ ENV_ID = "lfd_gym/BoxLift-v0"
 TASKS = ("lift", "move-left")
 PRIMITIVE_STEPS = 10  # a task primitive: 1 s (the env's default)
 MAX_PRIMITIVES = 6
+#: Runs of a transition primitive from one phase estimate before it is not offered again
+#: (``run_sequence(attempts=...)``).
+ATTEMPTS = 2
 BANDWIDTH = 0.05  # m, squared-exponential length scale on the kernel's positions
 PROTOTYPE_SEED, TRIAL_SEED = 300, 400
 REST_Z = TABLE_HEIGHT + OBJECTS["box"].half_height
@@ -157,24 +167,56 @@ def outcomes(lib: DMPLibrary, protos: list[dict], task: str, n_samples: int) -> 
     return out
 
 
-def trial(lib: DMPLibrary, npdp: NPDP, task: str, seed: int, box_left: bool) -> dict[str, Any]:
+def paper_move_left(phase: int, allowed: list[str]) -> str:
+    """The move-left sequence the paper's policy ran in all 20 trials (IV-C: "the robot placed
+    its right hand on the box and then moved both hands to the left"), as a policy on the
+    phase estimate: ``1->2`` from phase 1 while it is allowed, then ``move-left``."""
+    return "1->2" if phase == 1 and "1->2" in allowed else "move-left"
+
+
+def trial(
+    lib: DMPLibrary,
+    npdp: NPDP | None,
+    task: str,
+    seed: int,
+    box_left: bool,
+    attempts: int = ATTEMPTS,
+    policy: Any = None,
+    with_prediction: bool = False,
+) -> dict[str, Any]:
     """One trial in ``BoxLift-v0`` under the high-level policy (``run_sequence``: the policy
-    acts on the filter's phase estimate; a transition that did not happen is not retried from
-    that phase; a task primitive ends the trial)."""
+    acts on the phase estimate through the phase-transition distribution, IV-C; a transition
+    that did not happen runs at most ``attempts`` times from that phase; a task primitive ends
+    the trial). ``policy(phase, allowed) -> primitive`` in place of the NPDP policy (``npdp``
+    None), e.g. :func:`paper_move_left`. ``with_prediction``: the row also holds the box's y
+    where the task primitive started (``task_start_y``) and the model's MAP prediction of its
+    end (``model_final_y``, ``model_final_rise_m``), from that state in the estimated phase."""
     env = gym.make(ENV_ID, task=task)
     rng = np.random.default_rng(seed)
     obs, info = env.reset(seed=seed, options=_start(box_left, rng))
     y0 = float(obs[1])
     label = {m: k for k, m in lib.names.items()}
-    cur = {"obs": obs, "info": info, "success": False}
+    cur = {"obs": obs, "info": info, "success": False,
+           "belief": np.eye(lib.model.n_phases_)[lib.names[1]]}  # fmt: skip
 
     def choose(phase: int, allowed: list[str]) -> str:
+        if policy is not None:
+            return policy(phase, allowed)
+        if npdp is None:
+            raise ValueError("trial needs an npdp policy or a policy callable")
         return npdp.act(kernel_coords(lib.state_of(cur["obs"])[0]), phase, allowed)
 
     def execute(prim: str) -> tuple[int, bool]:
         s, tg, cl = lib.state_of(cur["obs"])
         if prim in TASK_PRIMITIVES:
             acts = env.unwrapped.task_primitive(prim)
+            # what the model (MAP, in the estimated phase) predicts the primitive does to the
+            # box, from the state the policy is in (outcomes' prediction for a prototype)
+            phase = label_of(cur["belief"])
+            pred, _ = rollout_model(lib.model, s[None], task_actions(prim, cl)[None],
+                                    lib.names[phase], stochastic=False, rng=rng,
+                                    derive=lib.derive)  # fmt: skip
+            cur["task_start"] = (s, pred[0, -1])
         else:
             a, b = (int(v) for v in prim.split("->"))
             acts = lib.plan((a, b), s, tg, cl)
@@ -186,13 +228,17 @@ def trial(lib: DMPLibrary, npdp: NPDP, task: str, seed: int, box_left: bool) -> 
             done = term or trunc
             if done:
                 break
-        states = lib.features.state(np.array(traj))
-        post = lib.model.filter(states, np.array(acts[: len(traj) - 1]))[-1]
-        return label[int(np.argmax(post))], done
+        # IV-C: the estimate through the phase-transition distribution over the primitive's
+        # trajectory, from the estimate before it (STARHMM.track)
+        cur["belief"] = lib.model.track(lib.features.state(np.array(traj[1:])), cur["belief"])[-1]
+        return label[int(np.argmax(cur["belief"]))], done
+
+    def label_of(belief: np.ndarray) -> int:
+        return label[int(np.argmax(belief))]
 
     run = run_sequence(choose, execute, start_phase=1, transitions=list(TRANSITIONS),
                        task_primitives=list(TASK_PRIMITIVES),
-                       max_primitives=MAX_PRIMITIVES)  # fmt: skip
+                       max_primitives=MAX_PRIMITIVES, attempts=attempts)  # fmt: skip
     obs, info = cur["obs"], cur["info"]
     first = next((p for p in run.primitives if p in ("1->2", "1->5")), None)
     env.close()
@@ -203,6 +249,10 @@ def trial(lib: DMPLibrary, npdp: NPDP, task: str, seed: int, box_left: bool) -> 
         "first_hand": {"1->2": "right", "1->5": "left", None: "none"}[first],
         "final_x": float(obs[0]), "final_y": float(obs[1]),
         "final_rise_m": float(obs[2] - REST_Z), "final_phase": int(info.get("phase", 1)),
+        **({"task_start_y": float(cur["task_start"][0][1]),
+            "model_final_y": float(cur["task_start"][1][1]),
+            "model_final_rise_m": float(cur["task_start"][1][2] - REST_Z)}
+           if with_prediction and "task_start" in cur else {}),
     }  # fmt: skip
 
 
@@ -225,17 +275,69 @@ def main() -> None:
     parser.add_argument("--starts", type=int, default=20, help="prototype start states")
     parser.add_argument("--samples", type=int, default=10, help="model samples per outcome")
     parser.add_argument("--trials", type=int, default=20, help="per task (half left)")
+    parser.add_argument("--attempts", type=int, default=ATTEMPTS,
+                        help="runs of a transition primitive from one phase estimate while "
+                        "its transition does not show")  # fmt: skip
     parser.add_argument("--reps-runs", type=int, default=REPS_RUNS,
                         help="REPS runs of the library (boxlift_fig4 --reps-runs)")  # fmt: skip
+    parser.add_argument("--paper-policy", action="store_true",
+                        help="only the move-left trials under the sequence the paper's policy "
+                        "ran (1->2, then move-left: paper_move_left) in place of NPDP's, to "
+                        "paper_policy/: does the env afford the paper's outcome")  # fmt: skip
     parser.add_argument("--summary-only", action="store_true",
                         help="only the summary and plot of the trials in trials.csv (the "
                         "prototype policies are not recomputed)")  # fmt: skip
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args()
+    for name in ("starts", "samples", "trials", "reps_runs", "attempts"):
+        if getattr(args, name) < 1:
+            parser.error(f"--{name.replace('_', '-')} must be an int >= 1")
     t0 = time.perf_counter()
     os.makedirs(args.out, exist_ok=True)
     seeds = [TRIAL_SEED + i for i in range(args.trials)]
     plan = execution_plan(args.variant, seeds, args.reps_runs)
+    if args.paper_policy:
+        rows = []
+        for i in progress(range(args.trials), desc="trials", unit="trial", quiet=args.quiet):
+            run = plan[TRIAL_SEED + i]
+            lib = library(args.variant, args.library_dir, 5, False, args.quiet, args.kernel,
+                          max(run, 0))  # fmt: skip
+            rows.append({"reps_run": run, **trial(lib, None, "move-left", TRIAL_SEED + i,
+                                                  box_left=i % 2 == 0, attempts=args.attempts,
+                                                  policy=paper_move_left,
+                                                  with_prediction=True)})  # fmt: skip
+        df, sub = pd.DataFrame(rows), os.path.join(args.out, "paper_policy")
+        os.makedirs(sub, exist_ok=True)
+        df.to_csv(os.path.join(sub, "trials.csv"), index=False)
+        k = int(df.success.sum())
+        sides = ", ".join(f"{side} {int(g.success.sum())}/{len(g)}"
+                          for side, g in df.groupby("box_side", sort=False))  # fmt: skip
+        text = (
+            "# BoxLift-v0 move-left under the paper's sequence (issue 22)\n\n"
+            f"The {len(df)} move-left trials of summary.md (same seeds, box poses and REPS runs), "
+            "each running the sequence the paper's policy chose in all of its trials (1->2, "
+            f"retried up to {args.attempts} times while the estimate does not show phase 2, "
+            "then move-left; `paper_move_left`) in place of NPDP's policy: "
+            f"**{k}/{len(df)} succeed** (box {sides}; mean leftward "
+            f"move {100 * (df.final_y - df.start_y).mean():.1f} cm). The env affords the "
+            "paper's outcome. What the model (MAP, in the estimated phase, from the state "
+            "where move-left started) predicts for the same primitive: the box moves "
+            f"{1000 * (df.model_final_y - df.task_start_y).mean():+.2f} mm left on average "
+            f"(range {1000 * (df.model_final_y - df.task_start_y).min():+.2f} … "
+            f"{1000 * (df.model_final_y - df.task_start_y).max():+.2f} mm; the env: "
+            f"{1000 * (df.final_y - df.task_start_y).mean():+.0f} mm, the rest of the "
+            "10 cm came from the 1->2 approach pushing the box) and rises "
+            f"{1000 * df.model_final_rise_m.mean():.2f} mm, so the model's move-left reward "
+            "from phase 2 is no better than from phase 1 and NPDP's policy runs move-left "
+            "before any hand is on the box: the model fitted on the two demonstrations, in "
+            "which the box never moves sideways, cannot predict that a palm on the box "
+            "pushes it.\n"
+        )
+        atomic_write_text(os.path.join(sub, "summary.md"), text)
+        write_meta(sub, seeds=seeds,
+                   wall_time_s=time.perf_counter() - t0, extra=vars(args))  # fmt: skip
+        print(text)
+        return
     if args.summary_only:
         df = pd.DataFrame(planned(read_executions(os.path.join(args.out, "trials.csv"),
                                                   args.variant), plan, only=True))  # fmt: skip
@@ -290,7 +392,8 @@ def main() -> None:
     for task, i in progress(jobs, desc="trials", unit="trial", quiet=args.quiet):
         run = plan[TRIAL_SEED + i]
         rows.append({"reps_run": run, **trial(libs[run], npdps[run, task], task,
-                                              TRIAL_SEED + i, box_left=i % 2 == 0)})  # fmt: skip
+                                              TRIAL_SEED + i, box_left=i % 2 == 0,
+                                              attempts=args.attempts)})  # fmt: skip
         atomic_write_text(path, pd.DataFrame(rows).to_csv(index=False))
         report(plot=False)  # the table so far
     print(report(plot=True))
@@ -304,9 +407,11 @@ def _summary(df: pd.DataFrame, args: argparse.Namespace, n_protos: int, policies
         f"{args.reps_runs}, each with its own prototypes and policy); {n_protos} prototypes "
         f"a run from {args.starts} start "
         f"states (paper: 137 from 20); {args.samples} model samples per outcome; model: "
-        f"{KERNEL_LABELS[args.kernel]}. The policy acts on the filter's phase estimate; a "
-        "transition the estimate does not show is not retried from that phase; a task "
-        f"primitive ends the trial (absorbing); at most {MAX_PRIMITIVES} primitives.",
+        f"{KERNEL_LABELS[args.kernel]}. The policy acts on the paper's phase estimate (IV-C: "
+        "the model's phase-transition distribution over the last primitive's trajectory); a "
+        f"transition the estimate does not show runs at most {args.attempts} times from that "
+        "phase; a task primitive ends the trial (absorbing); at most "
+        f"{MAX_PRIMITIVES} primitives.",
         "",
         "| task | box | trials | success | first hand (right/left/none) | primitives (most "
         "common) | primitives per trial (max) | trial ended by | final box y (m, mean) | "
