@@ -15,7 +15,10 @@ each hand's impedance target (position and yaw of the palm) along minimum-jerk s
 1. the first hand from home to a stand-off pose ``standoff`` (m) outside the object's face on
    its side, turned to the face (yaw = object yaw), then to ``contact_gap`` (m) from the face
    (within the paper's 1 cm contact distance: phase 2 or 5);
-2. after ``dwell`` seconds the second hand does the same (phase 3);
+2. after ``dwell`` seconds the second hand does the same (phase 3); with ``push`` > 0 the
+   first hand's target goes ``push`` (m) into its face first (over ``contact_duration``), so it
+   pushes the object toward the other hand before the dwell (the object slides about
+   ``push - contact_gap``; 0, the default, only touches);
 3. both targets go ``squeeze_depth`` (m) into the faces while the fingers close to
    ``closure``: the impedance springs squeeze the object (K x (gap + depth), about 40 N);
 4. both targets rise by ``lift_height`` over ``lift_duration`` seconds (phase 4) and hold.
@@ -100,7 +103,7 @@ class TeachingScene:
 @dataclass
 class _Segment:
     start_time: float
-    kind: str  # "standoff", "contact", "squeeze", "lift"
+    kind: str  # "standoff", "contact", "push", "squeeze", "lift"
     duration: float | None = None
     start: np.ndarray | None = None
     end: np.ndarray | None = None
@@ -122,6 +125,9 @@ class BoxLiftTeacher:
     max_speed, max_yaw_rate : float
         The robot's target-speed limits (m/s, rad/s; the environment sets them to 90 % of its
         action's limits): segments are slowed down to respect them, so no action is clipped.
+    push : float
+        m the first hand's target goes into its face after contact (step 2 of the module doc;
+        the environment's ``demonstration_push``; not drawn by :meth:`sample`).
     """
 
     first_hand: int
@@ -138,6 +144,7 @@ class BoxLiftTeacher:
     along_offset: float
     max_speed: float = 0.225
     max_yaw_rate: float = 0.45
+    push: float = 0.0
     _plan: list[list[_Segment]] = field(default_factory=list, repr=False)
     _squeeze_time: float = field(default=math.inf, repr=False)
 
@@ -204,6 +211,8 @@ class BoxLiftTeacher:
             return self.face_target(scene, hand, -_CONTACT_GAP)
         if seg.kind == "squeeze":
             return self.face_target(scene, hand, self.squeeze_depth)
+        if seg.kind == "push":
+            return self.face_target(scene, hand, self.push)
         if seg.kind == "lift":
             return scene.desired[hand] + np.array([0.0, 0.0, self.lift_height, 0.0])
         raise AssertionError(seg.kind)
@@ -218,6 +227,7 @@ class BoxLiftTeacher:
         else:
             own = {
                 "contact": self.contact_duration,
+                "push": self.contact_duration,
                 "squeeze": self.squeeze_duration,
                 "lift": self.lift_duration,
             }[seg.kind]
@@ -228,7 +238,9 @@ class BoxLiftTeacher:
         first = hand == self.first_hand
         if seg.kind == "standoff":
             self._plan[hand].append(_Segment(end_time, "contact"))
-        elif seg.kind == "contact" and first:
+        elif seg.kind == "contact" and first and self.push > 0.0:
+            self._plan[hand].append(_Segment(end_time, "push"))
+        elif (seg.kind == "contact" and first) or seg.kind == "push":
             self._plan[1 - hand].append(_Segment(end_time + self.dwell, "standoff"))
         elif seg.kind == "contact":
             self._squeeze_time = end_time + _PAUSE

@@ -325,6 +325,7 @@ class BoxLiftEnv(ExactCopy, MujocoEnv):
     |---|---|---|
     | ``supported`` | False | kinesthetic teaching: a teacher guides the arms |
     | ``demonstration`` | "right-first" | which hand the teacher brings first (or "left-first") |
+    | ``demonstration_push`` | 0.0 | m the teacher's first hand pushes into the face (0: touch) |
     | ``task`` | "grasp" | ``"grasp"``, ``"lift"`` or ``"move-left"`` |
     | ``object`` | "box" | a key of ``OBJECTS`` |
     | ``hold_time`` | 15.0 | s in phase 4 for the grasp task's success |
@@ -354,6 +355,7 @@ class BoxLiftEnv(ExactCopy, MujocoEnv):
         *,
         supported: bool = False,
         demonstration: str = "right-first",
+        demonstration_push: float = 0.0,
         task: str = "grasp",
         object: str = "box",
         hold_time: float = 15.0,
@@ -379,6 +381,14 @@ class BoxLiftEnv(ExactCopy, MujocoEnv):
         if demonstration not in DEMONSTRATIONS:
             raise ValueError(
                 f"demonstration must be one of {DEMONSTRATIONS}, got {demonstration!r}"
+            )
+        if not (
+            isinstance(demonstration_push, int | float | np.floating)
+            and np.isfinite(demonstration_push)
+            and 0.0 <= demonstration_push <= 0.1
+        ):
+            raise ValueError(
+                f"demonstration_push must be a number of m in [0, 0.1], got {demonstration_push!r}"
             )
         if task not in TASKS:
             raise ValueError(f"task must be one of {TASKS}, got {task!r}")
@@ -420,6 +430,7 @@ class BoxLiftEnv(ExactCopy, MujocoEnv):
 
         self.supported = bool(supported)
         self.demonstration = demonstration
+        self.demonstration_push = float(demonstration_push)
         self.task = task
         self.hold_time = float(hold_time)
         self.position_step = float(position_step)
@@ -870,6 +881,7 @@ class BoxLiftEnv(ExactCopy, MujocoEnv):
             self.teacher = BoxLiftTeacher.sample(self.demonstration, self.np_random)
             self.teacher.max_speed = 0.9 * self.position_step / self.control_dt
             self.teacher.max_yaw_rate = 0.9 * self.yaw_step / self.control_dt
+            self.teacher.push = self.demonstration_push
         dists = self.object_distances()
         self._contacts = self.finger_contacts(dists)
         self._reach0 = self.palm_reach()

@@ -86,3 +86,18 @@ def test_the_papers_estimate_sees_a_first_contact_once_the_retry_has_run():
         env_phase.append(int(info["phase"]))
     env.close()
     assert env_phase == [2, 2] and read == [1, 2]
+
+
+@pytest.mark.slow
+def test_a_model_fitted_on_pushing_demonstrations_predicts_that_a_palm_moves_the_box():
+    """``boxlift_push``: fitted on the committed demonstrations (the first hand only touches) the
+    model predicts no box motion for move-left from phase 2; fitted on demonstrations whose
+    first hand pushes 3 cm, it predicts the box follows the palm (most of the palm's travel)."""
+    from baselines.experiments.boxlift_push import rows
+
+    touch, push = rows(0.0), rows(0.03)
+    for r in touch:
+        assert abs(r["box_slide_mm"]) < 1.0 and abs(r["model_box_left_mm"]) < 1.0
+    for r in push:
+        assert 15.0 < abs(r["box_slide_mm"]) < 30.0 and r["phase_accuracy"] > 0.95
+        assert r["model_box_left_mm"] > 0.5 * r["model_palm_left_mm"] > 10.0

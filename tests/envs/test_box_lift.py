@@ -262,10 +262,33 @@ def test_objects_differ_as_the_paper_says():
         assert (4 in phases_of(demo.observations)) == lifts
 
 
+@pytest.mark.parametrize(("demonstration", "sign"), [("right-first", 1.0), ("left-first", -1.0)])
+def test_a_pushing_teacher_slides_the_box_toward_the_other_hand(demonstration, sign):
+    """``demonstration_push``: after its contact the first hand pushes 3 cm into its face (the
+    right hand's face is at -y, so it pushes toward +y, the left hand toward -y); the
+    demonstration still runs through its phases and succeeds; 0 is the default's demonstration."""
+    kw = {"supported": True, "demonstration": demonstration, "hold_time": 1.0}
+    pushed = collect(ENV, 1, 11, demonstration_push=0.03, **kw)[0]
+    plain = collect(ENV, 1, 11, **kw)[0]
+    zero = collect(ENV, 1, 11, demonstration_push=0.0, **kw)[0]
+    np.testing.assert_array_equal(zero.observations, plain.observations)
+    for demo in (pushed, plain):
+        assert demo.success
+        assert _runs(phases_of(demo.observations)) == [1, 2 if sign > 0 else 5, 3, 4]
+    first = 2 if sign > 0 else 5
+    for demo, low, high in ((pushed, 0.015, 0.03), (plain, -0.001, 0.001)):
+        y = demo.observations[phases_of(demo.observations) == first, 1]
+        assert low <= sign * (y[-1] - y[0]) <= high  # m the box slid in the first hand's phase
+    assert pushed.teacher["push"] == 0.03 and plain.teacher["push"] == 0.0
+
+
 def test_arguments_are_checked():
     for kwargs, word in (
         ({"object": "cup"}, "object"), ({"task": "push"}, "task"),
         ({"demonstration": "both"}, "demonstration"), ({"hold_time": 0.0}, "hold_time"),
+        ({"demonstration_push": -0.01}, "demonstration_push"),
+        ({"demonstration_push": float("nan")}, "demonstration_push"),
+        ({"demonstration_push": "3 cm"}, "demonstration_push"),
     ):  # fmt: skip
         with pytest.raises(ValueError, match=word):
             gym.make(ENV, **kwargs)
