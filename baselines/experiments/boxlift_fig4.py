@@ -612,6 +612,9 @@ def _tips_note(lib: DMPLibrary, df: pd.DataFrame) -> str:
     touch = [x["palm_gap_mm_at_touch"] for x in lin]
     fails = _first_failures(df)
 
+    def _mm(v: float | None, none: str) -> str:
+        return none if v is None else f"{v:.0f} mm"
+
     def depth(ms: list[dict]) -> str:
         return ", ".join(f"{t} {x['map_return']:.2f} -> {x['map_return_deeper']:.2f}"
                          for t, x in zip(("2->3", "5->3"), ms, strict=True))  # fmt: skip
@@ -634,7 +637,9 @@ def _tips_note(lib: DMPLibrary, df: pd.DataFrame) -> str:
         "palm and box (baselines.library.TipDistances: the palm's gap to its face minus a "
         "fingertip offset fitted on the demonstrations, 3.4 mm RMS on them): the model's "
         "fingertip reaches 0 at "
-        + " and ".join(f"{x['palm_gap_mm_at_touch']:.0f} mm" for x in der)
+        + " and ".join(
+            _mm(x["palm_gap_mm_at_touch"], "never (no fingertip reaches 0)") for x in der
+        )
         + " and the MAP return rises with depth ("
         + depth(der)
         + "). Bounding the columns to their range instead (contacts [0, 1], distances "
