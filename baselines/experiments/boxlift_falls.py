@@ -115,10 +115,12 @@ def summary(df: pd.DataFrame, check: dict[int, dict[str, int] | None] | None = N
              "| seed | iteration | roll-outs | falls | falls' return (mean) | others' return "
              "(mean) | falls among the 3 best returns | falls' ranks |",
              "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    k = int(df.groupby(["seed", "iteration"]).size().max())  # K, a full iteration's roll-outs
     for (seed, it), g in df.groupby(["seed", "iteration"]):
         falls, rest = g[g.ended == "fall"], g[g.ended != "fall"]
         lines.append(
-            f"| {seed} | {it} | {len(g)} | {len(falls)} | "
+            f"| {seed} | {it}{'' if len(g) == k else ' (cut by the budget: no update)'} | "
+            f"{len(g)} | {len(falls)} | "
             + (f"{falls['return'].mean():.1f}" if len(falls) else "—")
             + " | "
             + (f"{rest['return'].mean():.1f}" if len(rest) else "—")
@@ -127,11 +129,14 @@ def summary(df: pd.DataFrame, check: dict[int, dict[str, int] | None] | None = N
             + (", ".join(str(r) for r in sorted(falls["rank"])) or "—")
             + " |"
         )
-    n_falls = int((df.ended == "fall").sum())
-    top = int(((df.ended == "fall") & (df["rank"] <= 3)).sum())
-    lines += ["", f"In all: {n_falls} of {len(df)} roll-outs ended with the box off the table; "
-              f"{top} of them were among the 3 best returns of their iteration (3 of 10 by "
-              f"chance would be {0.3 * n_falls:.1f})."]  # fmt: skip
+    full = df.groupby(["seed", "iteration"])["rank"].transform("size") == k
+    d = df[full]
+    n_falls = int((d.ended == "fall").sum())
+    top = int(((d.ended == "fall") & (d["rank"] <= 3)).sum())
+    lines += ["", f"In the iterations that updated PI² (K = {k}): {n_falls} of {len(d)} "
+              "roll-outs ended with the box off the table; "
+              f"{top} of them were among the 3 best returns of their iteration (by chance: "
+              f"{3 / k * n_falls:.1f})."]  # fmt: skip
     for seed, c in (check or {}).items():
         g = df[df.seed == seed]
         mine = {"episodes": len(g), "steps": int(g.steps.sum())}

@@ -25,5 +25,5 @@ def test_the_summary_counts_falls_and_their_ranks():
     ]  # fmt: skip
     text = summary(pd.DataFrame(rows), {0: {"episodes": 2, "steps": 490}})
     assert "| 0 | 0 | 2 | 1 | -40.0 | -400.0 | 1 | 1 |" in text
-    assert "1 of 2 roll-outs ended with the box off the table; 1 of them" in text
+    assert "(K = 2): 1 of 2 roll-outs ended with the box off the table; 1 of them" in text
     assert "the committed cell's: 2 and 490 (the same)" in text
