@@ -17,7 +17,8 @@ runs its most likely primitive (IV-C). Absorbing next states (a task primitive e
 contribute no value.
 
 Executing the policy (:func:`run_sequence`, IV-C): the robot runs the most likely primitive for
-its phase estimate ``rho~`` (the model's filter over the last primitive's trajectory); a task
+its phase estimate ``rho~`` (the model's phase-transition distribution over the last
+primitive's trajectory, ``STARHMM.track``); a task
 primitive ends the trial (the absorbing state). A transition primitive whose transition did not
 happen (the estimate is not its goal phase) is offered again from that phase at most
 ``attempts - 1`` times in that trial, so a transition that keeps failing cannot hold the policy

@@ -191,6 +191,8 @@ def trial(
     None), e.g. :func:`paper_move_left`. ``with_prediction``: the row also holds the box's y
     where the task primitive started (``task_start_y``) and the model's MAP prediction of its
     end (``model_final_y``, ``model_final_rise_m``), from that state in the estimated phase."""
+    if npdp is None and policy is None:
+        raise ValueError("trial needs an npdp policy or a policy callable, got neither")
     env = gym.make(ENV_ID, task=task)
     rng = np.random.default_rng(seed)
     obs, info = env.reset(seed=seed, options=_start(box_left, rng))
@@ -202,21 +204,19 @@ def trial(
     def choose(phase: int, allowed: list[str]) -> str:
         if policy is not None:
             return policy(phase, allowed)
-        if npdp is None:
-            raise ValueError("trial needs an npdp policy or a policy callable")
         return npdp.act(kernel_coords(lib.state_of(cur["obs"])[0]), phase, allowed)
 
     def execute(prim: str) -> tuple[int, bool]:
         s, tg, cl = lib.state_of(cur["obs"])
         if prim in TASK_PRIMITIVES:
             acts = env.unwrapped.task_primitive(prim)
-            # what the model (MAP, in the estimated phase) predicts the primitive does to the
-            # box, from the state the policy is in (outcomes' prediction for a prototype)
-            phase = label_of(cur["belief"])
-            pred, _ = rollout_model(lib.model, s[None], task_actions(prim, cl)[None],
-                                    lib.names[phase], stochastic=False, rng=rng,
-                                    derive=lib.derive)  # fmt: skip
-            cur["task_start"] = (s, pred[0, -1])
+            if with_prediction:
+                # what the model (MAP, in the estimated phase) predicts the primitive does to
+                # the box, from the state the policy is in (outcomes' prediction for a prototype)
+                pred, _ = rollout_model(lib.model, s[None], task_actions(prim, cl)[None],
+                                        lib.names[label_of(cur["belief"])], stochastic=False,
+                                        rng=rng, derive=lib.derive)  # fmt: skip
+                cur["task_start"] = (s, pred[0, -1])
         else:
             a, b = (int(v) for v in prim.split("->"))
             acts = lib.plan((a, b), s, tg, cl)
@@ -231,7 +231,7 @@ def trial(
         # IV-C: the estimate through the phase-transition distribution over the primitive's
         # trajectory, from the estimate before it (STARHMM.track)
         cur["belief"] = lib.model.track(lib.features.state(np.array(traj[1:])), cur["belief"])[-1]
-        return label[int(np.argmax(cur["belief"]))], done
+        return label_of(cur["belief"]), done
 
     def label_of(belief: np.ndarray) -> int:
         return label[int(np.argmax(belief))]
@@ -252,7 +252,7 @@ def trial(
         **({"task_start_y": float(cur["task_start"][0][1]),
             "model_final_y": float(cur["task_start"][1][1]),
             "model_final_rise_m": float(cur["task_start"][1][2] - REST_Z)}
-           if with_prediction and "task_start" in cur else {}),
+           if "task_start" in cur else {}),
     }  # fmt: skip
 
 
@@ -319,19 +319,24 @@ def main() -> None:
             f"retried up to {args.attempts} times while the estimate does not show phase 2, "
             "then move-left; `paper_move_left`) in place of NPDP's policy: "
             f"**{k}/{len(df)} succeed** (box {sides}; mean leftward "
-            f"move {100 * (df.final_y - df.start_y).mean():.1f} cm). The env affords the "
-            "paper's outcome. What the model (MAP, in the estimated phase, from the state "
+            f"move {100 * (df.final_y - df.start_y).mean():.1f} cm). "
+            + ("The env affords the paper's outcome. " if 2 * k >= len(df) else "")
+            + "What the model (MAP, in the estimated phase, from the state "
             "where move-left started) predicts for the same primitive: the box moves "
             f"{1000 * (df.model_final_y - df.task_start_y).mean():+.2f} mm left on average "
             f"(range {1000 * (df.model_final_y - df.task_start_y).min():+.2f} … "
             f"{1000 * (df.model_final_y - df.task_start_y).max():+.2f} mm; the env: "
             f"{1000 * (df.final_y - df.task_start_y).mean():+.0f} mm, the rest of the "
             "10 cm came from the 1->2 approach pushing the box) and rises "
-            f"{1000 * df.model_final_rise_m.mean():.2f} mm, so the model's move-left reward "
-            "from phase 2 is no better than from phase 1 and NPDP's policy runs move-left "
-            "before any hand is on the box: the model fitted on the two demonstrations, in "
-            "which the box never moves sideways, cannot predict that a palm on the box "
-            "pushes it.\n"
+            f"{1000 * df.model_final_rise_m.mean():.2f} mm"
+            + (
+                ", so the model's move-left reward from phase 2 is no better than from phase 1 "
+                "and NPDP's policy runs move-left before any hand is on the box: the model "
+                "fitted on the two demonstrations, in which the box never moves sideways, "
+                "cannot predict that a palm on the box pushes it (`boxlift_push`).\n"
+                if (df.model_final_y - df.task_start_y).abs().mean() < 0.005
+                else ": the model predicts that a palm on the box pushes it (`boxlift_push`).\n"
+            )
         )
         atomic_write_text(os.path.join(sub, "summary.md"), text)
         write_meta(sub, seeds=seeds,

@@ -85,6 +85,13 @@ def test_the_papers_move_left_sequence_as_a_policy():
     assert run.primitives == ["1->2", "move-left"] and run.end == "absorbing"
 
 
+def test_a_trial_needs_a_policy():
+    from baselines.experiments.boxlift_sequencing import trial
+
+    with pytest.raises(ValueError, match="needs an npdp policy or a policy callable"):
+        trial(None, None, "move-left", 400, box_left=True)  # type: ignore[arg-type]
+
+
 def test_a_transition_that_keeps_failing_ends_the_trial_in_bounded_primitives():
     calls = []
 
