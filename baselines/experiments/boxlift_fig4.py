@@ -202,9 +202,10 @@ def library(
     quiet: bool,
     kernel: str = MODEL_KERNEL,
     run: int = 0,
+    explore: str = "demonstrated",
 ) -> DMPLibrary:
     """The ``variant``'s library: imitation, or REPS run ``run`` (REPS's seed) on the model
-    (cached in ``out``, :func:`library_path`)."""
+    (cached in ``out``, :func:`library_path`; ``explore``: ``DMPLibrary.learn``'s)."""
     lib = base_library(kernel=kernel)
     if variant == "imitation":
         return lib
@@ -216,7 +217,7 @@ def library(
                        quiet=quiet)  # fmt: skip
     partial = path.replace(".npz", ".partial.npz")
     lib.learn(variant, start_states(lib, n_starts), on_update=lambda: bar.update(),
-              checkpoint=partial, seed=run)  # fmt: skip
+              checkpoint=partial, seed=run, explore=explore)  # fmt: skip
     bar.close()
     lib.save(path)
     os.unlink(partial)
@@ -712,6 +713,9 @@ def main() -> None:
         help="similarity of the model's initial clustering (fit_box_model)",
     )
     parser.add_argument("--learn-only", action="store_true", help="learn, do not execute")
+    parser.add_argument("--explore", choices=("demonstrated", "all"), default="demonstrated",
+                        help="the DMP dimensions REPS explores (DMPLibrary.learn): those the "
+                        "demonstrations move, or all (before issue 22's yaw finding)")  # fmt: skip
     parser.add_argument("--model-returns", action="store_true",
                         help="only write model_returns.csv (every library's model return) "
                         "and the summary")  # fmt: skip
@@ -743,7 +747,7 @@ def main() -> None:
     for variant in [] if args.summary_only else args.variants:
         runs = sorted({run_of(variant, i, args.reps_runs) for i in range(len(seeds))})
         libs = {r: library(variant, args.out, args.starts, args.relearn, args.quiet,
-                           args.kernel, max(r, 0)) for r in runs}  # fmt: skip
+                           args.kernel, max(r, 0), args.explore) for r in runs}  # fmt: skip
         if args.learn_only:
             continue
         for seq in args.sequences:

@@ -13,11 +13,14 @@ from baselines.box_model import fit_box_model
 from baselines.experiments.boxlift_phases import demonstrations
 from baselines.library import (
     DIST_CAP,
+    GOAL_COST,
+    GOAL_SIGMA,
     N_BASIS,
     TIP_COLUMNS,
     TRANSITIONS,
     DMPLibrary,
     TipDistances,
+    _dim_kinds,
     from_frame,
     name_phases,
     palm_gap,
@@ -148,6 +151,8 @@ def test_bad_input(setup):
         lib.learn("map", [])
     with pytest.raises(ValueError, match="goal_episodes"):
         lib.learn("map", starts, goal_episodes=1)
+    with pytest.raises(ValueError, match="explore"):
+        lib.learn("map", starts, explore="yaw")
     with pytest.raises(ValueError, match="kinds"):
         name_phases([np.zeros(5, dtype=int)], ["both-first"])
     with pytest.raises(ValueError, match="geometry"):
@@ -176,3 +181,37 @@ def test_reps_on_the_model_improves_the_transition_likelihood(setup, tmp_path):
     loaded = DMPLibrary(model, feats, demos, KINDS, GEOMETRY, seed=1).load_primitives(path)
     assert loaded.model_score("map", starts) == pytest.approx(after, abs=1e-9)
     assert set(loaded.primitives) == set(TRANSITIONS)
+    # issue 22: REPS explores what the demonstrations move; the lift's yaw keeps the imitation
+    for t, p in learned.primitives.items():
+        free = learned.explored(t)
+        np.testing.assert_array_equal(p.goal[~free], lib.primitives[t].goal[~free])
+        np.testing.assert_array_equal(p.weights[~free], lib.primitives[t].weights[~free])
+        assert np.abs(p.goal[free] - lib.primitives[t].goal[free]).max() > 1e-4
+        assert np.abs(p.weights[free] - lib.primitives[t].weights[free]).max() > 1e-3
+
+
+def test_reps_leaves_the_dimensions_the_demonstrations_do_not_move(setup):
+    """Issue 22: the demonstrations never turn a hand during the lift, so the 3->4 yaw of
+    either hand is not explored, and the model cannot score it: turning it by 0.4 rad changes
+    the model's 3->4 return by the goal cost alone (to 0.02), where raising the lift goal by
+    5 cm does change it. Every other dimension the demonstrations move is explored."""
+    _, _, _, lib, starts, _ = setup
+    kinds = {t: _dim_kinds(t) for t in TRANSITIONS}
+    for t in TRANSITIONS:
+        free = lib.explored(t)
+        assert free.shape == (len(kinds[t]),)
+        want = [k != "yaw" for k in kinds[t]] if t == (3, 4) else [True] * len(kinds[t])
+        assert free.tolist() == want, t
+    lib._g0 = lib._imitated_goals()
+    t = (3, 4)
+    chain = [lib._end_state((2, 3), *lib._end_state((1, 2), *s)) for s in starts]
+    g0 = lib.primitives[t].goal
+    goals = np.repeat(g0[None], 4, axis=0)
+    goals[1, 3] += 0.4  # the right hand's yaw
+    goals[2, 7] -= 0.4  # the left hand's
+    goals[3, [2, 6]] += 0.05  # both hands 5 cm higher
+    r = lib._returns(t, chain, goals, lib.primitives[t].weights[None], "map")
+    cost = GOAL_COST * (0.4 / GOAL_SIGMA["yaw"]) ** 2
+    assert r[1] == pytest.approx(r[0] - cost, abs=0.02)
+    assert r[2] == pytest.approx(r[0] - cost, abs=0.02)
+    assert abs(r[3] - r[0] + 2 * GOAL_COST * (0.05 / GOAL_SIGMA["pos"]) ** 2) > 0.5
