@@ -548,6 +548,28 @@ def _runs_note(out: str, df: pd.DataFrame) -> str:
     )
 
 
+def _explore_note(out: str) -> str:
+    """The lift's yaw (issue 22), from ``boxlift_explore``'s ``libraries.csv`` beside ``out``
+    (if there)."""
+    path = os.path.join(os.path.dirname(os.path.abspath(out)), "boxlift_explore", "libraries.csv")
+    if not os.path.exists(path):
+        return ""
+    t = pd.read_csv(path)
+    yaws = t[["yaw_goal_right", "yaw_goal_left"]].abs().to_numpy()
+    n = int(t.executions.sum())
+    return (
+        "A fifth defect dropped the box in whole REPS runs: the demonstrations never turn a "
+        "hand during the lift, so the model cannot score the 3->4 yaw (setting a library's "
+        "learned yaws back to the imitation's changes its model return by their goal cost "
+        "alone), and REPS's yaw goals walked with its sampling noise (up to "
+        f"{yaws.max():.2f} rad), which twisted the box out of the palms: the libraries learned "
+        f"with every dimension explored lift {int(t.lifts.sum())}/{n}, "
+        f"{int(t.lifts_yaw_reset.sum())}/{n} with their 3->4 yaws set back "
+        "(results/boxlift_explore). REPS now explores only the dimensions the demonstrations "
+        "move (DMPLibrary.explored). "
+    )
+
+
 def _diagnosis(kernel: str, out: str, df: pd.DataFrame) -> str:
     """The note of issue 22 with its measurement (imitated approach DMPs' end error)."""
     lib = base_library(kernel=kernel)
@@ -581,6 +603,7 @@ def _diagnosis(kernel: str, out: str, df: pd.DataFrame) -> str:
         f"primitives (results/boxlift_model: {MODEL_REG_DYNAMICS:g}; now 3->4 "
         f"{fmt(f'{e:.2f}' for e in lib.rollout_error()[(3, 4)])} spreads, the approaches "
         "under 0.1), and the stochastic library lifts. "
+        + _explore_note(out)
         + _runs_note(out, df)
         + _tips_note(lib, df)
         + "Imitation alone "
@@ -762,6 +785,15 @@ def main() -> None:
                              **execute(libs[plan[s]], SEQUENCES[seq], s)})  # fmt: skip
                 atomic_write_text(path, pd.DataFrame(rows).to_csv(index=False))
                 report(args.out, seeds, args, t0, plot=False)  # the table so far
+    if args.learn_only and not os.path.exists(os.path.join(args.out, "meta.json")):
+        # a folder of libraries only (no executions, so no report): its own meta
+        write_meta(args.out, seeds=[*range(START_SEED, START_SEED + args.starts),
+                                    *range(args.reps_runs)],
+                   wall_time_s=time.perf_counter() - t0,
+                   extra={"libraries": sorted(f for f in os.listdir(args.out)
+                                              if f.startswith("library_")),
+                          **vars(args)})  # fmt: skip
+        return
     print(report(args.out, seeds, args, t0))
 
 
