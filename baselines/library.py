@@ -27,9 +27,9 @@ keep the fingers open.
 demonstrated segments (``baselines.dmp.dmp_imitate``, their mean where two demonstrations show
 the transition); the goal's initial mean the task frame's origin (3->4: 10 cm above it), which is
 the whole "imitation only" library. REPS (``baselines.reps.REPS``, epsilon = 0.5) then learns the
-goal (10 updates of 50 episodes) and the weights (10 updates of 100) of the dimensions the
-demonstrations move in the transition (:meth:`DMPLibrary.explored`: not the hands' yaw during
-the lift, which the demonstrations never turn and the model cannot score), each episode scored
+goal (10 updates of 50 episodes) and the weights (10 updates of 100) of the dimensions whose
+effect the model's state shows (:meth:`DMPLibrary.explored`: the positions and closures, not the
+hands' yaw, which no state column holds; the yaw keeps the imitation), each episode scored
 on the STARHMM as forward model from ``n_starts`` start states (the reward averaged over them),
 the reward per step ``p(rho_{t+1} = rho_g | s_{t+1}, rho_t)`` "discounted over time by the
 probability of transitioning to a phase other than rho_0 or rho_g", minus a squared cost on the
@@ -113,9 +113,14 @@ GOAL_SIGMA = {"pos": 0.02, "yaw": 0.1, "closure": 0.15}
 WEIGHT_PATH_SIGMA = {"pos": 0.01, "yaw": 0.05, "closure": 0.05}
 ACTION_COST = 1e-3  # per step, on |a|^2 of the env action
 GOAL_COST = 0.01  # on |(g - g0) / GOAL_SIGMA|^2
-#: Smallest standard deviation (env action units) of the demonstrations' actions in a DMP
-#: dimension over a transition's segments for REPS to explore it (:meth:`DMPLibrary.explored`).
-DEMONSTRATED_ACTION_STD = 1e-3
+#: DMP dimension kinds REPS explores (:meth:`DMPLibrary.explored`). Not the hands' yaw (issue
+#: 22): the model's state holds the hands' positions (the paper's IV-A) and a yaw turns the hand
+#: about its palm centre (0.4 rad moves it about 1 mm, ``results/boxlift_explore``), so no
+#: state column shows the yaw; whatever the fitted dynamics make of a yaw step is the share of
+#: the position steps it is collinear with in the demonstrations (R^2 = 1 on every approach),
+#: and in the lift, which never turns a hand, the model's return is flat in it. REPS's yaw goals
+#: walked to 0.35-1.3 rad and twisted the box out of the palms.
+EXPLORED_KINDS: tuple[str, ...] = ("pos", "closure")
 GOAL_UPDATES, GOAL_EPISODES = 10, 50  # IV-B
 WEIGHT_UPDATES, WEIGHT_EPISODES = 10, 100  # IV-B
 
@@ -726,30 +731,11 @@ class DMPLibrary:
         return total / len(starts) - GOAL_COST * np.square((goals - g0) / scale).sum(axis=1)
 
     def explored(self, transition) -> np.ndarray:
-        """Which DMP dimensions of ``transition`` REPS explores, ``array of bool``.
-
-        A dimension is explored where the demonstrations' actions that drive it (the moving
-        hand's x and y steps for the frame's x and y, its z, yaw or closure step) vary over the
-        transition's demonstrated segments (standard deviation above
-        ``DEMONSTRATED_ACTION_STD``). Where they do not, the model has no data on what the
-        dimension does, its return is flat in it, and REPS would move it by its sampling noise
-        alone, held only by the goal cost. Issue 22: the demonstrations never turn a hand
-        during the lift (3->4 yaw steps: standard deviation 0), so the model's 3->4 return
-        changes by the goal cost alone over +-0.4 rad of either hand's yaw, and the learned
-        yaw goals of the libraries that dropped the box (right hand -0.35 and -0.44 rad) twisted
-        it out of the palms; set back to the imitation's, those libraries lifted 10 of 10 and
-        9 of 10 (0 and 4 before).
-        """
-        transition = _check_transition(transition)
-        acts = np.concatenate([np.asarray(self.demos[i].actions, dtype=np.float64)[a:b]
-                               for i, a, b in self.segment_bounds(transition)])  # fmt: skip
-        sd = acts.std(axis=0)
-        cols: list[list[int]] = []
-        for h in TRANSITIONS[transition]:
-            cols += [[5 * h, 5 * h + 1]] * 2 + [[5 * h + 2], [5 * h + 3]]
-        if transition == (3, 4):
-            cols += [[4], [9]]
-        return np.array([sd[c].max() > DEMONSTRATED_ACTION_STD for c in cols])
+        """Which DMP dimensions of ``transition`` REPS explores, ``array of bool``: those of a
+        kind in ``EXPLORED_KINDS`` (the hands' positions and the closures; not their yaw, which
+        no column of the model's state shows). The others keep the imitated library's values:
+        the goal at the task frame's origin, the weights imitated."""
+        return np.array([k in EXPLORED_KINDS for k in _dim_kinds(_check_transition(transition))])
 
     def learn(
         self,
@@ -764,7 +750,7 @@ class DMPLibrary:
         on_update: Any = None,
         checkpoint: str | None = None,
         seed: int | None = None,
-        explore: str = "demonstrated",
+        explore: str = "state",
     ) -> DMPLibrary:
         """Improve the imitated library by REPS on the model (III-B, IV-B).
 
@@ -787,16 +773,15 @@ class DMPLibrary:
         seed : int, optional
             REPS's seed (its samples and the model's draws), the library's ``seed`` by default:
             one seed is one learning run of the library (``boxlift_fig4`` learns several).
-        explore : {"demonstrated", "all"}, default "demonstrated"
-            The DMP dimensions REPS explores (goal and weights): ``"demonstrated"``, those the
-            demonstrations move in the transition (:meth:`explored`), the others keeping the
-            imitated library's values; ``"all"``, every dimension (this package before
-            issue 22).
+        explore : {"state", "all"}, default "state"
+            The DMP dimensions REPS explores (goal and weights): ``"state"``, those whose effect
+            the model's state shows (:meth:`explored`), the others keeping the imitated
+            library's values; ``"all"``, every dimension (this package before issue 22).
         """
         if variant not in ("stochastic", "map"):
             raise ValueError(f"variant must be 'stochastic' or 'map', got {variant!r}")
-        if explore not in ("demonstrated", "all"):
-            raise ValueError(f"explore must be 'demonstrated' or 'all', got {explore!r}")
+        if explore not in ("state", "all"):
+            raise ValueError(f"explore must be 'state' or 'all', got {explore!r}")
         if not start_states:
             raise ValueError("start_states must hold at least one (state, targets, closure)")
         for name, v in (("goal_updates", goal_updates), ("weight_updates", weight_updates),
@@ -831,7 +816,7 @@ class DMPLibrary:
             # one generator per transition and variant: a resumed run draws what a whole one does
             self.rng = np.random.default_rng([run, *t, VARIANTS.index(variant)])
             kinds = _dim_kinds(t)
-            free = self.explored(t) if explore == "demonstrated" else np.ones(len(kinds), bool)
+            free = self.explored(t) if explore == "state" else np.ones(len(kinds), bool)
             gs = np.array([GOAL_SIGMA[k] for k in kinds])[free]
             ws = np.array([WEIGHT_PATH_SIGMA[k] for k in kinds])[free] * ALPHA_V * BETA_V
             mean, cov = prim.goal[free].copy(), np.diag(gs**2)

@@ -202,7 +202,7 @@ def library(
     quiet: bool,
     kernel: str = MODEL_KERNEL,
     run: int = 0,
-    explore: str = "demonstrated",
+    explore: str = "state",
 ) -> DMPLibrary:
     """The ``variant``'s library: imitation, or REPS run ``run`` (REPS's seed) on the model
     (cached in ``out``, :func:`library_path`; ``explore``: ``DMPLibrary.learn``'s)."""
@@ -555,18 +555,20 @@ def _explore_note(out: str) -> str:
     if not os.path.exists(path):
         return ""
     t = pd.read_csv(path)
-    yaws = t[["yaw_goal_right", "yaw_goal_left"]].abs().to_numpy()
     n = int(t.executions.sum())
     return (
-        "A fifth defect dropped the box in whole REPS runs: the demonstrations never turn a "
-        "hand during the lift, so the model cannot score the 3->4 yaw (setting a library's "
-        "learned yaws back to the imitation's changes its model return by their goal cost "
-        "alone), and REPS's yaw goals walked with its sampling noise (up to "
-        f"{yaws.max():.2f} rad), which twisted the box out of the palms: the libraries learned "
-        f"with every dimension explored lift {int(t.lifts.sum())}/{n}, "
-        f"{int(t.lifts_yaw_reset.sum())}/{n} with their 3->4 yaws set back "
-        "(results/boxlift_explore). REPS now explores only the dimensions the demonstrations "
-        "move (DMPLibrary.explored). "
+        "A fifth defect dropped the box in whole REPS runs: REPS explored the hands' yaw, which "
+        "no column of the model's state shows (a 0.4 rad turn moves a palm centre about 1 mm; "
+        "the demonstrations turn a hand only in lockstep with its position steps, and never in "
+        "the lift, where setting a library's learned yaws back changes its model return by "
+        "their goal cost alone), so its yaw goals walked with its sampling noise (the lift's up "
+        f"to {t[['yaw_goal_right', 'yaw_goal_left']].abs().to_numpy().max():.2f} rad, the "
+        f"approaches' up to {t.largest_approach_yaw_goal.max():.2f}) and twisted the box out "
+        f"of the palms: the libraries learned with every dimension explored lift "
+        f"{int(t.lifts.sum())}/{n}, {int(t.lifts_yaw_reset.sum())}/{n} with their 3->4 yaws "
+        f"set back, {int(t.lifts_all_yaws_reset.sum())}/{n} with every yaw set back "
+        "(results/boxlift_explore). REPS now leaves the yaw at the imitation "
+        "(DMPLibrary.explored). "
     )
 
 
@@ -736,9 +738,10 @@ def main() -> None:
         help="similarity of the model's initial clustering (fit_box_model)",
     )
     parser.add_argument("--learn-only", action="store_true", help="learn, do not execute")
-    parser.add_argument("--explore", choices=("demonstrated", "all"), default="demonstrated",
+    parser.add_argument("--explore", choices=("state", "all"), default="state",
                         help="the DMP dimensions REPS explores (DMPLibrary.learn): those the "
-                        "demonstrations move, or all (before issue 22's yaw finding)")  # fmt: skip
+                        "model's state shows (not the yaw), or all (before issue 22's yaw "
+                        "finding)")  # fmt: skip
     parser.add_argument("--model-returns", action="store_true",
                         help="only write model_returns.csv (every library's model return) "
                         "and the summary")  # fmt: skip

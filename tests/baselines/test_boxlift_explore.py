@@ -18,13 +18,15 @@ def table():
         return action_table(base_library())
 
 
-def test_every_dimension_has_a_row_and_only_the_lifts_yaw_is_left_out(table):
+def test_the_yaw_is_left_out_and_the_demonstrations_show_why(table):
     assert len(table) == sum(len(_dim_kinds(t)) for t in TRANSITIONS)
-    out = table[~table.explored]
-    assert sorted(out.dimension) == ["left yaw", "right yaw"]
-    assert set(out.transition) == {"3->4"}
-    assert (out.action_std == 0).all()  # the demonstrations never turn a hand in the lift
-    assert (table[table.explored].action_std > 1e-3).all()
+    yaw = table.dimension.str.endswith("yaw")
+    assert (~table[yaw].explored).all() and table[~yaw].explored.all()
+    lift = table.transition == "3->4"
+    assert (table[yaw & lift].action_std == 0).all()  # never turned in the lift
+    # on an approach the yaw steps are the position steps' linear function
+    assert (table[yaw & ~lift].yaw_r2_on_positions > 0.999).all()
+    assert (table[~yaw].action_std > 1e-3).all()
 
 
 def test_a_folder_without_the_libraries_is_refused(tmp_path):

@@ -152,7 +152,7 @@ def test_bad_input(setup):
     with pytest.raises(ValueError, match="goal_episodes"):
         lib.learn("map", starts, goal_episodes=1)
     with pytest.raises(ValueError, match="explore"):
-        lib.learn("map", starts, explore="yaw")
+        lib.learn("map", starts, explore="demonstrated")
     with pytest.raises(ValueError, match="kinds"):
         name_phases([np.zeros(5, dtype=int)], ["both-first"])
     with pytest.raises(ValueError, match="geometry"):
@@ -181,7 +181,7 @@ def test_reps_on_the_model_improves_the_transition_likelihood(setup, tmp_path):
     loaded = DMPLibrary(model, feats, demos, KINDS, GEOMETRY, seed=1).load_primitives(path)
     assert loaded.model_score("map", starts) == pytest.approx(after, abs=1e-9)
     assert set(loaded.primitives) == set(TRANSITIONS)
-    # issue 22: REPS explores what the demonstrations move; the lift's yaw keeps the imitation
+    # issue 22: REPS explores the positions and closures; the yaw keeps the imitation
     for t, p in learned.primitives.items():
         free = learned.explored(t)
         np.testing.assert_array_equal(p.goal[~free], lib.primitives[t].goal[~free])
@@ -190,18 +190,30 @@ def test_reps_on_the_model_improves_the_transition_likelihood(setup, tmp_path):
         assert np.abs(p.weights[free] - lib.primitives[t].weights[free]).max() > 1e-3
 
 
-def test_reps_leaves_the_dimensions_the_demonstrations_do_not_move(setup):
-    """Issue 22: the demonstrations never turn a hand during the lift, so the 3->4 yaw of
-    either hand is not explored, and the model cannot score it: turning it by 0.4 rad changes
-    the model's 3->4 return by the goal cost alone (to 0.02), where raising the lift goal by
-    5 cm does change it. Every other dimension the demonstrations move is explored."""
+def test_a_yaw_turns_the_hand_about_its_palm_centre():
+    """Issue 22, why REPS does not explore the yaw: turning both hands by 0.4 rad moves their
+    palm centres (the model's hand positions) by under 2 mm, where one position step moves a
+    target 25 mm."""
+    env = gym.make("lfd_gym/BoxLift-v0")
+    obs, _ = env.reset(seed=3)
+    palms, targets = obs[13:19].copy(), obs[27:35].copy()
+    a = np.zeros(10, dtype=np.float32)
+    a[[3, 8]] = [1.0, -1.0]  # yaw steps of 0.05 rad
+    a[[4, 9]] = -1.0  # fingers open, as at reset
+    for _ in range(8):
+        obs, *_ = env.step(a)
+    env.close()
+    np.testing.assert_allclose(obs[[30, 34]] - targets[[3, 7]], [0.4, -0.4], atol=1e-6)
+    assert np.abs(obs[13:19] - palms).max() < 0.002
+
+
+def test_reps_leaves_the_yaw_and_the_model_cannot_score_the_lifts(setup):
+    """Issue 22: no DMP's yaw is explored; in the lift, which the demonstrations never turn,
+    turning either hand by 0.4 rad changes the model's 3->4 return by the goal cost alone (to
+    0.02), where raising the lift goal by 5 cm does change it."""
     _, _, _, lib, starts, _ = setup
-    kinds = {t: _dim_kinds(t) for t in TRANSITIONS}
     for t in TRANSITIONS:
-        free = lib.explored(t)
-        assert free.shape == (len(kinds[t]),)
-        want = [k != "yaw" for k in kinds[t]] if t == (3, 4) else [True] * len(kinds[t])
-        assert free.tolist() == want, t
+        assert lib.explored(t).tolist() == [k != "yaw" for k in _dim_kinds(t)], t
     lib._g0 = lib._imitated_goals()
     t = (3, 4)
     chain = [lib._end_state((2, 3), *lib._end_state((1, 2), *s)) for s in starts]
