@@ -436,9 +436,10 @@ def _plot(path: str, table: pd.DataFrame) -> None:
         labels = list(dict.fromkeys(sub.transition))
         x = np.arange(len(labels))
         for i, v in enumerate(variants):
+            # a variant without this sequence yet (a partial report) has no bars there
             r = sub[sub.variant == v].set_index("transition").reindex(labels)
-            lo = np.array([c[0] for c in r.ci])
-            hi = np.array([c[1] for c in r.ci])
+            lo = np.array([c[0] if isinstance(c, tuple) else np.nan for c in r.ci])
+            hi = np.array([c[1] if isinstance(c, tuple) else np.nan for c in r.ci])
             ax.bar(x + (i - 1) * 0.27, r.rate, 0.27, label=LABELS[v],
                    yerr=[np.maximum(r.rate - lo, 0), np.maximum(hi - r.rate, 0)],
                    capsize=3)  # fmt: skip

@@ -180,3 +180,22 @@ def test_a_resume_keeps_the_planned_trials_and_nothing_else_is_lost(tmp_path):
     pd.DataFrame({"seed": [10, 11], "lifted": [1, 0]}).to_csv(old, index=False)
     assert [r["reps_run"] for r in read_executions(str(old), "imitation")] == [-1, -1]
     assert [r["reps_run"] for r in read_executions(str(old), "map")] == [0, 0]
+
+
+def test_a_partial_report_plots_a_variant_that_has_one_sequence_only(tmp_path):
+    """A report written while one variant's second sequence has not started draws no bars
+    there instead of failing (it did once, between two runs sharing a folder)."""
+    import pandas as pd
+
+    from baselines.experiments.boxlift_fig4 import _plot, _summary
+
+    rows = [{"variant": "imitation", "sequence": seq, "reps_run": -1, "seed": s,
+             f"1->{m}": True, f"{m}->3": True, "3->4": s % 2 == 0, "lifted": s % 2 == 0}
+            for seq, m in (("1-2-3-4", 2), ("1-5-3-4", 5)) for s in range(4)]  # fmt: skip
+    rows += [{"variant": "map", "sequence": "1-2-3-4", "reps_run": 0, "seed": s, "1->2": True,
+              "2->3": True, "3->4": True, "lifted": True} for s in range(4)]  # fmt: skip
+    text, table = _summary(pd.DataFrame(rows))
+    assert "REPS, MAP model | 1-2-3-4 | overall (lift 15 s) | 4/4" in text
+    path = tmp_path / "fig4.png"
+    _plot(str(path), table)
+    assert path.stat().st_size > 10_000
