@@ -52,8 +52,10 @@ while the palm was still 18-32 cm from its face (the real fingertips: 100 mm, th
 roll-out ended 140-375 mm "inside" the box. REPS then learned on a contact the model announced
 before the hand got there, and the MAP libraries lifted 0 of 50. :func:`rollout_model` therefore
 recomputes them after every step from the state it rolled forward (:class:`TipDistances`): the
-palm's gap to the object minus a per-fingertip offset fitted on the demonstrations, clipped to
-[0, 0.1] m, which reproduces the demonstrations' distances to 3-4 mm RMS.
+palm's gap to its side of the object (:func:`palm_gap`: to the face, bounded by the face's
+extent, so a palm above the box or beside its end is not touching it) minus a per-fingertip
+offset fitted on the demonstrations, clipped to [0, 0.1] m, which reproduces the
+demonstrations' distances to 3-4 mm RMS.
 
 Constants where the paper is silent are module constants (exploration scales, costs, DMP
 durations). Hand-written: the library logic (the paper's contribution); DMPs, REPS and the
@@ -350,19 +352,35 @@ TIP_COLUMNS: tuple[tuple[int, ...], tuple[int, ...]] = (tuple(range(34, 39)), tu
 
 
 def palm_gap(states: np.ndarray, hand: int, geometry: dict[str, float]) -> np.ndarray:
-    """Signed gap (m, > 0 outside) of hand ``hand``'s palm centre to the object in ``states``
-    ``(..., 45)``: to its face's plane for a box (the right hand's face is -y of the box frame,
-    the left's +y), radial for a round object (``geometry["round"]``), ``half_width`` being the
-    half width or the radius."""
+    """Signed gap (m, > 0 outside) of hand ``hand``'s palm centre to its side of the object in
+    ``states`` ``(..., 45)``.
+
+    A box: the gap to its face's plane (the right hand's face is -y of the box frame, the
+    left's +y) where the palm is in front of the face, else the distance to the face's nearest
+    edge: the face is ``2 half_length`` long (box x) and ``2 half_height`` high about the box
+    centre (keys absent: unbounded). A round object (``geometry["round"]``): the radial gap,
+    likewise bounded in height. Issue 22: with the plane alone (this package before), a palm
+    20 cm above the box or beside its end read as touching it, the model's features (the
+    fingertip distances, :class:`TipDistances`) did not change with an approach's height, and
+    REPS's height goals walked off the box (a learned 1->5 ended 40 mm from it, 20 cm high).
+    """
     s = np.asarray(states, dtype=np.float64)
     d = s[..., 7 + 3 * hand : 9 + 3 * hand] - s[..., 0:2]
+    over_z = np.maximum(np.abs(s[..., 9 + 3 * hand] - s[..., 2])
+                        - geometry.get("half_height", np.inf), 0.0)  # fmt: skip
     if geometry.get("round", False):
-        return np.sqrt(np.square(d).sum(axis=-1)) - geometry["half_width"]
-    q = s[..., 3:7]
-    yaw = np.arctan2(2 * (q[..., 0] * q[..., 3] + q[..., 1] * q[..., 2]),
-                     1 - 2 * (q[..., 2] ** 2 + q[..., 3] ** 2))  # fmt: skip
-    side = -1.0 if hand == 0 else 1.0
-    return side * (d[..., 1] * np.cos(yaw) - d[..., 0] * np.sin(yaw)) - geometry["half_width"]
+        normal = np.sqrt(np.square(d).sum(axis=-1)) - geometry["half_width"]
+        over = over_z
+    else:
+        q = s[..., 3:7]
+        yaw = np.arctan2(2 * (q[..., 0] * q[..., 3] + q[..., 1] * q[..., 2]),
+                         1 - 2 * (q[..., 2] ** 2 + q[..., 3] ** 2))  # fmt: skip
+        side = -1.0 if hand == 0 else 1.0
+        normal = side * (d[..., 1] * np.cos(yaw) - d[..., 0] * np.sin(yaw)) - geometry["half_width"]
+        along = d[..., 0] * np.cos(yaw) + d[..., 1] * np.sin(yaw)
+        over_x = np.maximum(np.abs(along) - geometry.get("half_length", np.inf), 0.0)
+        over = np.hypot(over_x, over_z)
+    return np.where(over > 0.0, np.hypot(np.maximum(normal, 0.0), over), normal)
 
 
 class TipDistances:

@@ -139,10 +139,14 @@ def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
 
 
 def geometry(name: str = "box") -> dict[str, float]:
-    """The object's half width and world grasp height, what the task frames need."""
+    """The object's half width, world grasp height (what the task frames need) and the half
+    extents of its sides (what ``library.palm_gap`` bounds the faces by)."""
     o = OBJECTS[name]
-    return {"half_width": o.half_width, "grasp_z": TABLE_HEIGHT + o.grasp_height,
-            "round": o.shape != "box"}  # fmt: skip
+    out = {"half_width": o.half_width, "grasp_z": TABLE_HEIGHT + o.grasp_height,
+           "round": o.shape != "box", "half_height": o.half_height}  # fmt: skip
+    if o.shape == "box":
+        out["half_length"] = o.size[0]
+    return out
 
 
 #: Similarity of the model's initial clustering by default (see :func:`base_library`): the

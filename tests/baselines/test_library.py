@@ -135,6 +135,23 @@ def test_palm_gap_of_a_box_face_and_of_a_round_object():
     assert palm_gap(state, 1, box) == pytest.approx(0.12)
     drum = {**box, "half_width": 0.15, "round": True}
     assert palm_gap(state, 1, drum) == pytest.approx(np.hypot(0.05, 0.30) - 0.15)
+    # issue 22: bounded faces (half extents given): in front of the face the plane's gap as
+    # before, above the box or beside its end the distance to the face's nearest edge
+    bounded = {**box, "half_length": 0.13, "half_height": 0.10}
+    assert palm_gap(state, 0, bounded) == pytest.approx(0.07)
+    high = state.copy()
+    high[9] = 0.8 + 0.10 + 0.20  # the right palm 20 cm above the box's top
+    assert palm_gap(high, 0, box) == pytest.approx(0.07)  # the plane alone: blind to it
+    assert palm_gap(high, 0, bounded) == pytest.approx(np.hypot(0.07, 0.20))
+    high[8] = -0.17  # 1 cm inside the face's plane, still 20 cm above the top
+    assert palm_gap(high, 0, bounded) == pytest.approx(0.20)
+    beside = state.copy()
+    beside[7] = 0.6 + 0.13 + 0.05  # 5 cm past the box's end along x
+    assert palm_gap(beside, 0, bounded) == pytest.approx(np.hypot(0.07, 0.05))
+    drum_b = {**drum, "half_height": 0.09}
+    up = state.copy()
+    up[12] = 0.8 + 0.09 + 0.10
+    assert palm_gap(up, 1, drum_b) == pytest.approx(np.hypot(np.hypot(0.05, 0.30) - 0.15, 0.10))
     with pytest.raises(ValueError, match="offsets"):
         TipDistances(np.zeros((2, 4)))
     with pytest.raises(ValueError, match="fingertip column 34"):
