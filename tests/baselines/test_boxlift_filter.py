@@ -61,31 +61,35 @@ def test_the_summary_counts_the_right_estimates_and_the_confusions():
 
 
 def test_the_papers_estimate_sees_a_first_contact_once_the_retry_has_run():
-    """Sequencing trial 401 (REPS run 1, box right of centre): the learned 1->2 ends with four
-    fingers on the box but not the palm, so the phase-transition estimate (Section IV-C) is
-    still 1 after it; the retry from where the first run stopped keeps the contact and the
-    estimate reads 2 (boxlift_sequencing's ``attempts`` = 2)."""
+    """A 1->2 cut short (40 % of its steps: the hand stops before the box) leaves the env and
+    the paper's estimate (Section IV-C, ``STARHMM.track``) in phase 1; the retry from where it
+    stopped (boxlift_sequencing's ``attempts`` = 2) makes contact and the estimate, carried on
+    from the first run's, reads 2 with the env. The imitation library (REPS runs change with
+    every relearning; the committed sequencing trials retry where a learned 1->2 ends with the
+    fingers but not the palm on the box)."""
     import gymnasium as gym
 
-    from baselines.experiments.boxlift_fig4 import library
+    from baselines.experiments.boxlift_fig4 import base_library
     from baselines.experiments.boxlift_sequencing import ENV_ID, _start
 
-    lib = library("stochastic", "results/boxlift_fig4", 20, False, True, run=1)
+    lib = base_library()
     label = {m: k for k, m in lib.names.items()}
-    env = gym.make(ENV_ID, task="lift")
-    obs, _ = env.reset(seed=401, options=_start(False, np.random.default_rng(401)))
-    belief, read, env_phase = np.eye(lib.model.n_phases_)[lib.names[1]], [], []
-    for _ in range(2):
-        traj = [obs]
-        for a in lib.plan((1, 2), *lib.state_of(obs)):
-            obs, _, term, trunc, info = env.step(a.astype(np.float32))
-            traj.append(obs)
-            assert not (term or trunc)
-        belief = lib.model.track(lib.features.state(np.array(traj[1:])), belief)[-1]
-        read.append(label[int(belief.argmax())])
-        env_phase.append(int(info["phase"]))
-    env.close()
-    assert env_phase == [2, 2] and read == [1, 2]
+    for seed in (401, 402):
+        env = gym.make(ENV_ID, task="lift")
+        obs, _ = env.reset(seed=seed, options=_start(seed % 2 == 0, np.random.default_rng(seed)))
+        belief, read, env_phase = np.eye(lib.model.n_phases_)[lib.names[1]], [], []
+        for frac in (0.4, 1.0):
+            acts = lib.plan((1, 2), *lib.state_of(obs))
+            traj = [obs]
+            for a in acts[: int(len(acts) * frac)]:
+                obs, _, term, trunc, info = env.step(a.astype(np.float32))
+                traj.append(obs)
+                assert not (term or trunc)
+            belief = lib.model.track(lib.features.state(np.array(traj[1:])), belief)[-1]
+            read.append(label[int(belief.argmax())])
+            env_phase.append(int(info["phase"]))
+        env.close()
+        assert env_phase == [1, 2] and read == [1, 2], seed
 
 
 @pytest.mark.slow
