@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import argparse
 import functools
+import hashlib
 import itertools
 import math
 import os
@@ -118,13 +119,26 @@ def execution_plan(variant: str, seeds: list[int], runs: int) -> dict[int, int]:
     return {s: run_of(variant, i, runs) for i, s in enumerate(seeds)}
 
 
-def planned(rows: list[dict[str, Any]], plan: dict[int, int],
-            only: bool = False) -> list[dict[str, Any]]:  # fmt: skip
+def planned(rows: list[dict[str, Any]], plan: dict[int, int], only: bool = False,
+            digests: dict[int, str] | None = None) -> list[dict[str, Any]]:  # fmt: skip
     """The ``rows`` whose REPS run is the one ``plan`` gives their seed: a resumed run keeps
     them and reruns the rest. Rows of seeds the plan lacks (a longer run's) are kept, so
-    nothing is lost, unless ``only`` (a summary of the plan's trials)."""
+    nothing is lost, unless ``only`` (a summary of the plan's trials). ``digests`` (REPS run ->
+    :func:`library_digest`): a resume keeps only the rows made by the library that is there now
+    (a row of another library, or of a file from before the rows named theirs, is rerun)."""
     return [r for r in rows
-            if plan.get(r["seed"], -2 if only else r["reps_run"]) == r["reps_run"]]  # fmt: skip
+            if plan.get(r["seed"], -2 if only else r["reps_run"]) == r["reps_run"]
+            and (digests is None or r["reps_run"] not in digests
+                 or r.get("library") == digests[r["reps_run"]])]  # fmt: skip
+
+
+def library_digest(out: str, variant: str, run: int) -> str:
+    """What names the library that made a row: ``"imitation"``, or ``sha256:`` and the first 16
+    hex digits of the REPS run's library file in ``out`` (:func:`library_path`)."""
+    if variant == "imitation":
+        return "imitation"
+    with open(library_path(out, variant, run), "rb") as f:
+        return "sha256:" + hashlib.sha256(f.read()).hexdigest()[:16]
 
 
 def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
@@ -785,11 +799,13 @@ def main() -> None:
             path = os.path.join(args.out, f"executions_{variant}_{seq}.csv")
             # resume: executions already in the file (same seed, same REPS run) are kept
             plan = execution_plan(variant, seeds, args.reps_runs)
-            rows = planned(read_executions(path), plan)
+            digests = {r: library_digest(args.out, variant, max(r, 0)) for r in runs}
+            rows = planned(read_executions(path), plan, digests=digests)
             have = {(r["seed"], r["reps_run"]) for r in rows}
             todo = [s for s in seeds if (s, plan[s]) not in have]
             for s in progress(todo, desc=f"{variant} {seq}", unit="run", quiet=args.quiet):
                 rows.append({"variant": variant, "sequence": seq, "reps_run": plan[s],
+                             "library": digests[plan[s]],
                              **execute(libs[plan[s]], SEQUENCES[seq], s)})  # fmt: skip
                 atomic_write_text(path, pd.DataFrame(rows).to_csv(index=False))
                 report(args.out, seeds, args, t0, plot=False)  # the table so far

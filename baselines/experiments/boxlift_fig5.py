@@ -45,6 +45,7 @@ from baselines.experiments.boxlift_fig4 import (
     execution_plan,
     geometry,
     library,
+    library_digest,
     planned,
     read_executions,
     wilson,
@@ -83,13 +84,14 @@ def main() -> None:
     path = os.path.join(args.out, "trials.csv")
     # resume: trials already in the file (same object, seed and REPS run) are kept, not rerun;
     # a file from before several REPS runs holds run 0's trials
-    rows = planned(read_executions(path, args.variant), plan)
+    digests = {r: library_digest(args.library_dir, args.variant, max(r, 0)) for r in libs}
+    rows = planned(read_executions(path, args.variant), plan, digests=digests)
     have = {(r["object"], r["seed"]) for r in rows}
     jobs = [(o, s) for o in objects for s in seeds if (o, s) not in have]
     for name, s in progress(jobs, desc="objects", unit="trial", quiet=args.quiet):
         lib = libs[plan[s]]
         lib.geometry = {**geometry(name), "along": along}
-        rows.append({"object": name, "reps_run": plan[s],
+        rows.append({"object": name, "reps_run": plan[s], "library": digests[plan[s]],
                      **execute(lib, SEQUENCES["1-2-3-4"], s, object_name=name)})  # fmt: skip
         atomic_write_text(path, pd.DataFrame(rows).to_csv(index=False))
     df = pd.DataFrame(rows)

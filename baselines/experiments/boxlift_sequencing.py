@@ -64,6 +64,7 @@ from baselines.experiments.boxlift_fig4 import (
     REPS_RUNS,
     execution_plan,
     library,
+    library_digest,
     planned,
     read_executions,
 )
@@ -360,7 +361,9 @@ def main() -> None:
     path = os.path.join(args.out, "trials.csv")
     # resume: trials already in the file (same task, seed and REPS run) are kept, not rerun; a
     # file from before several REPS runs holds run 0's trials
-    rows = planned(read_executions(path, args.variant), plan)
+    digests = {r: library_digest(args.library_dir, args.variant, max(r, 0))
+               for r in set(plan.values())}  # fmt: skip
+    rows = planned(read_executions(path, args.variant), plan, digests=digests)
     have = {(r["task"], r["seed"]) for r in rows}
     jobs = [(t, i) for t in TASKS for i in range(args.trials) if (t, TRIAL_SEED + i) not in have]
     libs: dict[int, DMPLibrary] = {}
@@ -396,7 +399,8 @@ def main() -> None:
 
     for task, i in progress(jobs, desc="trials", unit="trial", quiet=args.quiet):
         run = plan[TRIAL_SEED + i]
-        rows.append({"reps_run": run, **trial(libs[run], npdps[run, task], task,
+        rows.append({"reps_run": run, "library": digests[run],
+                     **trial(libs[run], npdps[run, task], task,
                                               TRIAL_SEED + i, box_left=i % 2 == 0,
                                               attempts=args.attempts)})  # fmt: skip
         atomic_write_text(path, pd.DataFrame(rows).to_csv(index=False))

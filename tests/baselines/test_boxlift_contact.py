@@ -182,6 +182,37 @@ def test_a_resume_keeps_the_planned_trials_and_nothing_else_is_lost(tmp_path):
     assert [r["reps_run"] for r in read_executions(str(old), "map")] == [0, 0]
 
 
+def test_a_resume_reruns_the_rows_another_library_made(tmp_path):
+    """After a relearning the rows of the old libraries are not resumed as the new ones':
+    every row names its library (``library_digest``), a resume keeps those of the library
+    there now; a row naming none (a file from before) is rerun. Summaries do not check."""
+    import numpy as np
+    import pandas as pd
+
+    from baselines.experiments.boxlift_fig4 import (
+        library_digest,
+        library_path,
+        planned,
+        read_executions,
+    )
+
+    np.savez(library_path(str(tmp_path), "map", 0), goal_12=np.zeros(4))
+    old = library_digest(str(tmp_path), "map", 0)
+    assert old.startswith("sha256:") and len(old) == 7 + 16
+    assert library_digest(str(tmp_path), "imitation", -1) == "imitation"
+    trials = tmp_path / "trials.csv"
+    pd.DataFrame({"seed": [10, 11, 12], "reps_run": [0, 0, 0],
+                  "library": [old, old, None]}).to_csv(trials, index=False)  # fmt: skip
+    rows = read_executions(str(trials), "map")
+    plan = {10: 0, 11: 0, 12: 0}
+    assert [r["seed"] for r in planned(rows, plan, digests={0: old})] == [10, 11]
+    np.savez(library_path(str(tmp_path), "map", 0), goal_12=np.ones(4))  # relearned
+    new = library_digest(str(tmp_path), "map", 0)
+    assert new != old
+    assert planned(rows, plan, digests={0: new}) == []
+    assert len(planned(rows, plan, only=True)) == 3
+
+
 def test_a_partial_report_plots_a_variant_that_has_one_sequence_only(tmp_path):
     """A report written while one variant's second sequence has not started draws no bars
     there instead of failing (it did once, between two runs sharing a folder)."""
