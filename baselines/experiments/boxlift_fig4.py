@@ -689,16 +689,20 @@ def _tips_note(lib: DMPLibrary, df: pd.DataFrame) -> str:
         + depth(der)
         + "). Bounding the columns to their range instead (contacts [0, 1], distances "
         "[0, 0.1] m; a probe of two REPS runs a variant) fixed MAP's 2->3 but not its 5->3 and "
-        "moved the stochastic variant's goals outside the face. Where ours stays below the "
-        f"paper now: of the learned libraries' {n_fail} failed executions, "
+        "moved the stochastic variant's goals outside the face. A sixth: that gap was to the "
+        "face's plane, so a palm 20 cm above the box or beside its end read as touching it "
+        "and the model's features did not change with an approach's height (a learned 1->5 "
+        "ended 20 cm high, 40 mm off the box, in every execution of its run); the gap is now "
+        "bounded by the face's extent (baselines.library.palm_gap). What still fails: of the "
+        f"learned libraries' {n_fail} failed executions, "
         + ", ".join(f"{k} {v}" for k, v in fails.items())
         + " (first failed transition). The 3->4 failures come in whole REPS runs and sequences "
         "(the lifts per run above), and the model's return of 3->4 is alike for the runs that "
         "hold the box and those that drop it (the table above), so the goal dimensions the "
-        "two demonstrations do not vary (the finger closures, the yaws) end where REPS's "
-        "sampling noise leaves them. Not changed: a 3->4 reward that sees whether the grasp "
-        "holds (the model's phase 4 is 'both hands on the box, the box off the table', which "
-        "the dropped and the held box share for a while). "
+        "two demonstrations do not vary (the finger closures; the yaw is no longer explored) "
+        "end where REPS's sampling noise leaves them. Not changed: a 3->4 reward that sees "
+        "whether the grasp holds (the model's phase 4 is 'both hands on the box, the box off "
+        "the table', which the dropped and the held box share for a while). "
     )
 
 
