@@ -121,7 +121,8 @@ GOAL_COST = 0.01  # on |(g - g0) / GOAL_SIGMA|^2
 #: state column shows the yaw; whatever the fitted dynamics make of a yaw step is the share of
 #: the position steps it is collinear with in the demonstrations (R^2 = 1 on every approach),
 #: and in the lift, which never turns a hand, the model's return is flat in it. REPS's yaw goals
-#: walked to 0.35-1.3 rad and twisted the box out of the palms.
+#: walked with its sampling noise and twisted the box out of the palms (the libraries learned
+#: with every dimension explored, and with their yaws set back: ``results/boxlift_explore``).
 EXPLORED_KINDS: tuple[str, ...] = ("pos", "closure")
 GOAL_UPDATES, GOAL_EPISODES = 10, 50  # IV-B
 WEIGHT_UPDATES, WEIGHT_EPISODES = 10, 100  # IV-B
@@ -794,7 +795,9 @@ class DMPLibrary:
         explore : {"state", "all"}, default "state"
             The DMP dimensions REPS explores (goal and weights): ``"state"``, those whose effect
             the model's state shows (:meth:`explored`), the others keeping the imitated
-            library's values; ``"all"``, every dimension (this package before issue 22).
+            library's values; ``"all"``, every dimension (as this package did before issue 22,
+            to round-off: REPS amplifies it, so the libraries are not those of then bit for
+            bit).
         """
         if variant not in ("stochastic", "map"):
             raise ValueError(f"variant must be 'stochastic' or 'map', got {variant!r}")
