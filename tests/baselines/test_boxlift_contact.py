@@ -81,27 +81,6 @@ def test_imitation_primitives_end_in_contact(lib, transition, object_name):
     assert max(_end_gaps(lib, transition, object_name)) <= MARGIN_MM
 
 
-def _short(
-    variant: str, transition: tuple[int, int], object_name: str, measured_mm: float, why: str
-):
-    """A case where REPS on the model moved an approach goal out of contact (measured on the
-    committed libraries): strict, so that a library that makes contact turns it into a failure
-    to be updated."""
-    reason = (f"issue 22 open: REPS ({variant}) left {transition[0]}->{transition[1]} "
-              f"{measured_mm} mm from the {object_name}; {why}")  # fmt: skip
-    return pytest.param(variant, transition, object_name,
-                        marks=pytest.mark.xfail(strict=True, reason=reason))  # fmt: skip
-
-
-#: Why the MAP library's 1->2 ends off the drum (the box's library on a round object).
-_MAP_12_DRUM = (
-    "its learned 1->2 goal turns the palm by -0.85 rad (from REPS's start states the model's "
-    "open-loop 1->2 palm path "
-    "ends 20-40 cm from MuJoCo's, so REPS's 1->2 return comes from the model's error there); "
-    "the box's faces take the turned hand, the drum's curve does not"
-)
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize(
     ("variant", "transition", "object_name"),
@@ -111,7 +90,7 @@ _MAP_12_DRUM = (
         ("stochastic", (1, 5), "box"),
         ("stochastic", (1, 5), "drum"),
         ("map", (1, 2), "box"),
-        _short("map", (1, 2), "drum", 8.6, _MAP_12_DRUM),
+        ("map", (1, 2), "drum"),
         ("map", (1, 5), "box"),
         ("map", (1, 5), "drum"),
     ],
