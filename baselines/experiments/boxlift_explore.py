@@ -127,10 +127,7 @@ def _chained_starts(lib: DMPLibrary, starts: list) -> list:
     """The 3->4 start states of ``lib`` (its DMPs' MAP end states, as ``model_score``)."""
     chain = {(1, 2): list(starts), (1, 5): list(starts)}
     for t in ((1, 2), (1, 5), (2, 3), (5, 3)):
-        ends = [lib._end_state(t, *s) for s in chain[t]]
-        for nxt in TRANSITIONS:
-            if nxt[0] == t[1]:
-                chain.setdefault(nxt, []).extend(ends)
+        lib._chain(t, chain)
     return chain[LIFT]
 
 

@@ -692,7 +692,8 @@ def _tips_note(lib: DMPLibrary, df: pd.DataFrame) -> str:
         "moved the stochastic variant's goals outside the face. A sixth: that gap was to the "
         "face's plane, so a palm 20 cm above the box or beside its end read as touching it "
         "and the model's features did not change with an approach's height (a learned 1->5 "
-        "ended 20 cm high, 40 mm off the box, in every execution of its run); the gap is now "
+        "went 20 cm high and ended 40 mm off the box in 4 of its run's 5 executions); the gap "
+        "is now "
         "bounded by the face's extent (baselines.library.palm_gap). What still fails: of the "
         f"learned libraries' {n_fail} failed executions, "
         + ", ".join(f"{k} {v}" for k, v in fails.items())
@@ -813,16 +814,16 @@ def main() -> None:
                              **execute(libs[plan[s]], SEQUENCES[seq], s)})  # fmt: skip
                 atomic_write_text(path, pd.DataFrame(rows).to_csv(index=False))
                 report(args.out, seeds, args, t0, plot=False)  # the table so far
-    if args.learn_only and not os.path.exists(os.path.join(args.out, "meta.json")):
-        # a folder of libraries only (no executions, so no report): its own meta
+    text = report(args.out, seeds, args, t0)
+    if args.learn_only and not text:
+        # a folder of libraries only (no executions, so no report and its meta): its own meta
         write_meta(args.out, seeds=[*range(START_SEED, START_SEED + args.starts),
                                     *range(args.reps_runs)],
                    wall_time_s=time.perf_counter() - t0,
                    extra={"libraries": sorted(f for f in os.listdir(args.out)
                                               if f.startswith("library_")),
                           **vars(args)})  # fmt: skip
-        return
-    print(report(args.out, seeds, args, t0))
+    print(text)
 
 
 if __name__ == "__main__":
