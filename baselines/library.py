@@ -83,6 +83,7 @@ __all__ = [
     "DMPLibrary",
     "PrimitiveParams",
     "TipDistances",
+    "enforce_contacts",
     "episode_return",
     "name_phases",
     "task_frames",
@@ -96,6 +97,10 @@ TRANSITIONS: dict[tuple[int, int], tuple[int, ...]] = {
     (5, 3): (0,),
     (3, 4): (0, 1),
 }
+#: The hands on the object in each phase (Fig. 3's phases are their contacts: 1 none, 2 the
+#: right hand, 5 the left, 3 both, 4 both with the object off the table); the forward model's
+#: contact constraints act on them (:func:`enforce_contacts`).
+PHASE_CONTACTS: dict[int, tuple[int, ...]] = {1: (), 2: (0,), 5: (1,), 3: (0, 1), 4: (0, 1)}
 VARIANTS: tuple[str, ...] = ("imitation", "stochastic", "map")
 CONTROL_DT = 0.1  # s, the env's decision period (10 Hz)
 POSITION_STEP, YAW_STEP = 0.025, 0.05  # the env's action scales (m, rad per step at 1)
@@ -352,6 +357,32 @@ DIST_CAP = 0.1
 TIP_COLUMNS: tuple[tuple[int, ...], tuple[int, ...]] = (tuple(range(34, 39)), tuple(range(39, 44)))
 
 
+def _face(states: np.ndarray, hand: int, geometry: dict[str, float]):
+    """Hand ``hand``'s palm against its side of the object in ``states`` ``(..., 45)``: the
+    signed gap to the side's plane (or surface, round) ``normal``, how far the palm is beyond
+    the side's extent ``over`` (>= 0; 0: in front of it) and the side's inward normal in the
+    world's xy plane ``inward`` ``(..., 2)`` (the direction the palm pushes the object in)."""
+    s = np.asarray(states, dtype=np.float64)
+    d = s[..., 7 + 3 * hand : 9 + 3 * hand] - s[..., 0:2]
+    over_z = np.maximum(np.abs(s[..., 9 + 3 * hand] - s[..., 2])
+                        - geometry.get("half_height", np.inf), 0.0)  # fmt: skip
+    if geometry.get("round", False):
+        r = np.sqrt(np.square(d).sum(axis=-1))
+        normal = r - geometry["half_width"]
+        inward = -d / np.maximum(r, 1e-9)[..., None]
+        return normal, over_z, inward
+    q = s[..., 3:7]
+    yaw = np.arctan2(2 * (q[..., 0] * q[..., 3] + q[..., 1] * q[..., 2]),
+                     1 - 2 * (q[..., 2] ** 2 + q[..., 3] ** 2))  # fmt: skip
+    side = -1.0 if hand == 0 else 1.0
+    c, sn = np.cos(yaw), np.sin(yaw)
+    normal = side * (d[..., 1] * c - d[..., 0] * sn) - geometry["half_width"]
+    along = d[..., 0] * c + d[..., 1] * sn
+    over_x = np.maximum(np.abs(along) - geometry.get("half_length", np.inf), 0.0)
+    inward = -side * np.stack([-sn, c], axis=-1)
+    return normal, np.hypot(over_x, over_z), inward
+
+
 def palm_gap(states: np.ndarray, hand: int, geometry: dict[str, float]) -> np.ndarray:
     """Signed gap (m, > 0 outside) of hand ``hand``'s palm centre to its side of the object in
     ``states`` ``(..., 45)``.
@@ -365,23 +396,53 @@ def palm_gap(states: np.ndarray, hand: int, geometry: dict[str, float]) -> np.nd
     fingertip distances, :class:`TipDistances`) did not change with an approach's height, and
     REPS's height goals walked off the box (a learned 1->5 ended 40 mm from it, 20 cm high).
     """
-    s = np.asarray(states, dtype=np.float64)
-    d = s[..., 7 + 3 * hand : 9 + 3 * hand] - s[..., 0:2]
-    over_z = np.maximum(np.abs(s[..., 9 + 3 * hand] - s[..., 2])
-                        - geometry.get("half_height", np.inf), 0.0)  # fmt: skip
-    if geometry.get("round", False):
-        normal = np.sqrt(np.square(d).sum(axis=-1)) - geometry["half_width"]
-        over = over_z
-    else:
-        q = s[..., 3:7]
-        yaw = np.arctan2(2 * (q[..., 0] * q[..., 3] + q[..., 1] * q[..., 2]),
-                         1 - 2 * (q[..., 2] ** 2 + q[..., 3] ** 2))  # fmt: skip
-        side = -1.0 if hand == 0 else 1.0
-        normal = side * (d[..., 1] * np.cos(yaw) - d[..., 0] * np.sin(yaw)) - geometry["half_width"]
-        along = d[..., 0] * np.cos(yaw) + d[..., 1] * np.sin(yaw)
-        over_x = np.maximum(np.abs(along) - geometry.get("half_length", np.inf), 0.0)
-        over = np.hypot(over_x, over_z)
+    normal, over, _ = _face(states, hand, geometry)
     return np.where(over > 0.0, np.hypot(np.maximum(normal, 0.0), over), normal)
+
+
+def enforce_contacts(
+    states: np.ndarray,
+    prev: np.ndarray,
+    geometry: dict[str, float],
+    min_gap: float,
+    touching: np.ndarray,
+) -> np.ndarray:
+    """The contact constraints of a palm on the object, on model states rolled one step
+    forward (in place; returns ``states``).
+
+    The paper's model has linear state transitions per phase (Section II-A) and names
+    "explicitly enforcing each phase's contact constraints" as its next step (Section V); a
+    linear model cannot hold a unilateral contact: fitted on demonstrations in which a palm
+    pushes the box, it also lets that palm pull the box back (``results/boxlift_push``: the
+    left palm, on the box's +y face, "pulls" it 56 mm left), and it lets a palm move into the
+    object. Two constraints, per hand, on the object's xy position (issue 22):
+
+    1. *No pulling*: where exactly one hand is on the object (``touching`` ``(..., 2)``, bool,
+       right and left: the contacts of the roll-out's phase, ``PHASE_CONTACTS``), the
+       object's step along that palm's outward normal is removed (a single palm pushes, it
+       cannot drag; with both hands on it, the grasp, the fitted step stands).
+    2. *No penetration*: a palm in front of its side whose gap is below ``min_gap`` (the
+       smallest palm gap of the demonstrations: how close a palm centre gets to a surface it
+       touches) moves the object along that side's inward normal by the difference.
+
+    The object's orientation and height are the fitted model's (a push off the face's centre
+    would turn the box; not modelled).
+    """
+    step = states[..., 0:2] - prev[..., 0:2]
+    touching = np.asarray(touching, dtype=bool)
+    for hand in (0, 1):
+        _, _, inward = _face(prev, hand, geometry)
+        alone = touching[..., hand] & ~touching[..., 1 - hand]
+        along = np.einsum("...i,...i->...", step, inward)
+        step = step - np.where(alone & (along < 0.0), along, 0.0)[..., None] * inward
+    states[..., 0:2] = prev[..., 0:2] + step
+    push = np.zeros_like(step)
+    for hand in (0, 1):
+        normal, over, inward = _face(states, hand, geometry)
+        deficit = np.where(over > 0.0, 0.0, np.maximum(min_gap - normal, 0.0))
+        push = push + deficit[..., None] * inward
+    states[..., 0:2] += push
+    return states
 
 
 class TipDistances:
@@ -450,9 +511,11 @@ def rollout_model(
     stochastic : bool
         Sample states and phases (``STARHMM.sample``); else MAP states and the phase fixed.
     derive : callable, optional
-        ``derive(states)`` recomputes feature columns of the rolled-forward states ``(n, 45)``
-        in place after each step, before the phase is drawn from them
-        (:meth:`DMPLibrary.derive`: the fingertip distances, :class:`TipDistances`).
+        ``derive(states, prev, phases)`` corrects the rolled-forward states ``(n, 45)`` in place
+        after each step, given the states ``prev`` they were rolled from in model phases
+        ``phases``, before the next phase is drawn from them (:meth:`DMPLibrary.derive`: the
+        contact constraints, :func:`enforce_contacts`, then the fingertip distances,
+        :class:`TipDistances`).
 
     Returns
     -------
@@ -473,7 +536,7 @@ def rollout_model(
         if stochastic:
             mean = mean + np.einsum("nij,nj->ni", L[rho], rng.standard_normal(mean.shape))
         if derive is not None:
-            derive(mean)
+            derive(mean, states[:, t], rho)
         states[:, t + 1] = mean
         if stochastic and t + 1 < T:
             p = model.transition_prob(mean, rho)
@@ -537,11 +600,31 @@ class DMPLibrary:
         #: False: the roll-out keeps the model's own linear dynamics of the fingertip
         #: distances (before issue 22), for measuring what :class:`TipDistances` changes.
         self.derive_tips = True
+        #: The smallest palm gap (m) of the demonstrations, a palm in front of its side of the
+        #: object: how close a touching palm's centre comes (:func:`enforce_contacts`).
+        self.min_gap = min(
+            float(np.min(np.where(_face(S, h, self.geometry)[1] > 0, np.inf,
+                                  _face(S, h, self.geometry)[0])))
+            for S in self.states for h in (0, 1)
+        )  # fmt: skip
+        #: False: the roll-out leaves the object where the fitted dynamics put it (before
+        #: issue 22's contact constraints), for measuring what :func:`enforce_contacts` changes.
+        self.constrain_contacts = True
+        self._touching = np.array([[h in PHASE_CONTACTS.get(self._label.get(m, 1), ())
+                                    for h in (0, 1)] for m in range(model.n_phases_)])  # fmt: skip
         self.primitives: dict[tuple[int, int], PrimitiveParams] = {}
 
-    def derive(self, states: np.ndarray) -> np.ndarray:
-        """The fingertip distances of model states ``(..., 45)`` from their object pose and
-        palms, for the object of :attr:`geometry` (in place; :class:`TipDistances`)."""
+    def derive(
+        self, states: np.ndarray, prev: np.ndarray | None = None, phases: Any = None
+    ) -> np.ndarray:
+        """Model states ``(n, 45)`` rolled one step forward from ``prev`` in model phases
+        ``phases`` ``(n,)``, corrected in place for the object of :attr:`geometry`: the contact
+        constraints of the phase (:func:`enforce_contacts`, where ``prev`` and ``phases`` are
+        given), then the fingertip distances from the object's pose and the palms
+        (:class:`TipDistances`)."""
+        if prev is not None and phases is not None and self.constrain_contacts:
+            touching = self._touching[np.asarray(phases, dtype=np.int64)]
+            enforce_contacts(states, prev, self.geometry, self.min_gap, touching)
         return self.tips(states, self.geometry) if self.derive_tips else states
 
     # -- demonstrations --------------------------------------------------------------------

@@ -132,11 +132,19 @@ def planned(rows: list[dict[str, Any]], plan: dict[int, int], only: bool = False
                  or r.get("library") == digests[r["reps_run"]])]  # fmt: skip
 
 
-def library_digest(out: str, variant: str, run: int) -> str:
-    """What names the library that made a row: ``"imitation"``, or ``sha256:`` and the first 16
-    hex digits of the REPS run's library file in ``out`` (:func:`library_path`)."""
+def library_digest(out: str, variant: str, run: int, kernel: str | None = None) -> str:
+    """What names the library that made a row: ``sha256:`` and the first 16 hex digits of the
+    REPS run's library file in ``out`` (:func:`library_path`), or for imitation
+    ``imitation:sha256:...`` of its primitives (goals, weights, lengths; the imitation library
+    is rebuilt from the demonstrations, so a change of them changes it: issue 22)."""
     if variant == "imitation":
-        return "imitation"
+        h = hashlib.sha256()
+        prims = base_library(kernel=kernel or MODEL_KERNEL).primitives
+        for t in sorted(prims):
+            h.update(np.ascontiguousarray(prims[t].goal, dtype=np.float64).tobytes())
+            h.update(np.ascontiguousarray(prims[t].weights, dtype=np.float64).tobytes())
+            h.update(str(prims[t].n_steps).encode())
+        return "imitation:sha256:" + h.hexdigest()[:16]
     with open(library_path(out, variant, run), "rb") as f:
         return "sha256:" + hashlib.sha256(f.read()).hexdigest()[:16]
 
@@ -804,7 +812,7 @@ def main() -> None:
             path = os.path.join(args.out, f"executions_{variant}_{seq}.csv")
             # resume: executions already in the file (same seed, same REPS run) are kept
             plan = execution_plan(variant, seeds, args.reps_runs)
-            digests = {r: library_digest(args.out, variant, max(r, 0)) for r in runs}
+            digests = {r: library_digest(args.out, variant, max(r, 0), args.kernel) for r in runs}
             rows = planned(read_executions(path), plan, digests=digests)
             have = {(r["seed"], r["reps_run"]) for r in rows}
             todo = [s for s in seeds if (s, plan[s]) not in have]

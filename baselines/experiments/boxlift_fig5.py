@@ -84,7 +84,9 @@ def main() -> None:
     path = os.path.join(args.out, "trials.csv")
     # resume: trials already in the file (same object, seed and REPS run) are kept, not rerun;
     # a file from before several REPS runs holds run 0's trials
-    digests = {r: library_digest(args.library_dir, args.variant, max(r, 0)) for r in libs}
+    digests = {
+        r: library_digest(args.library_dir, args.variant, max(r, 0), args.kernel) for r in libs
+    }
     rows = planned(read_executions(path, args.variant), plan, digests=digests)
     have = {(r["object"], r["seed"]) for r in rows}
     jobs = [(o, s) for o in objects for s in seeds if (o, s) not in have]

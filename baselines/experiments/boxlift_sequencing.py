@@ -361,7 +361,7 @@ def main() -> None:
     path = os.path.join(args.out, "trials.csv")
     # resume: trials already in the file (same task, seed and REPS run) are kept, not rerun; a
     # file from before several REPS runs holds run 0's trials
-    digests = {r: library_digest(args.library_dir, args.variant, max(r, 0))
+    digests = {r: library_digest(args.library_dir, args.variant, max(r, 0), args.kernel)
                for r in set(plan.values())}  # fmt: skip
     rows = planned(read_executions(path, args.variant), plan, digests=digests)
     have = {(r["task"], r["seed"]) for r in rows}

@@ -21,6 +21,7 @@ from baselines.library import (
     DMPLibrary,
     TipDistances,
     _dim_kinds,
+    enforce_contacts,
     from_frame,
     name_phases,
     palm_gap,
@@ -103,8 +104,8 @@ def test_fingertip_distances_are_features_of_the_palms_and_the_box(setup):
     On the demonstrations the derived distances reproduce the recorded ones (RMS below 5 mm),
     and a roll-out keeps them in the env's range [0, DIST_CAP]: at the cap while the palm is
     more than 10 cm from its face. The linear dynamics alone (no ``derive``) drive them below 0
-    on the same imitated approach (this fixture's model: -31 mm; the contact-kernel model of
-    Fig. 4: metres)."""
+    on the same imitated approach (this fixture's model: -8 mm; before the demonstrations
+    pushed the box, -31 mm)."""
     _, _, _, lib, starts, _ = setup
     S = np.concatenate(lib.states)
     cols = list(TIP_COLUMNS[0] + TIP_COLUMNS[1])
@@ -121,7 +122,7 @@ def test_fingertip_distances_are_features_of_the_palms_and_the_box(setup):
     far = palm_gap(s[:, 1:], 0, lib.geometry) > 0.1
     assert far.any() and np.all(tips[far] == DIST_CAP)
     free, _ = rollout_model(lib.model, s0[None], acts[None], lib.names[1], **kw)
-    assert free[0, -1, list(TIP_COLUMNS[0])].min() < -0.01  # m: what the model did before
+    assert free[0, -1, list(TIP_COLUMNS[0])].min() < -0.005  # m: what the model did before
 
 
 def test_palm_gap_of_a_box_face_and_of_a_round_object():
@@ -156,6 +157,62 @@ def test_palm_gap_of_a_box_face_and_of_a_round_object():
         TipDistances(np.zeros((2, 4)))
     with pytest.raises(ValueError, match="fingertip column 34"):
         TipDistances.fit(np.zeros((3, 45)), box)
+
+
+def test_contact_constraints_push_but_never_pull_the_object():
+    """Issue 22: the roll-out's contact constraints (``enforce_contacts``): a palm moved into
+    its face pushes the box by the penetration, a single touching palm cannot drag it back,
+    with both palms on it the fitted step stands, and a palm beside the face pushes nothing."""
+    box = {"half_width": 0.18, "grasp_z": 0.85, "half_length": 0.13, "half_height": 0.10}
+    prev = np.zeros(45)
+    prev[0:3] = [0.6, 0.0, 0.8]
+    prev[3] = 1.0
+    prev[7:10] = [0.6, -0.185, 0.85]  # right palm 5 mm off its (-y) face
+    prev[10:13] = [0.6, 0.40, 0.85]  # left palm 22 cm off its face
+    tips = np.array([True, False])  # the right hand is on the box (phase 2)
+    gap = 0.001
+    # a push: the right palm 3 cm further (+y), the fitted step moves the box 1 cm only
+    s = prev.copy()
+    s[8] += 0.03
+    s[1] += 0.01
+    enforce_contacts(s, prev, box, gap, tips)
+    assert palm_gap(s, 0, box) == pytest.approx(gap)
+    assert s[1] == pytest.approx(0.03 - 0.005 + gap)
+    assert s[0] == pytest.approx(0.6)
+    # a pull: the right palm retreats 3 cm and the fitted step takes the box with it
+    s = prev.copy()
+    s[8] -= 0.03
+    s[1] -= 0.02
+    enforce_contacts(s, prev, box, gap, tips)
+    assert s[1] == pytest.approx(0.0)
+    # along the face the fitted step stands (the constraint is on the normal only)
+    s = prev.copy()
+    s[0] += 0.01
+    enforce_contacts(s, prev, box, gap, tips)
+    assert s[0:2] == pytest.approx([0.61, 0.0])
+    # both palms on it (a grasp): the fitted step toward either palm stands
+    both = prev.copy()
+    both[11] = 0.185
+    s = both.copy()
+    s[8] -= 0.02
+    s[11] -= 0.02
+    s[1] -= 0.02
+    enforce_contacts(s, both, box, gap, np.array([True, True]))
+    assert s[1] == pytest.approx(-0.02)
+    # a palm beyond the face's end pushes nothing, however far "inside" its plane
+    s = prev.copy()
+    s[7] = 0.6 + 0.13 + 0.02
+    s[8] = -0.10
+    enforce_contacts(s, prev, box, gap, tips)
+    assert s[0:2] == pytest.approx([0.6, 0.0])
+    # a round object: pushed along the palm's line to its centre
+    drum = {"half_width": 0.15, "grasp_z": 0.85, "round": True}
+    s = prev.copy()
+    s[7:9] = [0.6 + 0.12 * np.sin(0.3), -0.12 * np.cos(0.3)]  # 3 cm inside, at 0.3 rad
+    enforce_contacts(s, prev, drum, gap, np.array([False, False]))
+    assert palm_gap(s, 0, drum) == pytest.approx(gap)
+    push = s[0:2] - prev[0:2]
+    assert np.arctan2(-push[0], push[1]) == pytest.approx(0.3)
 
 
 def test_bad_input(setup):
