@@ -47,26 +47,11 @@ ENV_ID = "lfd_gym/BoxLift-v0"
 DEMO_SEEDS = {"right-first": 0, "left-first": 1}
 
 
-#: m the teacher's first hand pushes the box toward the other hand after its contact
-#: (``BoxLift-v0(demonstration_push=...)``) in the box experiments' demonstrations (issue 22).
-#: The paper's robot pushed the box ("pushed the box a few centimeters"; its lift policy
-#: "tended to push the box towards the center of the table") and its model predicted the task
-#: primitives' effect in each phase, which a model can only learn from demonstrations in which
-#: a palm on the box moves it: on demonstrations that only touch, the model predicts that
-#: move-left moves the box 0.00 mm from phase 2, on these 55 mm (``boxlift_push``). 3 cm is
-#: "a few centimeters", set before any result on it (the box slides 25 mm).
-DEMO_PUSH = 0.03
-
-
-def demonstrations(
-    n: int, hold_time: float, quiet: bool = True, push: float = DEMO_PUSH
-) -> dict[str, list[Any]]:
-    """``n`` demonstrations of each kind (``collect`` seeds ``DEMO_SEEDS``), hold ``hold_time``,
-    the first hand pushing ``push`` m (``DEMO_PUSH``)."""
+def demonstrations(n: int, hold_time: float, quiet: bool = True) -> dict[str, list[Any]]:
+    """``n`` demonstrations of each kind (``collect`` seeds ``DEMO_SEEDS``), hold ``hold_time``."""
     return {
         demo: list(collect(ENV_ID, n, seed, supported=True, demonstration=demo,
-                           hold_time=hold_time, demonstration_push=push,
-                           show_progress=not quiet))
+                           hold_time=hold_time, show_progress=not quiet))
         for demo, seed in DEMO_SEEDS.items()
     }  # fmt: skip
 

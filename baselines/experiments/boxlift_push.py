@@ -1,13 +1,12 @@
 """Does the box model see that a palm on the box moves it? Demonstrations that push, or not.
 
-Issue 22, move-left: NPDP's policy can only put a hand on the box before the move-left
-primitive if the STARHMM predicts that the palm then moves the box. Fitted on demonstrations
-whose first hand only touches the box and waits (``BoxLift-v0``'s default teacher), no sample
-shows a palm moving the box and the model predicts that move-left moves it 0.00 mm from phase
-2 (``boxlift_sequencing --paper-policy`` on libraries of that model, where the env moves it
-43 mm). The paper's robot did push it (its REPS primitives "pushed the box a few
-centimeters"; its lift policy "tended to push the box towards the center of the table"); the
-box experiments' demonstrations now push ``boxlift_phases.DEMO_PUSH`` (3 cm).
+Issue 22, move-left: NPDP's policy never puts a hand on the box before the move-left
+primitive, because the STARHMM fitted on the two demonstrations predicts that moving the palms
+moves nothing in any phase (``boxlift_sequencing --paper-policy``: +0.00 mm of box motion where
+the env moves it 43 mm). In the committed demonstrations the first hand only touches the box
+and waits, so no sample shows a palm moving the box; the paper's robot did push it (its REPS
+primitives "pushed the box a few centimeters"; its lift policy "tended to push the box towards
+the center of the table").
 
 This fits the paper's model (contact kernel, kappa = 5, ``boxlift_fig4``'s fit) on the two
 demonstrations (``boxlift_phases.demonstrations``: seeds and hold as Fig. 4's) recorded with
@@ -38,7 +37,7 @@ import pandas as pd
 import lfd_gym  # noqa: F401 - registers the ids
 from baselines.box_model import fit_box_model, match_phases
 from baselines.experiments.boxlift_fig4 import KINDS, MODEL_KERNEL, geometry
-from baselines.experiments.boxlift_phases import DEMO_PUSH, DEMO_SEEDS, ENV_ID
+from baselines.experiments.boxlift_phases import DEMO_SEEDS, ENV_ID
 from baselines.experiments.boxlift_sequencing import REST_Z, task_actions
 from baselines.library import DMPLibrary, rollout_model
 from baselines.results import atomic_write_text, write_meta
@@ -108,7 +107,7 @@ def summary(df: pd.DataFrame) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="results/boxlift_push")
-    parser.add_argument("--push", type=float, nargs="+", default=[0.0, DEMO_PUSH],
+    parser.add_argument("--push", type=float, nargs="+", default=[0.0, 0.03],
                         help="m the first hand pushes into its face (one fit each)")  # fmt: skip
     args = parser.parse_args()
     if any(not (np.isfinite(p) and 0.0 <= p <= 0.1) for p in args.push):

@@ -94,10 +94,9 @@ def test_the_papers_estimate_sees_a_first_contact_once_the_retry_has_run():
 
 @pytest.mark.slow
 def test_a_model_fitted_on_pushing_demonstrations_predicts_that_a_palm_moves_the_box():
-    """``boxlift_push``: fitted on demonstrations whose first hand only touches the box, the
+    """``boxlift_push``: fitted on the committed demonstrations (the first hand only touches) the
     model predicts no box motion for move-left from phase 2; fitted on demonstrations whose
-    first hand pushes 3 cm (the box experiments' ``DEMO_PUSH``), it predicts the box follows the
-    palm (most of the palm's travel)."""
+    first hand pushes 3 cm, it predicts the box follows the palm (most of the palm's travel)."""
     from baselines.experiments.boxlift_push import rows
 
     touch, push = rows(0.0), rows(0.03)
