@@ -59,6 +59,13 @@ _OBS_DIM = 121
 #: Ridge of the state-transition regressions (``STARHMM(reg_dynamics=...)``) for the box model;
 #: see :func:`fit_box_model`.
 MODEL_REG_DYNAMICS = 3.0
+#: What that ridge shrinks each phase's transitions toward (``STARHMM(dynamics_prior=...)``):
+#: the regression of all samples (issue 22). In the demonstrations a hand that waits on the box
+#: (the first hand in phase 2 or 5) never moves, so with the zero prior the model learned that
+#: its actions move nothing there (move-left from phase 2: the palm 4 mm of the commanded
+#: 100 mm); the pooled prior keeps the effect the actions have where the hand moves (93 mm),
+#: and the open-loop error on the demonstrated primitives falls (``results/boxlift_model``).
+MODEL_DYNAMICS_PRIOR = "pooled"
 _FINGER_GROUPS = {
     "right_q": (range(37, 52), 2),
     "right_tau": (range(67, 82), 2),
@@ -150,6 +157,7 @@ def fit_box_model(
     kernel: str = "contact",
     reg_dynamics: float | None = None,
     termination: str = "all",
+    dynamics_prior: str = MODEL_DYNAMICS_PRIOR,
 ) -> tuple[STARHMM, BoxFeatures]:
     """Fit the paper's STARHMM on box-lift demonstrations (Sections II-C, IV-A).
 
@@ -170,6 +178,8 @@ def fit_box_model(
         (what this package used before: on the two demonstrations its criterion picks 2
         phases, the contact kernel's picks the paper's 5; ``results/boxlift_phases``).
 
+    dynamics_prior : {"zero", "pooled"}, default ``MODEL_DYNAMICS_PRIOR``
+        What the ridge shrinks each phase's state transitions toward (``STARHMM``'s).
     termination : {"all", "paper"}, default "all"
         The features the phases' termination weighs: ``"all"``, every feature (contacts,
         finger PCA, distances); ``"paper"``, Section IV-A's transition features without the
@@ -205,6 +215,7 @@ def fit_box_model(
         contact_groups=CONTACT_GROUPS if kernel == "contact" else None,
         max_iter=max_iter,
         reg_dynamics=MODEL_REG_DYNAMICS if reg_dynamics is None else reg_dynamics,
+        dynamics_prior=dynamics_prior,
         termination_features=TERMINATION_COLUMNS if termination == "paper" else None,
     ).fit(states, acts)
     return model, feats

@@ -52,8 +52,13 @@ the logistic fits from scipy.
 Regularisation is a fixed prior, so EM increases the *penalised* log-likelihood
 ``J = log p(s_{1:N} | s_0, a; theta) + log prior(theta)`` monotonically; ``history_`` holds ``J``
 per iteration (equal to the log-likelihood when every penalty is 0), ``log_likelihood`` the plain
-conditional log-likelihood. The priors: ``W' ~ MN(0, Sigma, Lambda^-1)`` with ``Lambda =
-reg_dynamics * diag(var(x))`` (ridge on standardised regressors, intercept nearly free),
+conditional log-likelihood. The priors: ``W' ~ MN(W_0, Sigma, Lambda^-1)`` with ``Lambda =
+reg_dynamics * diag(var(x))`` (ridge on standardised regressors, intercept nearly free) and
+``W_0 = 0`` (``dynamics_prior="zero"``) or the ridge regression of every sample regardless of
+phase (``"pooled"``: a phase's transitions shrink toward the dynamics the phases share, so a
+regressor that never varies within a phase, say a hand that rests there, keeps the effect it
+has elsewhere instead of none; Section II-C: "Regularization can be added [...] to incorporate
+prior knowledge"; an empirical prior fixed before EM, so EM stays monotone),
 ``Sigma``: ``-(nu / 2) log|Sigma| - tr(Psi Sigma^-1) / 2`` with ``Psi = reg_covar * diag(var of
 the targets) + min_covar`` and ``nu = 1``; logistic weights ``N(0, 1 / reg_logistic)``
 (biases free).
@@ -290,6 +295,9 @@ class STARHMM:
         the states themselves. Not saved by :meth:`save`.
     reg_dynamics : float, default 1e-3
         Ridge strength on ``A', B`` (relative to the regressors' variances), > 0.
+    dynamics_prior : {"zero", "pooled"}, default "zero"
+        What the ridge shrinks each phase's ``A', B`` toward (module docstring): 0, or the one
+        regression of all samples (every phase alike).
     reg_covar : float, default 1e-3
         Covariance prior strength (relative to the targets' variances), >= 0.
     min_covar : float, default 1e-9
@@ -358,6 +366,7 @@ class STARHMM:
         absolute: Sequence[int] = (),
         feature_fn: Callable[[np.ndarray], np.ndarray] | None = None,
         reg_dynamics: float = 1e-3,
+        dynamics_prior: str = "zero",
         reg_covar: float = 1e-3,
         min_covar: float = 1e-9,
         reg_logistic: float = 1e-2,
@@ -388,6 +397,9 @@ class STARHMM:
             raise ValueError(f"feature_fn must be callable or None, got {feature_fn!r}")
         self.feature_fn = feature_fn
         self.reg_dynamics = _check_positive(reg_dynamics, "reg_dynamics")
+        if dynamics_prior not in ("zero", "pooled"):
+            raise ValueError(f"dynamics_prior must be 'zero' or 'pooled', got {dynamics_prior!r}")
+        self.dynamics_prior = dynamics_prior
         self.reg_covar = _check_positive(reg_covar, "reg_covar", allow_zero=True)
         self.min_covar = _check_positive(min_covar, "min_covar")
         self.reg_logistic = _check_positive(reg_logistic, "reg_logistic")
@@ -608,6 +620,10 @@ class STARHMM:
         scale = max(float(var_x.max(initial=0.0)), 1e-12)
         lam = self.reg_dynamics * np.maximum(var_x, 1e-12 * scale)
         self._Lambda = np.diag(np.append(lam, _INTERCEPT_RIDGE))
+        if self.dynamics_prior == "pooled":
+            self._W0 = np.linalg.solve(data.x.T @ data.x + self._Lambda, data.x.T @ data.y).T
+        else:
+            self._W0 = np.zeros((data.y.shape[1], data.x.shape[1]))
         self._Psi = np.diag(self.reg_covar * data.y.var(axis=0) + self.min_covar)
 
     def _mstep_dynamics(self, data: _Data, gamma: np.ndarray) -> None:
@@ -618,9 +634,11 @@ class STARHMM:
         for i in range(k):
             g = gamma[:, i]
             xg = data.x * g[:, None]
-            W[i] = np.linalg.solve(xg.T @ data.x + self._Lambda, xg.T @ data.y).T
+            prior = self._Lambda @ self._W0.T
+            W[i] = np.linalg.solve(xg.T @ data.x + self._Lambda, xg.T @ data.y + prior).T
             r = data.y - data.x @ W[i].T
-            scatter = (r * g[:, None]).T @ r + W[i] @ self._Lambda @ W[i].T + self._Psi
+            dev = W[i] - self._W0
+            scatter = (r * g[:, None]).T @ r + dev @ self._Lambda @ dev.T + self._Psi
             S[i] = 0.5 * (scatter + scatter.T) / (g.sum() + _NU)
         self.W_, self.Sigma_ = W, S
         self._refresh()
@@ -701,7 +719,8 @@ class STARHMM:
         total = 0.0
         for i in range(self.n_phases_):
             Sinv = np.linalg.inv(self.Sigma_[i])
-            total -= 0.5 * np.trace((self.W_[i] @ self._Lambda @ self.W_[i].T + self._Psi) @ Sinv)
+            dev = self.W_[i] - self._W0
+            total -= 0.5 * np.trace((dev @ self._Lambda @ dev.T + self._Psi) @ Sinv)
             total -= 0.5 * _NU * np.linalg.slogdet(self.Sigma_[i])[1]
         lam = self.reg_logistic
         total -= 0.5 * lam * ((self.termination_[:, :-1] ** 2).sum())
@@ -1199,6 +1218,7 @@ class STARHMM:
             "criterion": self.criterion,
             "absolute": list(self.absolute),
             "reg_dynamics": self.reg_dynamics,
+            "dynamics_prior": self.dynamics_prior,
             "reg_covar": self.reg_covar,
             "min_covar": self.min_covar,
             "reg_logistic": self.reg_logistic,
