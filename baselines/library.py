@@ -57,6 +57,18 @@ extent, so a palm above the box or beside its end is not touching it) minus a pe
 offset fitted on the demonstrations, clipped to [0, 0.1] m, which reproduces the
 demonstrations' distances to 3-4 mm RMS.
 
+**Contact constraints in the forward model** (issue 22, move-left). The paper's state
+transitions are linear per phase (II-A), and its conclusion names "explicitly enforcing each
+phase's contact constraints" as the model's next step. A linear model cannot hold a one-sided
+contact: fitted on demonstrations in which a palm moves the box, its box follows the palm both
+ways, and nothing stops a rolled-forward palm from passing into the box. After every step the
+roll-out therefore holds the contacts of its phase (:func:`enforce_contacts`, ``PHASE_CONTACTS``:
+1 none, 2 the right hand, 5 the left, 3 and 4 both): where a single hand is on the object the
+object's step toward that palm is removed (it pushes, it cannot pull), and a palm that would
+pass into its side moves the object along the side's normal instead (the smallest palm gap of
+the demonstrations, ``min_gap``, is the contact). ``constrain_contacts = False`` turns this off,
+for measuring it (``results/boxlift_push``).
+
 Constants where the paper is silent are module constants (exploration scales, costs, DMP
 durations). Hand-written: the library logic (the paper's contribution); DMPs, REPS and the
 STARHMM are this project's modules.

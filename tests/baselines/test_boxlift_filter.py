@@ -93,15 +93,25 @@ def test_the_papers_estimate_sees_a_first_contact_once_the_retry_has_run():
 
 
 @pytest.mark.slow
-def test_a_model_fitted_on_pushing_demonstrations_predicts_that_a_palm_moves_the_box():
-    """``boxlift_push``: fitted on the committed demonstrations (the first hand only touches) the
-    model predicts no box motion for move-left from phase 2; fitted on demonstrations whose
-    first hand pushes 3 cm, it predicts the box follows the palm (most of the palm's travel)."""
+def test_the_box_model_predicts_that_a_single_palm_pushes_the_box_and_cannot_pull_it():
+    """``boxlift_push`` on the committed demonstrations (the first hand only touches the box and
+    waits): move-left (both palms 10 cm left) from the first state of phase 2 (the right palm
+    on the box's -y face) and of phase 5 (the left palm on its +y face). With the zero prior the
+    waiting palm barely moves (its actions never vary there), so the box does not move; with
+    the pooled prior the palm moves most of the 100 mm, and only with the contact constraints
+    does it push the box from phase 2 while the box stays from phase 5 (no pulling)."""
     from baselines.experiments.boxlift_push import rows
 
-    touch, push = rows(0.0), rows(0.03)
-    for r in touch:
-        assert abs(r["box_slide_mm"]) < 1.0 and abs(r["model_box_left_mm"]) < 1.0
-    for r in push:
-        assert 15.0 < abs(r["box_slide_mm"]) < 30.0 and r["phase_accuracy"] > 0.95
-        assert r["model_box_left_mm"] > 0.5 * r["model_palm_left_mm"] > 10.0
+    got = {(r["prior"], r["constraints"], r["demonstration"]): r
+           for prior in ("zero", "pooled") for r in rows(0.0, prior)}  # fmt: skip
+    for r in got.values():
+        assert abs(r["box_slide_mm"]) < 1.0 and r["phase_accuracy"] > 0.95
+    for c in (False, True):
+        assert abs(got[("zero", c, "right-first")]["model_palm_left_mm"]) < 20.0
+        assert abs(got[("zero", c, "right-first")]["model_box_left_mm"]) < 1.0
+    for kind in ("right-first", "left-first"):
+        assert got[("pooled", False, kind)]["model_palm_left_mm"] > 80.0
+        assert abs(got[("pooled", False, kind)]["model_box_left_mm"]) < 1.0
+    pushed = got[("pooled", True, "right-first")]
+    assert pushed["model_box_left_mm"] > 0.8 * pushed["model_palm_left_mm"]
+    assert abs(got[("pooled", True, "left-first")]["model_box_left_mm"]) < 1.0
