@@ -60,12 +60,15 @@ _OBS_DIM = 121
 #: see :func:`fit_box_model`.
 MODEL_REG_DYNAMICS = 3.0
 #: What that ridge shrinks each phase's transitions toward (``STARHMM(dynamics_prior=...)``):
-#: the regression of all samples (issue 22). In the demonstrations a hand that waits on the box
-#: (the first hand in phase 2 or 5) never moves, so with the zero prior the model learned that
-#: its actions move nothing there (move-left from phase 2: the palm 4 mm of the commanded
-#: 100 mm); the pooled prior keeps the effect the actions have where the hand moves (93 mm),
-#: and the open-loop error on the demonstrated primitives falls (``results/boxlift_model``).
-MODEL_DYNAMICS_PRIOR = "pooled"
+#: the action coefficients toward the regression of all samples, the state coefficients toward
+#: 0 (issue 22). In the demonstrations a hand that waits on the box (the first hand in phase 2
+#: or 5) never moves, so with the zero prior the model learned that its actions move nothing
+#: there (move-left from phase 2: the palm 5 mm of the commanded 100 mm); pooling the action
+#: effects keeps the effect they have where the hand moves (93 mm, ``results/boxlift_push``).
+#: Pooling the state coefficients as well ("pooled") made the stochastic model's return of an
+#: approach peak 3 cm short of the face, and REPS learned approaches that stop 1-3 cm short
+#: (Fig. 4 stochastic 63 of 100 lifts over 10 REPS runs, against 97 under the zero prior).
+MODEL_DYNAMICS_PRIOR = "pooled-actions"
 _FINGER_GROUPS = {
     "right_q": (range(37, 52), 2),
     "right_tau": (range(67, 82), 2),
@@ -178,7 +181,7 @@ def fit_box_model(
         (what this package used before: on the two demonstrations its criterion picks 2
         phases, the contact kernel's picks the paper's 5; ``results/boxlift_phases``).
 
-    dynamics_prior : {"zero", "pooled"}, default ``MODEL_DYNAMICS_PRIOR``
+    dynamics_prior : {"zero", "pooled", "pooled-actions"}, default ``MODEL_DYNAMICS_PRIOR``
         What the ridge shrinks each phase's state transitions toward (``STARHMM``'s).
     termination : {"all", "paper"}, default "all"
         The features the phases' termination weighs: ``"all"``, every feature (contacts,

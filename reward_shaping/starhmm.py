@@ -54,11 +54,12 @@ Regularisation is a fixed prior, so EM increases the *penalised* log-likelihood
 per iteration (equal to the log-likelihood when every penalty is 0), ``log_likelihood`` the plain
 conditional log-likelihood. The priors: ``W' ~ MN(W_0, Sigma, Lambda^-1)`` with ``Lambda =
 reg_dynamics * diag(var(x))`` (ridge on standardised regressors, intercept nearly free) and
-``W_0 = 0`` (``dynamics_prior="zero"``) or the ridge regression of every sample regardless of
+``W_0 = 0`` (``dynamics_prior="zero"``), the ridge regression of every sample regardless of
 phase (``"pooled"``: a phase's transitions shrink toward the dynamics the phases share, so a
 regressor that never varies within a phase, say a hand that rests there, keeps the effect it
-has elsewhere instead of none; Section II-C: "Regularization can be added [...] to incorporate
-prior knowledge"; an empirical prior fixed before EM, so EM stays monotone),
+has elsewhere instead of none), or that regression's action columns only, the state and
+intercept columns toward 0 (``"pooled-actions"``); Section II-C: "Regularization can be added
+[...] to incorporate prior knowledge"; an empirical prior fixed before EM, so EM stays monotone,
 ``Sigma``: ``-(nu / 2) log|Sigma| - tr(Psi Sigma^-1) / 2`` with ``Psi = reg_covar * diag(var of
 the targets) + min_covar`` and ``nu = 1``; logistic weights ``N(0, 1 / reg_logistic)``
 (biases free).
@@ -295,9 +296,10 @@ class STARHMM:
         the states themselves. Not saved by :meth:`save`.
     reg_dynamics : float, default 1e-3
         Ridge strength on ``A', B`` (relative to the regressors' variances), > 0.
-    dynamics_prior : {"zero", "pooled"}, default "zero"
-        What the ridge shrinks each phase's ``A', B`` toward (module docstring): 0, or the one
-        regression of all samples (every phase alike).
+    dynamics_prior : {"zero", "pooled", "pooled-actions"}, default "zero"
+        What the ridge shrinks each phase's ``A', B`` toward (module docstring): 0, the one
+        regression of all samples (every phase alike), or that regression's ``B`` with ``A'``
+        toward 0.
     reg_covar : float, default 1e-3
         Covariance prior strength (relative to the targets' variances), >= 0.
     min_covar : float, default 1e-9
@@ -397,8 +399,9 @@ class STARHMM:
             raise ValueError(f"feature_fn must be callable or None, got {feature_fn!r}")
         self.feature_fn = feature_fn
         self.reg_dynamics = _check_positive(reg_dynamics, "reg_dynamics")
-        if dynamics_prior not in ("zero", "pooled"):
-            raise ValueError(f"dynamics_prior must be 'zero' or 'pooled', got {dynamics_prior!r}")
+        if dynamics_prior not in ("zero", "pooled", "pooled-actions"):
+            raise ValueError("dynamics_prior must be 'zero', 'pooled' or 'pooled-actions', "
+                             f"got {dynamics_prior!r}")  # fmt: skip
         self.dynamics_prior = dynamics_prior
         self.reg_covar = _check_positive(reg_covar, "reg_covar", allow_zero=True)
         self.min_covar = _check_positive(min_covar, "min_covar")
@@ -620,10 +623,12 @@ class STARHMM:
         scale = max(float(var_x.max(initial=0.0)), 1e-12)
         lam = self.reg_dynamics * np.maximum(var_x, 1e-12 * scale)
         self._Lambda = np.diag(np.append(lam, _INTERCEPT_RIDGE))
-        if self.dynamics_prior == "pooled":
-            self._W0 = np.linalg.solve(data.x.T @ data.x + self._Lambda, data.x.T @ data.y).T
-        else:
-            self._W0 = np.zeros((data.y.shape[1], data.x.shape[1]))
+        self._W0 = np.zeros((data.y.shape[1], data.x.shape[1]))
+        if self.dynamics_prior != "zero":
+            pooled = np.linalg.solve(data.x.T @ data.x + self._Lambda, data.x.T @ data.y).T
+            cols = (slice(None) if self.dynamics_prior == "pooled"
+                    else slice(self.d_s_, self.d_s_ + self.d_a_))  # fmt: skip
+            self._W0[:, cols] = pooled[:, cols]
         self._Psi = np.diag(self.reg_covar * data.y.var(axis=0) + self.min_covar)
 
     def _mstep_dynamics(self, data: _Data, gamma: np.ndarray) -> None:

@@ -24,7 +24,10 @@ steps and the non-contact state columns of the open-loop error, in units of each
 spread); the value with the smallest RMS over the segments is
 ``baselines.box_model.MODEL_REG_DYNAMICS``. The same value serves every primitive, variant,
 sequence and object. The phases the model finds do not change with it (frame accuracy in the
-table).
+table). The model is fitted as the box experiments fit it, with the action effects pooled over
+the phases (``baselines.box_model.MODEL_DYNAMICS_PRIOR``, issue 22's seventh defect); under the
+zero prior (before it) the choice was 3 as well, at an RMS of 0.846 over the segments (3->4
+1.46).
 
 Writes ``--out`` (default ``results/boxlift_model/``): ``ridge.csv`` (per ridge and segment),
 ``ridge.md`` (the table and the choice) and ``meta.json``.

@@ -128,8 +128,8 @@ def main() -> None:
     parser.add_argument("--out", default="results/boxlift_push")
     parser.add_argument("--push", type=float, nargs="+", default=[0.0, 0.03],
                         help="m the first hand pushes into its face (one fit each)")  # fmt: skip
-    parser.add_argument("--priors", nargs="+", default=["zero", "pooled"],
-                        choices=("zero", "pooled"),
+    parser.add_argument("--priors", nargs="+", default=["zero", "pooled", "pooled-actions"],
+                        choices=("zero", "pooled", "pooled-actions"),
                         help="STARHMM dynamics priors (one fit each)")  # fmt: skip
     args = parser.parse_args()
     if any(not (np.isfinite(p) and 0.0 <= p <= 0.1) for p in args.push):

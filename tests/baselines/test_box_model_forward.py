@@ -36,13 +36,15 @@ def test_the_box_model_reproduces_every_demonstrated_primitive_open_loop():
 
 @pytest.mark.slow
 def test_the_generic_ridge_diverges_on_the_demonstrated_lift():
-    """The defect, so that the bound above is one the old model fails."""
+    """The defect, so that the bound above is one the old model fails (the model as it was:
+    the generic ridge toward 0, ``dynamics_prior="zero"``)."""
     d = demonstrations(1, hold_time=3.0)
     demos = d["right-first"] + d["left-first"]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         model, feats = fit_box_model([x.observations for x in demos], [x.actions for x in demos],
-                                     n_phases=5, seed=0, reg_dynamics=1e-3)  # fmt: skip
+                                     n_phases=5, seed=0, reg_dynamics=1e-3,
+                                     dynamics_prior="zero")  # fmt: skip
     errors = DMPLibrary(model, feats, demos, KINDS, geometry("box"), seed=0).rollout_error()
     assert min(errors[(3, 4)]) > 50 * BOUND[(3, 4)]  # thousands of spreads (results/boxlift_model)
     assert max(max(errors[t]) for t in TRANSITIONS if t != (3, 4)) < BOUND[(1, 2)]

@@ -164,7 +164,9 @@ def test_a_resume_keeps_the_planned_trials_and_nothing_else_is_lost(tmp_path):
 def test_a_resume_reruns_the_rows_another_library_made(tmp_path):
     """After a relearning the rows of the old libraries are not resumed as the new ones':
     every row names its library (``library_digest``), a resume keeps those of the library
-    there now; a row naming none (a file from before) is rerun. Summaries do not check."""
+    there now; a row naming none (a file from before) is rerun, and so is an imitation row
+    named before the imitation library's digest named its primitives (the pooled dynamics
+    prior changed them, issue 22). Summaries do not check."""
     import numpy as np
     import pandas as pd
 
@@ -178,7 +180,15 @@ def test_a_resume_reruns_the_rows_another_library_made(tmp_path):
     np.savez(library_path(str(tmp_path), "map", 0), goal_12=np.zeros(4))
     old = library_digest(str(tmp_path), "map", 0)
     assert old.startswith("sha256:") and len(old) == 7 + 16
-    assert library_digest(str(tmp_path), "imitation", -1) == "imitation"
+    # the imitation library is rebuilt from the demonstrations: its rows name its primitives, so
+    # a row from before (named "imitation") is rerun, and the digest is the same on every call
+    imit = library_digest(str(tmp_path), "imitation", -1)
+    assert imit.startswith("imitation:sha256:") and imit == library_digest(
+        "elsewhere", "imitation", -1
+    )
+    rows = [{"seed": 1, "reps_run": -1, "library": "imitation"},
+            {"seed": 2, "reps_run": -1, "library": imit}]  # fmt: skip
+    assert [r["seed"] for r in planned(rows, {1: -1, 2: -1}, digests={-1: imit})] == [2]
     trials = tmp_path / "trials.csv"
     pd.DataFrame({"seed": [10, 11, 12], "reps_run": [0, 0, 0],
                   "library": [old, old, None]}).to_csv(trials, index=False)  # fmt: skip

@@ -104,8 +104,7 @@ def test_fingertip_distances_are_features_of_the_palms_and_the_box(setup):
     On the demonstrations the derived distances reproduce the recorded ones (RMS below 5 mm),
     and a roll-out keeps them in the env's range [0, DIST_CAP]: at the cap while the palm is
     more than 10 cm from its face. The linear dynamics alone (no ``derive``) drive them below 0
-    on the same imitated approach (this fixture's model: -8 mm; before the demonstrations
-    pushed the box, -31 mm)."""
+    on the same imitated approach (below -5 mm)."""
     _, _, _, lib, starts, _ = setup
     S = np.concatenate(lib.states)
     cols = list(TIP_COLUMNS[0] + TIP_COLUMNS[1])
@@ -283,11 +282,20 @@ def test_a_yaw_turns_the_hand_about_its_palm_centre():
 
 def test_reps_leaves_the_yaw_and_the_model_cannot_score_the_lifts(setup):
     """Issue 22: no DMP's yaw is explored; in the lift, which the demonstrations never turn,
-    turning either hand by 0.4 rad changes the model's 3->4 return by the goal cost alone (to
-    0.02), where raising the lift goal by 5 cm does change it."""
-    _, _, _, lib, starts, _ = setup
+    turning either hand by 0.4 rad changes the (zero-prior) model's 3->4 return by the goal
+    cost alone (to 0.02), where raising the lift goal by 5 cm does change it."""
+    _, _, demos, lib, starts, _ = setup
     for t in TRANSITIONS:
         assert lib.explored(t).tolist() == [k != "yaw" for k in _dim_kinds(t)], t
+    # measured on the model in which the cause was found (the zero dynamics prior): under the
+    # pooled prior a phase-3 yaw step borrows the approaches' position effect it is collinear
+    # with there (R^2 = 1, results/boxlift_explore), no more a real effect of the yaw
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        model, feats = fit_box_model([x.observations for x in demos],
+                                     [x.actions for x in demos], n_phases=5,
+                                     dynamics_prior="zero")  # fmt: skip
+    lib = DMPLibrary(model, feats, demos, KINDS, GEOMETRY, seed=0).imitate()
     lib._g0 = lib._imitated_goals()
     t = (3, 4)
     chain = [lib._end_state((2, 3), *lib._end_state((1, 2), *s)) for s in starts]
