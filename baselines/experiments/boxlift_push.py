@@ -12,8 +12,10 @@ Two defects of the model stood in the way, measured here:
   box and waits while the other approaches, so in phase 2 (5) the right (left) hand's actions
   are 0 throughout; the per-phase ridge regression (``STARHMM(dynamics_prior="zero")``)
   shrinks their unidentified effect to 0 and the model predicts that move-left moves the
-  waiting palm a few mm of the commanded 100. ``dynamics_prior="pooled"`` shrinks each phase
-  toward the regression of all samples, which knows what a hand's action does.
+  waiting palm a few mm of the commanded 100. ``dynamics_prior="pooled-actions"`` (the box
+  model's, ``baselines.box_model.MODEL_DYNAMICS_PRIOR``) shrinks each phase's action effects
+  toward the regression of all samples, which knows what a hand's action does (``"pooled"``
+  pools the state coefficients as well; not used, see ``MODEL_DYNAMICS_PRIOR``).
 - *A linear model has no one-sided contact.* Fitted on demonstrations in which a palm moves the
   box, its box follows the palm both ways (pulled as well as pushed), and nothing stops a palm
   from passing into the box. ``baselines.library.enforce_contacts`` (on by default in the
@@ -31,7 +33,8 @@ phase (the other hand not yet moving), in that phase: the box's and the touching
 left-right travel (mm) and the box's rise. No library is learned.
 
 Writes ``results/boxlift_push/``: ``summary.csv``, ``summary.md``, ``meta.json``. Usage:
-``python -m baselines.experiments.boxlift_push [--push 0 0.03] [--priors zero pooled]``.
+``python -m baselines.experiments.boxlift_push [--push 0 0.03] [--priors zero pooled
+pooled-actions]``.
 """
 
 from __future__ import annotations
@@ -118,7 +121,7 @@ def summary(df: pd.DataFrame) -> str:
                      f"{r.model_box_rise_mm:+.2f} |")  # fmt: skip
     lines += ["", "Wanted: from phase 2 (right-first) the box moves most of the palm's 100 mm; "
               "from phase 5 (left-first: the left palm on the +y face) it stays. The box "
-              f"experiments use the prior ``{MODEL_DYNAMICS_PRIOR}`` with the constraints on "
+              f"experiments use the prior `{MODEL_DYNAMICS_PRIOR}` with the constraints on "
               "and the committed demonstrations (push 0)."]  # fmt: skip
     return "\n".join(lines) + "\n"
 

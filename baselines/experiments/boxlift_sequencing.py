@@ -37,6 +37,14 @@ primitives. (Before issue 22's fix the estimate was the forward filter ``STARHMM
 which also weighs the state-transition densities and read 70 of 120 phases right against the
 paper's estimate's 86, ``boxlift_filter``; and a transition was not retried.)
 
+The task primitives' effect in each phase is the forward model's (``rollout_model`` with
+``DMPLibrary.derive``): the box model with the action effects pooled over its phases
+(``baselines.box_model.MODEL_DYNAMICS_PRIOR``) and the phases' contact constraints
+(``baselines.library.enforce_contacts``). Before them (issue 22) the model predicted that
+move-left moves the box 0.00 mm from every phase (the waiting hand's actions had no effect, and
+nothing made a palm push), so NPDP ran move-left before any hand was on the box in 20 of 20
+trials; ``results/boxlift_push`` measures both.
+
 Writes ``results/boxlift_sequencing/``: ``trials.csv`` (extended by a later run, which resumes
 a run cut short), ``summary.md`` (beside the paper's),
 ``sequencing.png``, ``meta.json``. Usage: ``python -m baselines.experiments.boxlift_sequencing

@@ -98,20 +98,23 @@ def test_the_box_model_predicts_that_a_single_palm_pushes_the_box_and_cannot_pul
     waits): move-left (both palms 10 cm left) from the first state of phase 2 (the right palm
     on the box's -y face) and of phase 5 (the left palm on its +y face). With the zero prior the
     waiting palm barely moves (its actions never vary there), so the box does not move; with
-    the pooled prior the palm moves most of the 100 mm, and only with the contact constraints
+    the action effects pooled over the phases (the box model's prior) the palm moves most of
+    the 100 mm, and only with the contact constraints
     does it push the box from phase 2 while the box stays from phase 5 (no pulling)."""
+    from baselines.box_model import MODEL_DYNAMICS_PRIOR
     from baselines.experiments.boxlift_push import rows
 
+    assert MODEL_DYNAMICS_PRIOR == "pooled-actions"
     got = {(r["prior"], r["constraints"], r["demonstration"]): r
-           for prior in ("zero", "pooled") for r in rows(0.0, prior)}  # fmt: skip
+           for prior in ("zero", "pooled-actions") for r in rows(0.0, prior)}  # fmt: skip
     for r in got.values():
         assert abs(r["box_slide_mm"]) < 1.0 and r["phase_accuracy"] > 0.95
     for c in (False, True):
         assert abs(got[("zero", c, "right-first")]["model_palm_left_mm"]) < 20.0
         assert abs(got[("zero", c, "right-first")]["model_box_left_mm"]) < 1.0
     for kind in ("right-first", "left-first"):
-        assert got[("pooled", False, kind)]["model_palm_left_mm"] > 80.0
-        assert abs(got[("pooled", False, kind)]["model_box_left_mm"]) < 1.0
-    pushed = got[("pooled", True, "right-first")]
+        assert got[("pooled-actions", False, kind)]["model_palm_left_mm"] > 80.0
+        assert abs(got[("pooled-actions", False, kind)]["model_box_left_mm"]) < 1.0
+    pushed = got[("pooled-actions", True, "right-first")]
     assert pushed["model_box_left_mm"] > 0.8 * pushed["model_palm_left_mm"]
-    assert abs(got[("pooled", True, "left-first")]["model_box_left_mm"]) < 1.0
+    assert abs(got[("pooled-actions", True, "left-first")]["model_box_left_mm"]) < 1.0

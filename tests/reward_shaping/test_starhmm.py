@@ -319,10 +319,11 @@ def test_em_that_stops_early_warns():
 
 
 def test_the_pooled_prior_keeps_an_action_effect_a_phase_never_excites():
-    """``dynamics_prior="pooled"``: in one phase the action moves y by 0.5 a, in the other the
-    action is always 0 (a hand that rests there). The zero prior leaves that phase's action
-    coefficient at 0; the pooled prior keeps the effect the action has where it varies, and EM
-    still never decreases the penalised likelihood."""
+    """``dynamics_prior="pooled"`` / ``"pooled-actions"``: in one phase the action moves y by
+    0.5 a, in the other the action is always 0 (a hand that rests there) and x drifts. The zero
+    prior leaves
+    that phase's action coefficient at 0; both pooled priors keep the effect the action has where
+    it varies, and EM still never decreases the penalised likelihood."""
     rng = np.random.default_rng(0)
     states, actions = [], []
     for _ in range(4):
@@ -331,11 +332,11 @@ def test_the_pooled_prior_keeps_an_action_effect_a_phase_never_excites():
             s = np.zeros((61, 2))
             s[0, 0] = x0
             for t in range(60):
-                s[t + 1] = s[t] + [0.0, gain * a[t, 0]] + rng.normal(0.0, 0.01, 2)
+                s[t + 1] = s[t] + [0.0 if gain else 0.02, gain * a[t, 0]] + rng.normal(0.0, 0.01, 2)
             states.append(s)
             actions.append(a)
     coef = {}
-    for prior in ("zero", "pooled"):
+    for prior in ("zero", "pooled", "pooled-actions"):
         m = STARHMM(2, seed=0, dynamics_prior=prior, reg_dynamics=1.0).fit(states, actions)
         moving, resting = (int(np.bincount(m.predict(states[i], actions[i])).argmax())
                            for i in (0, 1))  # fmt: skip
@@ -345,8 +346,9 @@ def test_the_pooled_prior_keeps_an_action_effect_a_phase_never_excites():
         assert (np.diff(h) >= -1e-9 * np.abs(h[1:])).all()
     assert coef["zero"][0] == pytest.approx(0.5, abs=0.01)
     assert abs(coef["zero"][1]) < 0.01
-    assert coef["pooled"][0] == pytest.approx(0.5, abs=0.01)
-    assert coef["pooled"][1] == pytest.approx(0.5, abs=0.03)
+    for prior in ("pooled", "pooled-actions"):
+        assert coef[prior][0] == pytest.approx(0.5, abs=0.01)
+        assert coef[prior][1] == pytest.approx(0.5, abs=0.03)
 
 
 def test_bad_input_names_the_argument(data):
@@ -367,7 +369,7 @@ def test_bad_input_names_the_argument(data):
         STARHMM(0, seed=0)
     with pytest.raises(ValueError, match="reg_dynamics"):
         STARHMM(2, seed=0, reg_dynamics=0.0)
-    with pytest.raises(ValueError, match="dynamics_prior must be 'zero' or 'pooled'"):
+    with pytest.raises(ValueError, match="dynamics_prior must be 'zero', 'pooled' or"):
         STARHMM(2, seed=0, dynamics_prior="flat")
     with pytest.raises(ValueError, match="cluster_dims"):
         STARHMM(2, seed=0, cluster_dims=[5]).fit(states[0])
