@@ -265,6 +265,19 @@ def trial(
     }  # fmt: skip
 
 
+def _move_left_failures(g: pd.DataFrame) -> str:
+    """How the failed move-left trials of ``g`` went: task primitive before any hand is on the
+    box, and the failures per sequence with the box's mean leftward travel (10 cm needed)."""
+    bad = g[~g.success.astype(bool)]
+    travel = 100 * (bad.final_y - bad.start_y)
+    seqs = ", ".join(f"{seq} {len(t)} (box {t.mean():+.1f} cm)"
+                     for seq, t in travel.groupby(bad.primitives))  # fmt: skip
+    return (f"fail: in {int((g.first_hand == 'none').sum())} of {len(g)} the policy runs a "
+            "task primitive before any hand is on the box (first hand: none), which moves "
+            f"nothing; the {len(bad)} failures by sequence, with the box's mean leftward "
+            f"travel (10 cm needed): {seqs}")  # fmt: skip
+
+
 PAPER = {
     ("lift", "left"): "10/10 lift; left hand first 10/10",
     ("lift", "right"): "10/10 lift; right hand first 9/10",
@@ -458,11 +471,7 @@ def _summary(df: pd.DataFrame, args: argparse.Namespace, n_protos: int, policies
                     "the next while the model's return of it does not (boxlift_fig4's "
                     "summary and note)"
                     if task == "lift"
-                    else f"fail early: in {int((g.first_hand == 'none').sum())} of {n} the "
-                    "policy runs "
-                    "a task primitive before any hand is on the box (first hand: none), which "
-                    "moves nothing; the rest end by the episode's end or with no primitive "
-                    "left to the policy"
+                    else _move_left_failures(g)
                 )
                 + "; every trial ends within "
                 f"{int(g.primitives.str.split().str.len().max())} primitives."

@@ -103,8 +103,8 @@ def test_fingertip_distances_are_features_of_the_palms_and_the_box(setup):
 
     On the demonstrations the derived distances reproduce the recorded ones (RMS below 5 mm),
     and a roll-out keeps them in the env's range [0, DIST_CAP]: at the cap while the palm is
-    more than 10 cm from its face. The linear dynamics alone (no ``derive``) drive them below 0
-    on the same imitated approach (below -5 mm)."""
+    more than 10 cm from its face. The linear dynamics alone (no ``derive``) end the same
+    imitated approach centimetres away from them."""
     _, _, _, lib, starts, _ = setup
     S = np.concatenate(lib.states)
     cols = list(TIP_COLUMNS[0] + TIP_COLUMNS[1])
@@ -121,7 +121,10 @@ def test_fingertip_distances_are_features_of_the_palms_and_the_box(setup):
     far = palm_gap(s[:, 1:], 0, lib.geometry) > 0.1
     assert far.any() and np.all(tips[far] == DIST_CAP)
     free, _ = rollout_model(lib.model, s0[None], acts[None], lib.names[1], **kw)
-    assert free[0, -1, list(TIP_COLUMNS[0])].min() < -0.005  # m: what the model did before
+    # the linear dynamics alone disagree with the geometry by centimetres at the approach's end
+    # (the zero-prior model of issue 22 drove them below 0; this fixture's ends 5 cm out)
+    lin, geo = free[0, -1, list(TIP_COLUMNS[0])].min(), s[:, -1, list(TIP_COLUMNS[0])].min(1)
+    assert np.abs(lin - geo).min() > 0.02
 
 
 def test_palm_gap_of_a_box_face_and_of_a_round_object():
