@@ -25,6 +25,11 @@ Measured here:
    Fig. 4 executions (both sequences, the Fig. 4 seeds of that REPS run) as learned, with the
    3->4 yaws set back, and with every DMP's yaw set back (goal and weights).
 
+The committed results (``results/boxlift_explore``) were measured on the box model as it was
+then: the zero dynamics prior (``baselines.box_model.MODEL_DYNAMICS_PRIOR`` before issue 22's
+seventh defect) and no contact constraints; they are not rerun on today's model (items 1 and 2
+do not depend on it; item 3's libraries were learned on the old one).
+
 Writes ``--out`` (default ``results/boxlift_explore/``): ``actions.csv``, ``yaw_palm.csv``,
 ``libraries.csv``, ``summary.md``, ``meta.json``. Usage: ``python -m
 baselines.experiments.boxlift_explore [--libraries DIR] [--quiet]``.
