@@ -725,6 +725,21 @@ def _tips_note(lib: DMPLibrary, df: pd.DataFrame) -> str:
     )
 
 
+def run_command(args: argparse.Namespace, *extra: str) -> str:
+    """The command that makes this folder's executions (``extra``: e.g. ``--model-returns``):
+    ``EXECUTIONS_COMMAND`` with the options where ``args`` differ from the defaults."""
+    parts = ["python -m baselines.experiments.boxlift_fig4"]
+    if list(args.variants) != list(VARIANTS):
+        parts += ["--variants", *args.variants]
+    if args.reps_runs != REPS_RUNS:
+        parts += ["--reps-runs", str(args.reps_runs)]
+    if args.executions != 25:
+        parts += ["--executions", str(args.executions)]
+    if os.path.normpath(args.out) != os.path.normpath("results/boxlift_fig4"):
+        parts += ["--out", args.out]
+    return " ".join([*parts, *extra, "--quiet"])
+
+
 def report(out: str, seeds: list[int], args: argparse.Namespace, t0: float,
            plot: bool = True) -> str:  # fmt: skip
     """Summary (and plot) of every ``executions_*.csv`` in ``out``, and ``meta.json``; the
@@ -757,8 +772,9 @@ def report(out: str, seeds: list[int], args: argparse.Namespace, t0: float,
                       "wall_time_note": "this run's; the executions may come from several "
                       "resumed runs",
                       # what makes (or resumes) the executions a --summary-only run reads
-                      "executions_command": EXECUTIONS_COMMAND,
-                      "model_returns_command": MODEL_RETURNS_COMMAND, **vars(args)})  # fmt: skip
+                      "executions_command": run_command(args),
+                      "model_returns_command": run_command(args, "--model-returns"),
+                      **vars(args)})  # fmt: skip
     return text
 
 

@@ -219,3 +219,25 @@ def test_a_partial_report_plots_a_variant_that_has_one_sequence_only(tmp_path):
     path = tmp_path / "fig4.png"
     _plot(str(path), table)
     assert path.stat().st_size > 10_000
+
+
+def test_the_meta_names_the_command_of_the_folders_own_options():
+    """``run_command``: the Fig. 4 folder's command, with the options that differ from the
+    defaults (a ten-run folder's meta must not name the default five-run command)."""
+    import argparse
+
+    from baselines.experiments.boxlift_fig4 import (
+        EXECUTIONS_COMMAND,
+        REPS_RUNS,
+        VARIANTS,
+        run_command,
+    )
+
+    args = argparse.Namespace(variants=list(VARIANTS), reps_runs=REPS_RUNS, executions=25,
+                              out="results/boxlift_fig4")  # fmt: skip
+    assert run_command(args) == EXECUTIONS_COMMAND
+    args = argparse.Namespace(variants=["map"], reps_runs=10, executions=50, out="elsewhere")
+    assert run_command(args, "--model-returns") == (
+        "python -m baselines.experiments.boxlift_fig4 --variants map --reps-runs 10 "
+        "--executions 50 --out elsewhere --model-returns --quiet"
+    )
