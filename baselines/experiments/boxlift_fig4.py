@@ -132,11 +132,19 @@ def planned(rows: list[dict[str, Any]], plan: dict[int, int], only: bool = False
                  or r.get("library") == digests[r["reps_run"]])]  # fmt: skip
 
 
-def library_digest(out: str, variant: str, run: int) -> str:
-    """What names the library that made a row: ``"imitation"``, or ``sha256:`` and the first 16
-    hex digits of the REPS run's library file in ``out`` (:func:`library_path`)."""
+def library_digest(out: str, variant: str, run: int, kernel: str | None = None) -> str:
+    """What names the library that made a row: ``sha256:`` and the first 16 hex digits of the
+    REPS run's library file in ``out`` (:func:`library_path`), or for imitation
+    ``imitation:sha256:...`` of its primitives (goals, weights, lengths; the imitation library
+    is rebuilt from the demonstrations, so a change of them changes it: issue 22)."""
     if variant == "imitation":
-        return "imitation"
+        h = hashlib.sha256()
+        prims = base_library(kernel=kernel or MODEL_KERNEL).primitives
+        for t in sorted(prims):
+            h.update(np.ascontiguousarray(prims[t].goal, dtype=np.float64).tobytes())
+            h.update(np.ascontiguousarray(prims[t].weights, dtype=np.float64).tobytes())
+            h.update(str(prims[t].n_steps).encode())
+        return "imitation:sha256:" + h.hexdigest()[:16]
     with open(library_path(out, variant, run), "rb") as f:
         return "sha256:" + hashlib.sha256(f.read()).hexdigest()[:16]
 
@@ -694,7 +702,17 @@ def _tips_note(lib: DMPLibrary, df: pd.DataFrame) -> str:
         "and the model's features did not change with an approach's height (a learned 1->5 "
         "went 20 cm high and ended 40 mm off the box in 4 of its run's 5 executions); the gap "
         "is now "
-        "bounded by the face's extent (baselines.library.palm_gap). What still fails: of the "
+        "bounded by the face's extent (baselines.library.palm_gap). A seventh and an eighth "
+        "(found on move-left, results/boxlift_push): a hand that waits on the box in the "
+        "demonstrations (the first hand in phase 2 or 5) never acts there, so the per-phase "
+        "ridge shrank its actions' effect to 0 (move-left moved the palm 5 of the commanded "
+        "100 mm); the ridge now shrinks each phase's action effects toward the regression of "
+        "all samples (STARHMM dynamics_prior='pooled-actions'; pooling the state coefficients "
+        "too made REPS's approaches stop short of the face). And a linear model holds no "
+        "one-sided contact (its box follows a palm both ways; a palm passes into the box): the "
+        "roll-out enforces the phase's contacts (baselines.library.enforce_contacts: a single "
+        "palm pushes the object but cannot pull it, no palm passes into its side). "
+        "What still fails: of the "
         f"learned libraries' {n_fail} failed executions, "
         + ", ".join(f"{k} {v}" for k, v in fails.items())
         + " (first failed transition). The 3->4 failures come in whole REPS runs and sequences "
@@ -705,6 +723,21 @@ def _tips_note(lib: DMPLibrary, df: pd.DataFrame) -> str:
         "whether the grasp holds (the model's phase 4 is 'both hands on the box, the box off "
         "the table', which the dropped and the held box share for a while). "
     )
+
+
+def run_command(args: argparse.Namespace, *extra: str) -> str:
+    """The command that makes this folder's executions (``extra``: e.g. ``--model-returns``):
+    ``EXECUTIONS_COMMAND`` with the options where ``args`` differ from the defaults."""
+    parts = ["python -m baselines.experiments.boxlift_fig4"]
+    if list(args.variants) != list(VARIANTS):
+        parts += ["--variants", *args.variants]
+    if args.reps_runs != REPS_RUNS:
+        parts += ["--reps-runs", str(args.reps_runs)]
+    if args.executions != 25:
+        parts += ["--executions", str(args.executions)]
+    if os.path.normpath(args.out) != os.path.normpath("results/boxlift_fig4"):
+        parts += ["--out", args.out]
+    return " ".join([*parts, *extra, "--quiet"])
 
 
 def report(out: str, seeds: list[int], args: argparse.Namespace, t0: float,
@@ -739,8 +772,9 @@ def report(out: str, seeds: list[int], args: argparse.Namespace, t0: float,
                       "wall_time_note": "this run's; the executions may come from several "
                       "resumed runs",
                       # what makes (or resumes) the executions a --summary-only run reads
-                      "executions_command": EXECUTIONS_COMMAND,
-                      "model_returns_command": MODEL_RETURNS_COMMAND, **vars(args)})  # fmt: skip
+                      "executions_command": run_command(args),
+                      "model_returns_command": run_command(args, "--model-returns"),
+                      **vars(args)})  # fmt: skip
     return text
 
 
@@ -804,7 +838,7 @@ def main() -> None:
             path = os.path.join(args.out, f"executions_{variant}_{seq}.csv")
             # resume: executions already in the file (same seed, same REPS run) are kept
             plan = execution_plan(variant, seeds, args.reps_runs)
-            digests = {r: library_digest(args.out, variant, max(r, 0)) for r in runs}
+            digests = {r: library_digest(args.out, variant, max(r, 0), args.kernel) for r in runs}
             rows = planned(read_executions(path), plan, digests=digests)
             have = {(r["seed"], r["reps_run"]) for r in rows}
             todo = [s for s in seeds if (s, plan[s]) not in have]

@@ -37,6 +37,14 @@ primitives. (Before issue 22's fix the estimate was the forward filter ``STARHMM
 which also weighs the state-transition densities and read 70 of 120 phases right against the
 paper's estimate's 86, ``boxlift_filter``; and a transition was not retried.)
 
+The task primitives' effect in each phase is the forward model's (``rollout_model`` with
+``DMPLibrary.derive``): the box model with the action effects pooled over its phases
+(``baselines.box_model.MODEL_DYNAMICS_PRIOR``) and the phases' contact constraints
+(``baselines.library.enforce_contacts``). Before them (issue 22) the model predicted that
+move-left moves the box 0.00 mm from every phase (the waiting hand's actions had no effect, and
+nothing made a palm push), so NPDP ran move-left before any hand was on the box in 20 of 20
+trials; ``results/boxlift_push`` measures both.
+
 Writes ``results/boxlift_sequencing/``: ``trials.csv`` (extended by a later run, which resumes
 a run cut short), ``summary.md`` (beside the paper's),
 ``sequencing.png``, ``meta.json``. Usage: ``python -m baselines.experiments.boxlift_sequencing
@@ -257,6 +265,19 @@ def trial(
     }  # fmt: skip
 
 
+def _move_left_failures(g: pd.DataFrame) -> str:
+    """How the failed move-left trials of ``g`` went: task primitive before any hand is on the
+    box, and the failures per sequence with the box's mean leftward travel (10 cm needed)."""
+    bad = g[~g.success.astype(bool)]
+    travel = 100 * (bad.final_y - bad.start_y)
+    seqs = ", ".join(f"{seq} {len(t)} (box {t.mean():+.1f} cm)"
+                     for seq, t in travel.groupby(bad.primitives))  # fmt: skip
+    return (f"fail: in {int((g.first_hand == 'none').sum())} of {len(g)} the policy runs a "
+            "task primitive before any hand is on the box (first hand: none), which moves "
+            f"nothing; the {len(bad)} failures by sequence, with the box's mean leftward "
+            f"travel (10 cm needed): {seqs}")  # fmt: skip
+
+
 PAPER = {
     ("lift", "left"): "10/10 lift; left hand first 10/10",
     ("lift", "right"): "10/10 lift; right hand first 9/10",
@@ -361,7 +382,7 @@ def main() -> None:
     path = os.path.join(args.out, "trials.csv")
     # resume: trials already in the file (same task, seed and REPS run) are kept, not rerun; a
     # file from before several REPS runs holds run 0's trials
-    digests = {r: library_digest(args.library_dir, args.variant, max(r, 0))
+    digests = {r: library_digest(args.library_dir, args.variant, max(r, 0), args.kernel)
                for r in set(plan.values())}  # fmt: skip
     rows = planned(read_executions(path, args.variant), plan, digests=digests)
     have = {(r["task"], r["seed"]) for r in rows}
@@ -450,11 +471,7 @@ def _summary(df: pd.DataFrame, args: argparse.Namespace, n_protos: int, policies
                     "the next while the model's return of it does not (boxlift_fig4's "
                     "summary and note)"
                     if task == "lift"
-                    else f"fail early: in {int((g.first_hand == 'none').sum())} of {n} the "
-                    "policy runs "
-                    "a task primitive before any hand is on the box (first hand: none), which "
-                    "moves nothing; the rest end by the episode's end or with no primitive "
-                    "left to the policy"
+                    else _move_left_failures(g)
                 )
                 + "; every trial ends within "
                 f"{int(g.primitives.str.split().str.len().max())} primitives."
