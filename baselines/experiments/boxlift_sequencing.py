@@ -25,7 +25,13 @@ state and the MAP end state of every chain of transition DMPs (1->2->3->4 and 1-
 it, and both task primitives) ``--samples`` stochastic model rollouts give the next kernel state
 and phase (the last sampled phase); a task primitive's reward is that of the env's task terms
 (``BoxLiftEnv``: lift ``10 h - |y|``; move-left ``10 (y' - y) - 10 max(h, 0)``, h the box's rise,
-y its left-right position, m) at its MAP end state in the prototype's phase; the DMPs earn 0.
+y its left-right position, m) at its MAP end state in the prototype's phase. A transition DMP
+earns 0 in lift (its reward is the final state's) and in move-left the box's leftward travel it
+makes, ``10 (y' - y)`` over its samples (:func:`transition_reward`): "a reward for quickly moving
+the box to the left", so over a trial the rewards sum to the box's whole travel, as the env's
+success counts it (from the trial's start). Before (issue 22) the DMPs earned 0 in both tasks,
+and NPDP ran 1->5, 5->3, move-left in 12 of 20 trials although the left hand's approach pushes
+the box 5 cm right, in the model as in the env; 8 of them ended short of the 10 cm.
 In ``BoxLift-v0`` (``task=`` the task), each trial starts in phase 1, runs the policy's most
 likely primitive among those applicable to the phase estimate (IV-C: "computed using the
 model's phase transition distribution p(rho_t | s_t, rho_{t-1}) and the trajectory from the
@@ -113,6 +119,15 @@ def task_actions(name: str, closure: np.ndarray) -> np.ndarray:
     return a
 
 
+def transition_reward(task: str, s0: np.ndarray, ends: np.ndarray) -> float:
+    """A transition DMP's expected reward from model state ``s0`` to its sampled end states
+    ``ends`` ``(n, 45)``: lift 0 (rewarded at the end), move-left the box's mean leftward
+    travel, ``10 (y' - y)`` (the module doc)."""
+    if task == "lift":
+        return 0.0
+    return float(10.0 * np.mean(np.asarray(ends)[:, 1] - s0[1]))
+
+
 def task_reward(task: str, s0: np.ndarray, s1: np.ndarray) -> float:
     """The env's task terms between model states (see the module doc)."""
     h = float(s1[2] - REST_Z)
@@ -163,7 +178,8 @@ def outcomes(lib: DMPLibrary, protos: list[dict], task: str, n_samples: int) -> 
                                            lib.names[ph], stochastic=True, rng=rng,
                                            derive=lib.derive)  # fmt: skip
             nxt = np.array([label[int(k)] for k in phases[:, -1]])
-            here[f"{t[0]}->{t[1]}"] = Outcome(0.0, kernel_coords(states[:, -1]), nxt,
+            here[f"{t[0]}->{t[1]}"] = Outcome(transition_reward(task, s0, states[:, -1]),
+                                              kernel_coords(states[:, -1]), nxt,
                                               np.zeros(n_samples, dtype=bool))  # fmt: skip
         for name in TASK_PRIMITIVES:
             acts = task_actions(name, cl)

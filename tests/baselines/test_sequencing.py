@@ -158,3 +158,17 @@ def test_run_sequence_bad_input():
     with pytest.raises(ValueError, match="choose returned"):
         run_sequence(lambda p, a: "2->3", ok, start_phase=1, transitions=TRANSITIONS,
                      task_primitives=TASKS, max_primitives=3)  # fmt: skip
+
+
+def test_move_left_rewards_every_primitive_for_the_box_travel_it_makes():
+    """Issue 22: in move-left a transition DMP earns the box's leftward travel it makes (10 per
+    m, the mean over its samples), so a DMP that pushes the box right costs the trial; in lift
+    the DMPs earn 0 (the final state is rewarded)."""
+    from baselines.experiments.boxlift_sequencing import transition_reward
+
+    s0 = np.zeros(45)
+    s0[1] = 0.10
+    ends = np.zeros((3, 45))
+    ends[:, 1] = [0.05, 0.04, 0.06]  # pushed 5 cm right on average
+    assert transition_reward("move-left", s0, ends) == pytest.approx(-0.5)
+    assert transition_reward("lift", s0, ends) == 0.0
