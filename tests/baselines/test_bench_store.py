@@ -98,8 +98,12 @@ def test_sigkill_mid_grid_loses_and_duplicates_nothing(tmp_path):
         time.sleep(0.2)
         if store_path.exists():
             con = sqlite3.connect(store_path, timeout=30)
-            done = con.execute("SELECT COUNT(*) FROM cells WHERE status='done'").fetchone()[0]
-            con.close()
+            try:
+                done = con.execute("SELECT COUNT(*) FROM cells WHERE status='done'").fetchone()[0]
+            except sqlite3.OperationalError:  # the file exists, its table not yet (a race)
+                done = 0
+            finally:
+                con.close()
     assert proc.poll() is None, "the grid finished before it could be killed; make it longer"
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
