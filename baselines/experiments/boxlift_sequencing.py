@@ -62,6 +62,8 @@ affords the paper's outcome where NPDP's policy does not find it.
 from __future__ import annotations
 
 import argparse
+import hashlib
+import inspect
 import os
 import time
 from typing import Any
@@ -70,6 +72,7 @@ import gymnasium as gym
 import numpy as np
 import pandas as pd
 
+import baselines.sequencing
 import lfd_gym  # noqa: F401 - registers the ids
 from baselines.experiments.boxlift_fig4 import (
     KERNEL_LABELS,
@@ -294,6 +297,24 @@ def _move_left_failures(g: pd.DataFrame) -> str:
             f"travel (10 cm needed): {seqs}")  # fmt: skip
 
 
+def policy_digest(args: argparse.Namespace) -> str:
+    """What names the high-level policy that made a trial row: ``sha256:`` and 16 hex digits of
+    the code that defines it (the kernel coordinates, the task primitives, the rewards, the
+    prototypes and their outcomes, the trial's execution, ``baselines.sequencing``) and of the
+    settings that shape it (``--starts``, ``--samples``, ``--attempts`` and the module's
+    constants). A resume keeps only the rows of the policy there now: a change of the reward
+    (issue 22's move-left) reruns the trials instead of keeping the old ones."""
+    h = hashlib.sha256()
+    for f in (kernel_coords, task_actions, transition_reward, task_reward, prototypes, outcomes,
+              trial):  # fmt: skip
+        h.update(inspect.getsource(f).encode())
+    h.update(inspect.getsource(baselines.sequencing).encode())
+    settings = (args.starts, args.samples, args.attempts, BANDWIDTH, MAX_PRIMITIVES,
+                PRIMITIVE_STEPS, PROTOTYPE_SEED, sorted(TASK_GAMMA.items()))  # fmt: skip
+    h.update(repr(settings).encode())
+    return "sha256:" + h.hexdigest()[:16]
+
+
 PAPER = {
     ("lift", "left"): "10/10 lift; left hand first 10/10",
     ("lift", "right"): "10/10 lift; right hand first 9/10",
@@ -396,11 +417,13 @@ def main() -> None:
         print(text)
         return
     path = os.path.join(args.out, "trials.csv")
-    # resume: trials already in the file (same task, seed and REPS run) are kept, not rerun; a
-    # file from before several REPS runs holds run 0's trials
+    # resume: trials already in the file (same task, seed and REPS run, made by the library and
+    # the policy there now: library_digest, policy_digest) are kept, not rerun
     digests = {r: library_digest(args.library_dir, args.variant, max(r, 0), args.kernel)
                for r in set(plan.values())}  # fmt: skip
-    rows = planned(read_executions(path, args.variant), plan, digests=digests)
+    policy = policy_digest(args)
+    rows = [r for r in planned(read_executions(path, args.variant), plan, digests=digests)
+            if r.get("policy") == policy]  # fmt: skip
     have = {(r["task"], r["seed"]) for r in rows}
     jobs = [(t, i) for t in TASKS for i in range(args.trials) if (t, TRIAL_SEED + i) not in have]
     libs: dict[int, DMPLibrary] = {}
@@ -436,7 +459,7 @@ def main() -> None:
 
     for task, i in progress(jobs, desc="trials", unit="trial", quiet=args.quiet):
         run = plan[TRIAL_SEED + i]
-        rows.append({"reps_run": run, "library": digests[run],
+        rows.append({"reps_run": run, "library": digests[run], "policy": policy,
                      **trial(libs[run], npdps[run, task], task,
                                               TRIAL_SEED + i, box_left=i % 2 == 0,
                                               attempts=args.attempts)})  # fmt: skip

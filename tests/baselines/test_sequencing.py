@@ -172,3 +172,18 @@ def test_move_left_rewards_every_primitive_for_the_box_travel_it_makes():
     ends[:, 1] = [0.05, 0.04, 0.06]  # pushed 5 cm right on average
     assert transition_reward("move-left", s0, ends) == pytest.approx(-0.5)
     assert transition_reward("lift", s0, ends) == 0.0
+
+
+def test_a_resume_keeps_only_the_trials_of_the_policy_there_now():
+    """``policy_digest`` names the code and settings of the high-level policy: the same on every
+    call, another for other settings, so a resume reruns trials a changed policy would not run
+    the same (issue 22: after the move-left reward changed, the old trials were kept)."""
+    import argparse
+
+    from baselines.experiments.boxlift_sequencing import policy_digest
+
+    args = argparse.Namespace(starts=20, samples=10, attempts=2)
+    first = policy_digest(args)
+    assert first.startswith("sha256:") and len(first) == 7 + 16
+    assert policy_digest(argparse.Namespace(starts=20, samples=10, attempts=2)) == first
+    assert policy_digest(argparse.Namespace(starts=20, samples=5, attempts=2)) != first
