@@ -443,8 +443,10 @@ def enforce_contacts(
     step = states[..., 0:2] - prev[..., 0:2]
     touching = np.asarray(touching, dtype=bool)
     for hand in (0, 1):
-        _, _, inward = _face(prev, hand, geometry)
         alone = touching[..., hand] & ~touching[..., 1 - hand]
+        if not alone.any():  # phases 1, 3 and 4: nothing to remove (most roll-out steps)
+            continue
+        _, _, inward = _face(prev, hand, geometry)
         along = np.einsum("...i,...i->...", step, inward)
         step = step - np.where(alone & (along < 0.0), along, 0.0)[..., None] * inward
     states[..., 0:2] = prev[..., 0:2] + step
@@ -614,11 +616,9 @@ class DMPLibrary:
         self.derive_tips = True
         #: The smallest palm gap (m) of the demonstrations, a palm in front of its side of the
         #: object: how close a touching palm's centre comes (:func:`enforce_contacts`).
-        self.min_gap = min(
-            float(np.min(np.where(_face(S, h, self.geometry)[1] > 0, np.inf,
-                                  _face(S, h, self.geometry)[0])))
-            for S in self.states for h in (0, 1)
-        )  # fmt: skip
+        faces = [_face(S, h, self.geometry) for S in self.states for h in (0, 1)]
+        self.min_gap = min(float(np.min(np.where(over > 0, np.inf, normal)))
+                           for normal, over, _ in faces)  # fmt: skip
         #: False: the roll-out leaves the object where the fitted dynamics put it (before
         #: issue 22's contact constraints), for measuring what :func:`enforce_contacts` changes.
         self.constrain_contacts = True

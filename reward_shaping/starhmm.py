@@ -636,10 +636,10 @@ class STARHMM:
         d = data.y.shape[1]
         W = np.empty((k, d, data.x.shape[1]))
         S = np.empty((k, d, d))
+        prior = self._Lambda @ self._W0.T
         for i in range(k):
             g = gamma[:, i]
             xg = data.x * g[:, None]
-            prior = self._Lambda @ self._W0.T
             W[i] = np.linalg.solve(xg.T @ data.x + self._Lambda, xg.T @ data.y + prior).T
             r = data.y - data.x @ W[i].T
             dev = W[i] - self._W0

@@ -30,8 +30,8 @@ earns 0 in lift (its reward is the final state's) and in move-left the box's lef
 makes, ``10 (y' - y)`` over its samples (:func:`transition_reward`): "a reward for quickly moving
 the box to the left", so over a trial the rewards sum to the box's whole travel, as the env's
 success counts it (from the trial's start). Before (issue 22) the DMPs earned 0 in both tasks,
-and NPDP ran 1->5, 5->3, move-left in 12 of 20 trials although the left hand's approach pushes
-the box 5 cm right, in the model as in the env; 8 of them ended short of the 10 cm.
+and NPDP ran 1->5, 5->3, move-left in 12 of 20 trials although those approaches push the box
+about 5 cm right in the env (measured on one trial); 8 of them ended short of the 10 cm.
 In ``BoxLift-v0`` (``task=`` the task), each trial starts in phase 1, runs the policy's most
 likely primitive among those applicable to the phase estimate (IV-C: "computed using the
 model's phase transition distribution p(rho_t | s_t, rho_{t-1}) and the trajectory from the
