@@ -13,6 +13,7 @@ file and a rename, so an interrupted run never leaves half a table.
 
 from __future__ import annotations
 
+import hashlib
 import importlib.metadata
 import json
 import os
@@ -81,6 +82,75 @@ def numpy_simd_level() -> str:
     if found.get("AVX2") and found.get("FMA3"):
         return "X86_V3"
     return "X86_V2"
+
+
+#: Distributions whose code computes the reference rollouts' bits (:func:`numerics_fingerprint`).
+NUMERIC_DISTRIBUTIONS = ("mujoco", "numpy", "scipy", "gymnasium")
+
+
+def numerics_fingerprint() -> dict[str, Any]:
+    """Everything known to decide the last bits of this process's float64 arithmetic.
+
+    Two processes with equal fingerprints compute the same bits from the same inputs (as far as
+    is known: the things below are the ones that were seen to move them); two with different
+    fingerprints may not, and must be compared within a rounding tolerance instead.
+
+    - ``versions``: MuJoCo, NumPy, SciPy, Gymnasium (:data:`NUMERIC_DISTRIBUTIONS`) and Python;
+    - ``machine`` and ``libc`` (``platform.libc_ver``): the C library's ``exp``/``sin``/... are
+      what MuJoCo and Python's ``math`` call, and glibc picks their FMA variants at run time;
+    - ``numpy_dispatch``: the targets of NumPy's run-time dispatch this process enabled (on
+      x86-64 ``X86_V3``, ``X86_V4``, ``AVX512_ICL``, ``AVX512_SPR``): not only the SIMD level
+      (:func:`numpy_simd_level`), since two ``X86_V4`` machines that differ in ``AVX512_ICL``
+      run other kernels; ``NPY_DISABLE_CPU_FEATURES`` removes targets from it;
+    - ``cpu_features``: every CPU feature NumPy found enabled (the C library's and OpenBLAS's
+      own dispatch read the same CPUID bits);
+    - ``blas``: NumPy's and SciPy's BLAS libraries (``threadpoolctl``): implementation, version
+      and the kernel architecture each chose (``OPENBLAS_CORETYPE`` changes it).
+
+    Stricter than needed is safe (a process then compares within the tolerance); missing a
+    factor is not (an exact comparison then fails on rounding), so anything unknown is recorded
+    as ``"unknown"`` and never matches a recorded fingerprint by accident.
+    """
+    try:
+        from numpy._core import _multiarray_umath as umath
+    except ImportError:  # pragma: no cover - NumPy < 2
+        from numpy.core import _multiarray_umath as umath
+    found = umath.__cpu_features__
+    out: dict[str, Any] = {
+        "versions": {"python": platform.python_version()},
+        "machine": platform.machine(),
+        "libc": " ".join(platform.libc_ver()) or "unknown",
+        "numpy_baseline": sorted(umath.__cpu_baseline__),
+        "numpy_dispatch": sorted(f for f in umath.__cpu_dispatch__ if found.get(f)),
+        "cpu_features": sorted(f for f, on in found.items() if on),
+    }
+    for dist in NUMERIC_DISTRIBUTIONS:
+        try:
+            out["versions"][dist] = importlib.metadata.version(dist)
+        except importlib.metadata.PackageNotFoundError:
+            out["versions"][dist] = "unknown"
+    try:
+        import scipy.linalg  # noqa: F401  (loads SciPy's BLAS, so that it is listed below)
+        from threadpoolctl import threadpool_info
+
+        blas = [i for i in threadpool_info() if i.get("user_api") == "blas"]
+    except ImportError:  # pragma: no cover - both are dependencies
+        blas = []
+    # NumPy's and SciPy's own (wheels bundle them in numpy.libs/, scipy.libs/); all of them
+    # where neither is recognised. A BLAS another package loads (torch's) computes no env step,
+    # and listing it would make the fingerprint depend on what the process imported.
+    ours = [i for i in blas if re.search(r"(numpy|scipy)", str(i.get("filepath")))]
+    out["blas"] = sorted(
+        f"{i.get('internal_api')} {i.get('version')} {i.get('architecture')}"
+        for i in (ours or blas)
+    ) or ["unknown"]
+    return out
+
+
+def fingerprint_digest(fingerprint: dict[str, Any]) -> str:
+    """A short stable digest of a :func:`numerics_fingerprint` (its canonical JSON's SHA-256)."""
+    text = json.dumps(fingerprint, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def versions() -> dict[str, str]:
