@@ -11,10 +11,11 @@ Example:
     >>> info["sensor_trace"].shape, info["sensor_trace_len"]
     ((140, 11), 1)
 
-Every sensor trace is NaN-padded to the env's ``max_trace_samples`` rows, the first
-``info["sensor_trace_len"]`` of them recorded (``lfd_gym.wrappers.valid_trace``), so that vector
-envs, ``gym.make_vec`` or built by hand, stack them; envs and wrappers pickle and deep-copy
-exactly (a copy continues as the original would).
+Every sensor trace is padded with 0.0 (``lfd_gym.wrappers.TRACE_PAD``; not NaN, so that equal
+infos compare equal under Gymnasium's ``data_equivalence``) to the env's ``max_trace_samples``
+rows, the first ``info["sensor_trace_len"]`` of them recorded (``lfd_gym.wrappers.valid_trace``),
+so that vector envs, ``gym.make_vec`` or built by hand, stack them; envs and wrappers pickle and
+deep-copy exactly (a copy continues as the original would).
 """
 
 from __future__ import annotations

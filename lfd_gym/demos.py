@@ -36,7 +36,7 @@ import numpy as np
 
 from lfd_gym._optional import optional_import
 from lfd_gym.progress import progress
-from lfd_gym.wrappers import SensorTrace, make_traced, valid_trace
+from lfd_gym.wrappers import TRACE_PAD, SensorTrace, make_traced, valid_trace
 
 SCHEMA_VERSION = 1
 
@@ -285,9 +285,11 @@ class DemoSet:
     def to_minari(self, dataset_id: str, **kwargs: Any) -> Any:
         """Write the set as a local Minari dataset and return it (needs ``lfd-gym[minari]``).
 
-        Per step, ``infos`` hold ``sensor_trace`` padded with NaN to the longest step
-        (shape (n_steps + 1, k_max, n_channels)) and ``sensor_trace_len``; the metadata of this
-        set goes in the dataset description as JSON, so ``from_minari`` restores it exactly.
+        Per step, ``infos`` hold ``sensor_trace`` padded with ``TRACE_PAD`` (0.0, as the envs
+        pad) to the longest step (shape (n_steps + 1, k_max, n_channels)) and
+        ``sensor_trace_len``, the rows each step recorded, which alone ``from_minari`` reads; the
+        metadata of this set goes in the dataset description as JSON, so ``from_minari``
+        restores it exactly.
         ``kwargs`` go to ``minari.create_dataset_from_buffers`` (``author``, ...).
         """
         minari = _import_minari()
@@ -297,7 +299,7 @@ class DemoSet:
         for i, d in enumerate(self.demos):
             steps = d.step_traces()
             k_max = max(len(s) for s in steps)
-            padded = np.full((len(steps), k_max, len(self.sensor_names)), np.nan)
+            padded = np.full((len(steps), k_max, len(self.sensor_names)), TRACE_PAD)
             for j, s in enumerate(steps):
                 padded[j, : len(s)] = s
             term = np.zeros(d.n_steps, dtype=bool)

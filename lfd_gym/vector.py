@@ -1,6 +1,6 @@
 """Vector environments of the lfd-gym ids: ``gym.make_vec(id, n)``.
 
-Every lfd-gym env reports its sensor traces in one shape, NaN-padded to ``max_trace_samples``
+Every lfd-gym env reports its sensor traces in one shape, zero-padded to ``max_trace_samples``
 rows with their lengths in ``info["sensor_trace_len"]`` (issue 19), so Gymnasium's vector envs
 stack them however they are built: ``gym.make_vec`` in any mode, or by hand
 (``gym.vector.SyncVectorEnv([lambda: gym.make(id)] * n)``, ``AsyncVectorEnv`` likewise, with

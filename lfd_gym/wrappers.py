@@ -9,9 +9,11 @@ that the demonstration-based shapings, ``demos.collect`` and ``lfd-bench`` work 
 The contract: ``info["sensor_trace"]`` of every ``reset`` and ``step`` has the same shape,
 ``(max_trace_samples, len(sensor_names))``; its first ``info["sensor_trace_len"]`` rows are the
 samples the call recorded (1 after ``reset``, the lead-in plus a step on the sit-up's first
-step, fewer when a physics blow-up cut the step short), the rows after them NaN. One shape is
-what Gymnasium's ``SyncVectorEnv`` and ``AsyncVectorEnv`` need: they stack every array-valued
-info key into one array shaped by the first environment's value, so traces of different lengths
+step, fewer when a physics blow-up cut the step short), the rows after them ``TRACE_PAD``
+(0.0: not NaN, so that two equal infos compare equal under Gymnasium's ``data_equivalence``;
+only ``sensor_trace_len`` says which rows are samples). One shape is what Gymnasium's
+``SyncVectorEnv`` and ``AsyncVectorEnv`` need: they stack every array-valued info key into one
+array shaped by the first environment's value, so traces of different lengths
 in one vector step would either raise (``could not broadcast input array from shape (4,7) into
 shape (1,7)``) or, worse, be broadcast (a one-row reset trace silently copied over every row of
 a step's slot). So any vector env of lfd-gym ids stacks the traces safely, also one built by
@@ -51,8 +53,11 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from lfd_gym.envs.sampling import TRACE_PAD
+
 __all__ = [
     "DEFAULT_SENSORS",
+    "TRACE_PAD",
     "PadSensorTrace",
     "SensorTrace",
     "make_traced",
@@ -90,13 +95,13 @@ def valid_trace(info: dict[str, Any]) -> np.ndarray:
     return trace[: int(n)]
 
 
-class PadSensorTrace(gym.Wrapper):
+class PadSensorTrace(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """Kept for old call sites: pad ``info["sensor_trace"]`` to ``max_samples`` rows.
 
     The lfd-gym envs and :class:`SensorTrace` report every trace padded to
     ``max_trace_samples`` rows with ``info["sensor_trace_len"]`` (see the module docstring), so
-    on them this wrapper returns the info unchanged. It re-pads (the valid rows, NaN after them)
-    only for another ``max_samples`` or an env that still reports unpadded traces.
+    on them this wrapper returns the info unchanged. It re-pads (the valid rows, ``TRACE_PAD``
+    after them) only for another ``max_samples`` or an env that still reports unpadded traces.
 
     Parameters
     ----------
@@ -109,11 +114,12 @@ class PadSensorTrace(gym.Wrapper):
 
     Notes
     -----
-    Rows past ``info["sensor_trace_len"]`` are NaN. The observation, reward and every other
-    info key pass through unchanged.
+    Rows past ``info["sensor_trace_len"]`` are ``TRACE_PAD`` (0.0). The observation, reward and
+    every other info key pass through unchanged.
     """
 
     def __init__(self, env: gym.Env, max_samples: int | None = None) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, max_samples=max_samples)
         super().__init__(env)
         base = env.unwrapped
         if not hasattr(base, "sensor_names"):
@@ -140,7 +146,7 @@ class PadSensorTrace(gym.Wrapper):
                 f"sensor_trace has {k} rows, more than max_samples={self.max_samples}; "
                 "pass a larger max_samples to PadSensorTrace"
             )
-        padded = np.full((self.max_samples, self._n_channels), np.nan)
+        padded = np.full((self.max_samples, self._n_channels), TRACE_PAD)
         padded[:k] = trace
         return {**info, "sensor_trace": padded, "sensor_trace_len": k}
 
@@ -317,7 +323,7 @@ class SensorTrace(gym.Wrapper, gym.utils.RecordConstructorArgs):
     channel), ``sensor_dt`` (the model's timestep, s) and ``max_trace_samples`` (the frame
     skip); ``info["sensor_trace"]`` of a step and of ``reset`` has shape
     ``(frame_skip, n_channels)``, with ``info["sensor_trace_len"]`` valid rows: ``frame_skip``
-    after a step, 1 after ``reset`` (the rows after them NaN; ``valid_trace(info)``).
+    after a step, 1 after ``reset`` (the rows after them ``TRACE_PAD``; ``valid_trace(info)``).
 
     Pickle and ``copy.deepcopy`` of the wrapped env are exact: the sub-step loop is a method of
     this wrapper installed on the env (not a closure), so a copy samples its own ``MjData``, and
@@ -511,7 +517,7 @@ class SensorTrace(gym.Wrapper, gym.utils.RecordConstructorArgs):
                 f"{type(base).__name__} stepped {k} frames in one step, more than its "
                 f"frame_skip ({base.max_trace_samples} = max_trace_samples)"
             )
-        trace = np.full((base.max_trace_samples, n), np.nan)
+        trace = np.full((base.max_trace_samples, n), TRACE_PAD)
         if k:
             trace[:k] = rows
         return {"sensor_trace": trace, "sensor_trace_len": k}

@@ -50,10 +50,11 @@ Sensor-trace contract
 The wrapped env exposes ``env.unwrapped.sensor_names`` (one name per channel) and returns
 ``info["sensor_trace"]``, a float64 array of shape ``(rows, len(sensor_names))`` whose first
 ``k = info["sensor_trace_len"]`` rows are the samples taken during the step (``reset`` returns
-the first sample, ``k == 1``) and the rest NaN padding (the lfd-gym envs pad every trace to
-``max_trace_samples`` rows, so that vector envs stack them); an env without
+the first sample, ``k == 1``) and the rest padding (the lfd-gym envs pad every trace with 0.0
+to ``max_trace_samples`` rows, so that vector envs stack them); an env without
 ``info["sensor_trace_len"]`` reports the ``k`` samples alone (``rows == k``). The wrapper reads
-the ``k`` valid rows, passes the info on unchanged, and appends the samples to
+the ``k`` valid rows only (never the padding, whatever its value), passes the info on unchanged,
+and appends the samples to
 a buffer (amortised doubling, reused across episodes, so memory is bounded by the longest
 episode), evaluates ``g`` after every ``reset`` and ``step`` (i.e. at every agent decision), adds
 ``scale * term`` to the reward and writes ``info["subgoal"]`` (``g``, also on reset) and

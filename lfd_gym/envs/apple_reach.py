@@ -152,7 +152,8 @@ class AppleReachEnv(ExactCopy, MujocoEnv):
     ``sensor_dt = 0.005`` s (physics step 1 ms). ``info["sensor_trace"]`` of every reset and
     step has shape ``(max_trace_samples, 14)``, ``max_trace_samples = control_dt / 0.005``: its
     first ``info["sensor_trace_len"]`` rows are the samples recorded (all of a step's, fewer
-    after a physics blow-up, 1 at a reset), the rows after them NaN.
+    after a physics blow-up, 1 at a reset), the rows after them 0.0
+    (``lfd_gym.wrappers.TRACE_PAD``).
 
     ## Rewards
     ``reward = reward_reach + reward_orient + reward_grasp + reward_success + reward_damage +
@@ -213,7 +214,9 @@ class AppleReachEnv(ExactCopy, MujocoEnv):
 
     ## Version History
     * v0: initial version. Issue 19 (same id, same results): ``info["sensor_trace"]`` padded to
-      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact.
+      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact. Later (same
+      id: the same observations, rewards, flags and recorded rows): the padding rows are 0.0,
+      not NaN, so that equal infos compare equal under Gymnasium's ``data_equivalence``.
     """
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"]}  # noqa: RUF012

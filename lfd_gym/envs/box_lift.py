@@ -253,7 +253,7 @@ class BoxLiftEnv(ExactCopy, MujocoEnv):
     step 2.5 ms). ``info["sensor_trace"]`` of every reset and step has shape (20, 86)
     (``max_trace_samples``): its first ``info["sensor_trace_len"]`` rows are the samples
     recorded (20 in a step, fewer after a physics blow-up, 1 at a reset), the rows after them
-    NaN.
+    0.0 (``lfd_gym.wrappers.TRACE_PAD``).
 
     ## Phases
     ``info["phase"]`` (ground truth for evaluation; no learner needs it), the paper's Fig. 3:
@@ -341,7 +341,9 @@ class BoxLiftEnv(ExactCopy, MujocoEnv):
 
     ## Version History
     * v0: initial version. Issue 19 (same id, same results): ``info["sensor_trace"]`` padded to
-      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact.
+      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact. Later (same
+      id: the same observations, rewards, flags and recorded rows): the padding rows are 0.0,
+      not NaN, so that equal infos compare equal under Gymnasium's ``data_equivalence``.
     """
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"]}  # noqa: RUF012

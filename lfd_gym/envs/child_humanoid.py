@@ -18,7 +18,8 @@ This module holds what every humanoid task shares and nothing task-specific:
   task's sensor channels every ``sensor_dt`` seconds (the sensor-trace contract of lfd-gym:
   ``sensor_names``, ``sensor_dt`` and ``info["sensor_trace"]``, shape
   ``(max_trace_samples, len(sensor_names))`` at every reset and step, its first
-  ``info["sensor_trace_len"]`` rows the samples recorded and the rest NaN);
+  ``info["sensor_trace_len"]`` rows the samples recorded and the rest 0.0,
+  ``lfd_gym.wrappers.TRACE_PAD``);
 * the keyframe trajectory generator (minimum-jerk interpolation of joint targets, as the iCub's
   position controller moves a joint to a commanded angle);
 * named physics readouts (``head_euler()``, ``head_height()``, ``joint_angles()``);

@@ -3,12 +3,17 @@
 Each env steps MuJoCo ``substeps`` times per sensor sample (``sensor_dt``) and records
 ``samples_per_step`` samples per env step (``control_dt``); both must divide exactly. Every
 ``info["sensor_trace"]`` has ``max_trace_samples`` rows (:func:`pad_trace`), the first
-``info["sensor_trace_len"]`` of them recorded.
+``info["sensor_trace_len"]`` of them recorded and the rest :data:`TRACE_PAD`.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+#: The value of every row of ``info["sensor_trace"]`` past ``info["sensor_trace_len"]``: 0.0, not
+#: NaN, so that two equal infos compare equal under ``==`` and Gymnasium's ``data_equivalence``
+#: (``NaN != NaN``). Only ``sensor_trace_len`` says which rows are samples; never read the padding.
+TRACE_PAD: float = 0.0
 
 
 def sample_clock(timestep: float, sensor_dt: float, control_dt: float) -> tuple[int, int]:
@@ -31,16 +36,33 @@ def sample_clock(timestep: float, sensor_dt: float, control_dt: float) -> tuple[
 
 
 def pad_trace(trace: np.ndarray, rows: int) -> np.ndarray:
-    """``trace`` (``k <= rows`` samples) NaN-padded to ``rows`` rows; ``trace`` itself if full.
+    """``trace`` (``k <= rows`` samples) padded with :data:`TRACE_PAD` to ``rows`` rows.
 
-    The sensor-trace contract: every reset and step reports ``rows`` (``max_trace_samples``)
-    rows, so that vector envs stack the traces of their sub-envs, and ``info["sensor_trace_len"]
-    = k``. Raises ``ValueError`` when ``k > rows``.
+    ``trace`` itself if it is full. The sensor-trace contract: every reset and step reports
+    ``rows`` (``max_trace_samples``) rows, so that vector envs stack the traces of their
+    sub-envs, and ``info["sensor_trace_len"] = k``.
+
+    Parameters
+    ----------
+    trace : array, shape (k, n_channels)
+        The samples recorded, ``k <= rows``.
+    rows : int
+        Rows of the padded trace (``max_trace_samples``).
+
+    Returns
+    -------
+    padded : array, shape (rows, n_channels)
+        ``trace`` in the first ``k`` rows, :data:`TRACE_PAD` after them.
+
+    Raises
+    ------
+    ValueError
+        If ``k > rows``.
 
     >>> pad_trace(np.ones((1, 2)), 3)
-    array([[ 1.,  1.],
-           [nan, nan],
-           [nan, nan]])
+    array([[1., 1.],
+           [0., 0.],
+           [0., 0.]])
     """
     k = trace.shape[0]
     if k == rows:
@@ -49,5 +71,5 @@ def pad_trace(trace: np.ndarray, rows: int) -> np.ndarray:
         raise ValueError(f"a sensor trace of {k} samples does not fit max_trace_samples={rows}")
     out = np.empty((rows, trace.shape[1]))
     out[:k] = trace
-    out[k:] = np.nan
+    out[k:] = TRACE_PAD
     return out

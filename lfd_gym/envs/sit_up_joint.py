@@ -43,7 +43,8 @@ class SitUpJointEnv(JointTargetControl, SitUpBase):
     The channels of ``SitUp-v0``. ``info["sensor_trace"]`` of every reset and step has shape
     (``max_trace_samples``, 11) = (24, 11) at the default ``control_dt``: its first
     ``info["sensor_trace_len"]`` rows are the samples recorded, 24 in the first step (lead-in
-    included), 4 in each later one and 1 at a reset, the rows after them NaN.
+    included), 4 in each later one and 1 at a reset, the rows after them 0.0
+    (``lfd_gym.wrappers.TRACE_PAD``).
 
     ## Rewards
     ``reward = reward_height + reward_success + reward_ctrl`` with ``reward_type="dense"``:
@@ -79,7 +80,9 @@ class SitUpJointEnv(JointTargetControl, SitUpBase):
 
     ## Version History
     * v0: initial version. Issue 19 (same id, same results): ``info["sensor_trace"]`` padded to
-      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact.
+      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact. Later (same
+      id: the same observations, rewards, flags and recorded rows): the padding rows are 0.0,
+      not NaN, so that equal infos compare equal under Gymnasium's ``data_equivalence``.
     """
 
     def __init__(

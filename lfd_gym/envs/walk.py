@@ -526,7 +526,7 @@ class WalkEnv(WalkBase):
     encoders, right and left hip roll encoders, left and right leg force z), sampled every
     ``sensor_dt = 0.005`` s. ``info["sensor_trace"]`` of every reset and step has shape (80, 7)
     (``max_trace_samples``): its first ``info["sensor_trace_len"]`` rows are the samples
-    recorded, 80 in a step and 1 at a reset, the rows after them NaN (so that vector envs stack
+    recorded, 80 in a step and 1 at a reset, the rows after them 0.0 (so that vector envs stack
     the traces; ``lfd_gym.wrappers.valid_trace(info)`` gives the samples).
     ``pts_config`` gives Table I's RSST windows (w, n) and labels 0-6.
 
@@ -565,7 +565,9 @@ class WalkEnv(WalkBase):
 
     ## Version History
     * v0: initial version. Issue 19 (same id, same results): ``info["sensor_trace"]`` padded to
-      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact.
+      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact. Later (same
+      id: the same observations, rewards, flags and recorded rows): the padding rows are 0.0,
+      not NaN, so that equal infos compare equal under Gymnasium's ``data_equivalence``.
     """
 
     def __init__(

@@ -44,7 +44,7 @@ class WalkJointEnv(JointTargetControl, WalkBase):
     The channels of ``Walk-v0``. ``info["sensor_trace"]`` of every reset and step has shape
     (``max_trace_samples``, 7) = (4, 7) at the default ``control_dt``: its first
     ``info["sensor_trace_len"]`` rows are the samples recorded, 4 in a step and 1 at a reset,
-    the rows after them NaN.
+    the rows after them 0.0 (``lfd_gym.wrappers.TRACE_PAD``).
 
     ## Rewards
     ``reward = reward_forward + reward_upright + reward_success + reward_ctrl`` with
@@ -86,7 +86,9 @@ class WalkJointEnv(JointTargetControl, WalkBase):
 
     ## Version History
     * v0: initial version. Issue 19 (same id, same results): ``info["sensor_trace"]`` padded to
-      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact.
+      a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact. Later (same
+      id: the same observations, rewards, flags and recorded rows): the padding rows are 0.0,
+      not NaN, so that equal infos compare equal under Gymnasium's ``data_equivalence``.
     """
 
     def __init__(

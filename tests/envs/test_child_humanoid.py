@@ -60,7 +60,7 @@ def test_a_third_task_is_one_small_class():
     obs, info = env.reset(seed=0)
     # every trace has max_trace_samples rows, the first sensor_trace_len of them recorded
     assert env.max_trace_samples == 4 and info["sensor_trace"].shape == (4, 1)
-    assert info["sensor_trace_len"] == 1 and np.isnan(info["sensor_trace"][1:]).all()
+    assert info["sensor_trace_len"] == 1 and (info["sensor_trace"][1:] == 0.0).all()
     assert not info["is_success"]
     np.testing.assert_allclose(obs[-1], 0.0)  # t = 0 at the reset (no lead-in)
     head = env.head_height()

@@ -54,7 +54,7 @@ ENV_CASES = [
 
 
 def assert_same(a: Any, b: Any, where: str = "") -> None:
-    """``a == b`` exactly: arrays by ``np.array_equal`` (NaN padding equal), dicts key by key."""
+    """``a == b`` exactly: arrays by ``np.array_equal`` (NaN equal), dicts key by key."""
     if isinstance(a, dict):
         assert isinstance(b, dict) and a.keys() == b.keys(), where
         for k in a:
@@ -170,9 +170,9 @@ def test_gymnasiums_pickle_test_passes(env_id):
     """Gymnasium's ``test_pickle_env``: a fresh env's copy, reset without a seed, then a step."""
     env = gym.make(env_id)
     pickled = pickle.loads(pickle.dumps(env))
-    data_equivalence(env.reset(), pickled.reset(), exact=True)
+    assert data_equivalence(env.reset(), pickled.reset(), exact=True)
     action = env.action_space.sample()
-    data_equivalence(env.step(action), pickled.step(action), exact=True)
+    assert data_equivalence(env.step(action), pickled.step(action), exact=True)
     env.close()
     pickled.close()
 

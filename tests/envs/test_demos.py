@@ -133,6 +133,11 @@ def test_minari_round_trip_offline(tmp_path, monkeypatch, supported):
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
     dataset = supported.to_minari("lfd_gym/situp/supported-v0")
     assert dataset.total_episodes == 4
+    for ep, demo in zip(dataset.iterate_episodes(), supported, strict=True):
+        lengths = np.asarray(ep.infos["sensor_trace_len"])
+        np.testing.assert_array_equal(lengths, demo.step_lengths)
+        for step, n in zip(ep.infos["sensor_trace"], lengths, strict=True):
+            assert (step[n:] == 0.0).all()  # zero-padded as the envs pad, not NaN
     back = DemoSet.from_minari("lfd_gym/situp/supported-v0")
     assert back.env_kwargs == {"supported": True}
     for a, b in zip(supported, back, strict=True):

@@ -88,7 +88,7 @@ def test_sensor_trace_contract(env_id):
         assert info["sensor_trace"].shape == shape and info["sensor_trace"].dtype == np.float64
         assert info["sensor_trace_len"] == n and type(info["sensor_trace_len"]) is int
         assert np.isfinite(info["sensor_trace"][:n]).all()
-        assert np.isnan(info["sensor_trace"][n:]).all()
+        assert (info["sensor_trace"][n:] == 0.0).all()
         assert valid_trace(info).shape == (n, len(u.sensor_names))
     assert isinstance(info["is_success"], bool)
     env.close()

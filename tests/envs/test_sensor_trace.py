@@ -80,9 +80,9 @@ def test_trace_has_a_sample_per_substep_matching_the_state():
     assert base.sensor_dt == base.model.opt.timestep == 0.002
     assert base.max_trace_samples == base.frame_skip == 4
     obs, info = env.reset(seed=0)
-    # the reset's one sample, NaN-padded to max_trace_samples rows like every trace
+    # the reset's one sample, zero-padded to max_trace_samples rows like every trace
     assert info["sensor_trace"].shape == (4, 6) and info["sensor_trace_len"] == 1
-    assert np.isnan(info["sensor_trace"][1:]).all()
+    assert (info["sensor_trace"][1:] == 0.0).all()
     # Hopper's observation is qpos[1:] then qvel: thigh, leg, foot are obs[2:5], their
     # velocities obs[8:11]
     np.testing.assert_array_equal(info["sensor_trace"][0], np.r_[obs[2:5], obs[8:11]])

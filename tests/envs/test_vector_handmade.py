@@ -52,7 +52,7 @@ def vector_run(envs: gym.vector.VectorEnv, actions: np.ndarray) -> tuple[list, n
         assert info["sensor_trace_len"].shape == (len(SEEDS),)
         for i, t in enumerate(unpad_traces(info)):
             traces[i].append(t)
-            assert np.isnan(info["sensor_trace"][i, len(t) :]).all()
+            assert (info["sensor_trace"][i, len(t) :] == 0.0).all()
         lengths.append(info["sensor_trace_len"])
         episodes += int(info.get("_episode", np.zeros(len(SEEDS), bool)).sum())
     assert episodes >= 2 * len(SEEDS)  # RecordEpisodeStatistics saw the episodes end

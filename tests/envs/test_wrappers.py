@@ -77,7 +77,7 @@ def test_pad_sensor_trace_is_a_no_op_on_the_padded_envs(env_id):
         assert info is inner.info  # passed on as the env made it
         assert info["sensor_trace"].shape == (u.max_trace_samples, len(u.sensor_names))
         if step == 0:
-            assert info["sensor_trace_len"] == 1 and np.isnan(info["sensor_trace"][1:]).all()
+            assert info["sensor_trace_len"] == 1 and (info["sensor_trace"][1:] == 0.0).all()
         else:  # the first step is the longest (lead-in included)
             assert info["sensor_trace_len"] == u.max_trace_samples
             assert np.isfinite(unpad_traces(info)[0]).all()
@@ -89,7 +89,7 @@ def test_pad_sensor_trace_pads_unpadded_traces_and_to_more_rows():
     _, info = env.reset(seed=0)
     assert info["sensor_trace"].shape == (100, 7) and info["sensor_trace_len"] == 1
     _, _, _, _, info = env.step(0)
-    assert info["sensor_trace_len"] == 80 and np.isnan(info["sensor_trace"][80:]).all()
+    assert info["sensor_trace_len"] == 80 and (info["sensor_trace"][80:] == 0.0).all()
     assert valid_trace(info).shape == (80, 7)
 
 

@@ -420,8 +420,9 @@ def test_subproc_vec_env():
 
 
 class _Padded(gym.Wrapper):
-    """Reports the stub's traces as the lfd-gym envs do: NaN-padded to ``rows`` rows, their
-    length in ``info["sensor_trace_len"]``."""
+    """Reports the stub's traces padded to ``rows`` rows, their length in
+    ``info["sensor_trace_len"]``, as the lfd-gym envs do, but with NaN (the envs pad with 0.0):
+    a wrapper that read a padding row would raise on it (sensor traces must be finite)."""
 
     def __init__(self, env: gym.Env, rows: int = 8) -> None:
         super().__init__(env)
