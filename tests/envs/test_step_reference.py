@@ -126,7 +126,7 @@ def _trace(env: gym.Env, info: dict[str, Any]) -> np.ndarray:
     trace = info["sensor_trace"]
     assert trace.shape == (env.unwrapped.max_trace_samples, len(env.unwrapped.sensor_names))
     rows = valid_trace(info)
-    assert np.isnan(trace[len(rows) :]).all()
+    assert (trace[len(rows) :] == 0.0).all()  # zeros, which compare equal (data_equivalence)
     return rows
 
 
