@@ -15,7 +15,10 @@ Usage::
 ``run`` takes a shipped config's name (``lfd-bench list`` shows them; they are package data,
 ``baselines.bench.configs``) or the path of a YAML file, validates the whole config first (one
 message naming each bad key and the allowed values), skips the cells already finished in the
-store, retries failed ones, and then writes and prints the report. Several ``run``
+store, retries failed ones, and then writes and prints the report (exit status 1 if a cell
+failed). A grid none of whose cells is done after the run (all failed, or failed and skipped)
+has nothing to rank: ``run`` prints each distinct error (its traceback's last line) with the
+cells it failed, writes no report, and exits 1. Several ``run``
 processes on one store split the grid between them and each reports the whole grid
 (``baselines.bench.runner``); a ``--store`` file that is not a results store is reported in one
 line (exit status 2) and left as it is. ``site`` turns a report
@@ -36,8 +39,13 @@ import os
 import sys
 import textwrap
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from baselines.bench import DEFAULT_STORE, STALE_AFTER_S
+
+if TYPE_CHECKING:
+    from baselines.bench.config import BenchConfig
+    from baselines.bench.store import Store
 
 __all__ = ["EXPERIMENTS", "main"]
 
@@ -100,6 +108,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
             f"in the store, {summary['done']} done, {summary['failed']} failed, "
             f"{summary['skipped']} skipped{shared} ({summary['wall_time_s']:.1f} s)"
         )
+        if summary["failed"] and not _any_done(store, config):
+            print(_failures(store, config), file=sys.stderr)
+            return 1
         if not args.no_report:
             from baselines.bench.report import report
 
@@ -109,6 +120,44 @@ def _cmd_run(args: argparse.Namespace) -> int:
             print(text)
             print(f"written to {config.output_dir}/")
     return 1 if summary["failed"] else 0
+
+
+def _any_done(store: Store, config: BenchConfig) -> bool:
+    """Whether some cell of ``config``'s grid is done in ``store``."""
+    from baselines.bench.config import expand
+
+    statuses = store.attempts(config.experiment)
+    return any(statuses.get(c.key, ("", 0))[0] == "done" for c in expand(config))
+
+
+#: Cells named per distinct error in the failure summary.
+_NAMED_CELLS = 3
+
+
+def _failures(store: Store, config: BenchConfig) -> str:
+    """The summary of a grid none of whose cells is done: each distinct error (its
+    traceback's last line) once, with how many cells failed with it and which."""
+    from baselines.bench.config import expand
+    from baselines.bench.report import failure_line
+
+    labels = {c.key: c.label for c in expand(config)}
+    rows = store.frame(config.experiment, "key, status, traceback")
+    rows = rows[(rows.status == "failed") & rows.key.isin(labels)]
+    by_error: dict[str, list[str]] = {}
+    for r in rows.itertuples():
+        by_error.setdefault(failure_line(r.traceback), []).append(labels[r.key])
+    lines = [
+        f"lfd-bench: {config.experiment}: no cell of the grid is done; {len(rows)} failed, "
+        f"with {len(by_error)} distinct error{'s' if len(by_error) != 1 else ''}:"
+    ]
+    for error, cells in by_error.items():
+        named = ", ".join(cells[:_NAMED_CELLS]) + (", ..." if len(cells) > _NAMED_CELLS else "")
+        lines.append(f"  {error}  [{len(cells)} cell{'s' if len(cells) != 1 else ''}: {named}]")
+    lines.append(
+        "no report written (nothing to rank); the store keeps each failed cell's traceback, "
+        "and a rerun retries them"
+    )
+    return "\n".join(lines)
 
 
 def _command() -> str:

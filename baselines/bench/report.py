@@ -157,8 +157,20 @@ def learner_label(learner: str, config: Any) -> str:
     return f"{learner} [{', '.join(parts)}]" if parts else learner
 
 
+#: Columns of :func:`_flatten`'s frame that the report reads even when no cell is done.
+_RUN_COLUMNS = (
+    "task", "learner", "shaping", "mode", "seed", "wall_time_s", "curve", "condition",
+    "success_rate", "auc", "score", "score_curve", "score_random", "score_teacher",
+    "score_of", "progress",
+)  # fmt: skip
+
+
 def _flatten(df: pd.DataFrame) -> pd.DataFrame:
+    """One row per done cell, its metrics as columns (an empty frame of :data:`_RUN_COLUMNS`
+    when no cell is done: a grid whose cells all failed or were skipped)."""
     done = df[df.status == "done"].reset_index(drop=True)
+    if done.empty:
+        return pd.DataFrame(columns=list(_RUN_COLUMNS))
     metrics = pd.DataFrame(list(done.metrics), index=done.index)
     keep = ["task", "learner", "shaping", "mode", "seed", "wall_time_s", "curve"]
     out = pd.concat([done[keep], metrics], axis=1)
@@ -454,6 +466,40 @@ def _policy_words(policy: Any) -> str:
     )
 
 
+def failure_line(traceback: str | None) -> str:
+    """A failed cell's error in one line: the exception's type and the first line of its
+    message (the first line below the traceback's last frame that is not indented; the
+    traceback's last line if there is no frame)."""
+    lines = str(traceback or "").strip().splitlines()
+    if not lines:
+        return "(no traceback stored)"
+    frames = [i for i, line in enumerate(lines) if line.startswith("  File ")]
+    after = lines[frames[-1] + 1 :] if frames else []
+    return next((line for line in after if line and not line[0].isspace()), lines[-1])
+
+
+def _unfinished_lines(skipped: pd.DataFrame, failed: pd.DataFrame) -> list[str]:
+    """The report's "Skipped cells" (with their reasons) and "Failed cells" (with the last
+    line of their traceback) sections."""
+    lines: list[str] = []
+    if len(skipped):
+        lines += ["## Skipped cells", "", "| task | learner | shaping | cells | reason |",
+                  "|---|---|---|---|---|"]  # fmt: skip
+        for (task, learner, shaping, reason), g in skipped.groupby(
+            ["task", "learner", "condition", "reason"], sort=True
+        ):
+            lines.append(f"| {task} | {learner} | {shaping} | {len(g)} | {reason} |")
+        lines.append("")
+    if len(failed):
+        lines += ["## Failed cells", "", "| task | learner | shaping | seed | error |",
+                  "|---|---|---|---|---|"]  # fmt: skip
+        for _, r in failed.iterrows():
+            err = failure_line(r.traceback) if r.traceback else ""
+            lines.append(f"| {r.task} | {r.learner} | {r.condition} | {r.seed} | {err} |")
+        lines.append("")
+    return lines
+
+
 def markdown(
     table: pd.DataFrame,
     skipped: pd.DataFrame,
@@ -550,21 +596,7 @@ def markdown(
                 lines += ["", "Power (minimal detectable difference from `none`):", ""]
                 lines += [f"- {power_sentence(r)}" for _, r in pw.iterrows()]
         lines.append("")
-    if len(skipped):
-        lines += ["## Skipped cells", "", "| task | learner | shaping | cells | reason |",
-                  "|---|---|---|---|---|"]  # fmt: skip
-        for (task, learner, shaping, reason), g in skipped.groupby(
-            ["task", "learner", "condition", "reason"], sort=True
-        ):
-            lines.append(f"| {task} | {learner} | {shaping} | {len(g)} | {reason} |")
-        lines.append("")
-    if len(failed):
-        lines += ["## Failed cells", "", "| task | learner | shaping | seed | error |",
-                  "|---|---|---|---|---|"]  # fmt: skip
-        for _, r in failed.iterrows():
-            err = str(r.traceback).strip().splitlines()[-1] if r.traceback else ""
-            lines.append(f"| {r.task} | {r.learner} | {r.condition} | {r.seed} | {err} |")
-        lines.append("")
+    lines += _unfinished_lines(skipped, failed)
     if missing is not None and len(missing):
         lines += ["## Cells not run yet", "",
                   "Cells of the experiment's config that the store does not hold (the run was "
@@ -838,7 +870,15 @@ def report(
             discriminating,
         )
         if len(table)
-        else f"# {title}\n\nno results\n"
+        else "\n".join(
+            [
+                f"# {title}",
+                "",
+                "no results: no cell of the grid is done",
+                "",
+                *_unfinished_lines(skipped, failed),
+            ]
+        )
     )
     compute = _compute(runs, config)
     if len(table):
