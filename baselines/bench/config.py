@@ -21,8 +21,11 @@ A config is a YAML mapping::
 
 Everything is validated before anything runs; :func:`load_config` turns pydantic's errors into
 one :class:`ConfigError` whose lines name the key (``learners.0.name``) and the allowed values.
-That includes a YAML syntax error (file, line and column), a key given twice, a task's
-``kwargs`` (each task with kwargs or sensors is built once and closed), the counts (at most
+That includes a YAML syntax error (file, line and column), a key given twice, every
+learner's and shaping's ``kwargs`` by type and range (:mod:`baselines.bench.kwargs`: one line
+per bad key, ``learners.0.kwargs.n_steps``), a task's ``kwargs`` (by the env constructor's
+annotated types, then each task with kwargs or sensors is built once and closed), ``seeds``
+(ints only: ``true`` is not a count), the counts (at most
 :data:`MAX_SEEDS` seeds below 2**32, :data:`MAX_STEPS` steps, :data:`MAX_CELLS` cells, ...), a
 cell listed twice, and the SB3 settings written as Python expressions, in the config's
 ``kwargs`` and in the yml entries its cells will read: they are read as data
@@ -40,6 +43,14 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from baselines.bench.kwargs import MAX_ENVS as MAX_ENVS  # re-exported: the counts' limits
+from baselines.bench.kwargs import (
+    KeyedErrors,
+    check_learner_kwargs,
+    check_shaping_kwargs,
+    check_task_kwargs,
+)
 
 __all__ = [
     "DEFAULT_SEEDS",
@@ -72,14 +83,6 @@ LEARNERS: dict[str, str] = {
     "(Ball et al. 2023), rewards relabelled by the cell's shaping (Box only)",
 }
 MODES = ("paper", "potential")
-#: Keyword arguments each non-SB3 learner takes (SB3 learners: the algorithm's constructor's).
-_LEARNER_KWARGS = {
-    "random": set(),
-    "qlearning": {"n_consecutive", "alpha", "epsilon", "convergence"},
-    "pi2": {"n_rollouts", "noise_std", "noise_decay", "h", "n_basis", "init"},
-    "reps": {"n_rollouts", "noise_std", "epsilon", "n_basis", "init"},
-    "bc": {"hidden", "lr", "batch_size"},
-}
 #: Training seeds of a grid whose config omits ``seeds`` (issue 21: enough for the report's
 #: minimal detectable difference, ``baselines.bench.power``, to be useful).
 DEFAULT_SEEDS = 10
@@ -94,7 +97,6 @@ MAX_STEPS = 10**9
 MAX_EVAL_EPISODES = 10_000
 MAX_EVAL_POINTS = 1000
 MAX_DEMOS = 1000
-MAX_ENVS = 64
 MAX_CELLS = 100_000
 #: Learners of the grid that are Stable-Baselines3 algorithms (``baselines.sb3.ALGOS``).
 _SB3 = ("ppo", "a2c", "sac", "td3", "dqn", "sac-demo")
@@ -197,7 +199,9 @@ class TaskSpec(_Strict):
 
     @model_validator(mode="after")
     def _builds(self) -> TaskSpec:
-        """Build the env once with the kwargs (and the sensors): a bad kwarg fails here."""
+        """Check the kwargs by the env constructor's annotated types
+        (:func:`baselines.bench.kwargs.check_task_kwargs`), then build the env once with them
+        (and the sensors): a bad kwarg fails here."""
         if self.sensors is not None and not is_foreign(self.id):
             raise ValueError(
                 f"sensors: {self.id} records its own sensors; sensors are for a Gymnasium "
@@ -210,6 +214,7 @@ class TaskSpec(_Strict):
         import lfd_gym  # noqa: F401
         from lfd_gym.wrappers import SensorTrace
 
+        check_task_kwargs(self.id, self.kwargs)  # the annotated types, one line per key
         try:
             env = gym.make(self.id, **self.kwargs)
         except Exception as err:  # whatever the env raises, as one line naming the key
@@ -255,6 +260,13 @@ class ShapingSpec(_Strict):
         if not v or len(set(v)) != len(v):
             raise ValueError(f"modes must be a non-empty list of distinct values of {MODES}")
         return v
+
+    @model_validator(mode="after")
+    def _kwargs(self) -> ShapingSpec:
+        """Every kwarg by type and range (:mod:`baselines.bench.kwargs`): one line per bad key,
+        ``shapings.<i>.kwargs.<key>``."""
+        check_shaping_kwargs(self.name, self.kwargs)
+        return self
 
 
 class LearnerSpec(_Strict):
@@ -316,43 +328,9 @@ class LearnerSpec(_Strict):
 
     @model_validator(mode="after")
     def _kwargs(self) -> LearnerSpec:
-        if self.name in _LEARNER_KWARGS:
-            bad = sorted(set(self.kwargs) - _LEARNER_KWARGS[self.name])
-            if bad:
-                allowed = ", ".join(sorted(_LEARNER_KWARGS[self.name])) or "none"
-                raise ValueError(f"{self.name} takes no kwargs {bad}; allowed: {allowed}")
-            from baselines.qlearning import CONVERGENCE
-
-            convergence = self.kwargs.get("convergence", "exploring")
-            if self.name == "qlearning" and convergence not in CONVERGENCE:
-                raise ValueError(
-                    f"qlearning kwargs convergence must be one of {', '.join(CONVERGENCE)} "
-                    "(QLearning.run: the successes of the learning episodes, or of a greedy "
-                    f"evaluation episode after each), got {convergence!r}"
-                )
-            if self.name in ("pi2", "reps"):
-                from baselines.bench.episodic import check_kwargs as check_episodic
-
-                check_episodic(self.name, self.kwargs)  # values: the message names the key
-        else:
-            from baselines.sb3 import check_kwargs, read_expressions
-
-            check_kwargs(self.name, self.kwargs)
-            fraction = self.kwargs.get("demo_fraction", 0.5)
-            if isinstance(fraction, bool) or not (
-                isinstance(fraction, int | float) and 0 <= fraction <= 1
-            ):
-                raise ValueError(
-                    f"kwargs.demo_fraction must be a number in [0, 1] (the share of each "
-                    f"mini-batch drawn from the demonstrations), got {fraction!r}"
-                )
-            read_expressions(self.kwargs, "kwargs")  # strings are data: the message names the key
-            n_envs = self.kwargs.get("n_envs", 1)
-            if type(n_envs) is not int or not 1 <= n_envs <= MAX_ENVS:
-                raise ValueError(
-                    f"kwargs.n_envs must be an int from 1 to {MAX_ENVS} (SB3 sub-envs), got "
-                    f"{n_envs!r}"
-                )
+        """Every kwarg by type and range (:mod:`baselines.bench.kwargs`): one line per bad key,
+        ``learners.<i>.kwargs.<key>``."""
+        check_learner_kwargs(self.name, self.kwargs)
         return self
 
 
@@ -406,6 +384,26 @@ class BenchConfig(_Strict):
             return [ShapingSpec(name=n) for n in _shaping_names()]
         if not v:
             raise ValueError('shapings must be "all" or a non-empty list of {name, modes, kwargs}')
+        return v
+
+    @field_validator("seeds", mode="before")
+    @classmethod
+    def _seed_types(cls, v: Any) -> Any:
+        """A count is an int and a list holds ints: ``true``, ``1.5`` or ``[true]`` is refused
+        (pydantic alone would read ``true`` as the count 1)."""
+
+        def is_int(x: Any) -> bool:
+            return isinstance(x, int) and not isinstance(x, bool)
+
+        form = "a positive count (an int) or a list of distinct ints >= 0"
+        if isinstance(v, list):
+            bad = [x for x in v if not is_int(x)]
+            if bad:
+                raise ValueError(
+                    f"seeds must be {form}; the list holds {bad[0]!r} (a {type(bad[0]).__name__})"
+                )
+        elif not is_int(v):
+            raise ValueError(f"seeds must be {form}, got {v!r} (a {type(v).__name__})")
         return v
 
     @field_validator("seeds", mode="after")
@@ -485,10 +483,11 @@ class BenchConfig(_Strict):
     @model_validator(mode="after")
     def _hyperparams(self) -> BenchConfig:
         """The yml entries the SB3 cells (and reference policies) will read, read now."""
+        from baselines.bench.kwargs import check_yml_entry
         from baselines.sb3 import load_hyperparams, read_expressions
 
         uses = [
-            (f"learners.{i}", learner.name, task.id)
+            (f"learners.{i}", learner.name, task.id, tuple(sorted(learner.kwargs)))
             for i, learner in enumerate(self.learners)
             if learner.name in _SB3
             for task in self.tasks
@@ -497,17 +496,22 @@ class BenchConfig(_Strict):
         for i, task in enumerate(self.tasks):
             policy = (task.reference or self.reference).policy
             if policy is not None and is_foreign(task.id):
-                uses.append((f"tasks.{i}.reference.policy", policy.learner, task.id))
+                uses.append((f"tasks.{i}.reference.policy", policy.learner, task.id, ()))
         problems = []
-        for where, algo, task_id in dict.fromkeys(uses):
+        for where, algo, task_id, given in dict.fromkeys(uses):
             try:
                 entry = load_hyperparams(algo, task_id)
             except KeyError:
                 continue  # the cell is skipped or fails with the message naming the file
+            name = f"{algo}.yml[{task_id}]"
             try:
-                read_expressions(entry, f"{algo}.yml[{task_id}]")
+                entry = read_expressions(entry, name)
             except ValueError as err:
                 problems.append(f"{where}: {err}")
+                continue
+            # the values the cells will read (a key the config's kwargs give is not read)
+            found = check_yml_entry(algo, entry, name, overridden=given.__contains__)
+            problems += [f"{where}: {msg}" for msg in found]
         if problems:
             raise ValueError("; ".join(dict.fromkeys(problems)))
         return self
@@ -524,18 +528,25 @@ def _is_union_tag(part: Any) -> bool:
 def _format(err: ValidationError) -> str:
     """One line per problem: ``key.path: message``. Of the alternatives of a union (``tasks``
     is "all" or a list) only the deepest complaint is kept: it is the one about what was meant.
+    A :class:`~baselines.bench.kwargs.KeyedErrors` gives one line per key it names
+    (``learners.0.kwargs.n_steps``), each kept.
     """
-    found = []
+    found = []  # (loc, message, whether it is one key's own problem: always kept)
     for e in err.errors():
         loc = tuple(str(p) for p in e["loc"] if not _is_union_tag(p))
+        cause = (e.get("ctx") or {}).get("error")
+        if isinstance(cause, KeyedErrors):  # one line per key below loc (kwargs.n_steps)
+            found += [(loc + tuple(p for p in sub.split(".") if p), m, True)
+                      for sub, m in cause.problems]  # fmt: skip
+            continue
         msg = e["msg"].removeprefix("Value error, ")
         if e["type"] == "extra_forbidden":
             msg = "unknown key"
-        found.append((loc, msg))
+        found.append((loc, msg, False))
     keep = [
         (loc, msg)
-        for loc, msg in found
-        if not any(len(o) > len(loc) and o[: len(loc)] == loc for o, _ in found)
+        for loc, msg, keyed in found
+        if keyed or not any(len(o) > len(loc) and o[: len(loc)] == loc for o, _, _ in found)
     ]
     lines = [f"  {'.'.join(loc) or '<top>'}: {msg}" for loc, msg in keep]
     return "invalid lfd-bench config:\n" + "\n".join(dict.fromkeys(lines))

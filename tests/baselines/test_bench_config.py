@@ -93,7 +93,7 @@ def test_all_expands_to_every_registered_id_and_shaping():
         ),
         (
             {"learners": [{"name": "qlearning", "steps": 10, "kwargs": {"convergence": "eval"}}]},
-            "learners.0",
+            "learners.0.kwargs.convergence",
             "exploring, greedy",
         ),
         ({"seeds": [0, 0]}, "seeds", "distinct"),

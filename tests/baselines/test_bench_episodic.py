@@ -150,8 +150,8 @@ def test_same_seed_gives_the_same_curve_and_seeds_differ(tiny):
     [
         ("pi2", {"sigma": 1.0}, "pi2 takes no kwargs ['sigma']"),
         ("reps", {"h": 10.0}, "reps takes no kwargs ['h']"),
-        ("pi2", {"noise_std": -1.0}, "pi2 kwarg noise_std must be > 0"),
-        ("pi2", {"noise_decay": 1.5}, "pi2 kwarg noise_decay must be in (0, 1]"),
+        ("pi2", {"noise_std": -1.0}, "pi2 kwarg noise_std must be a finite number > 0"),
+        ("pi2", {"noise_decay": 1.5}, "pi2 kwarg noise_decay must be a number in (0, 1]"),
         ("reps", {"n_rollouts": 1}, "reps kwarg n_rollouts must be an int >= 2"),
         ("reps", {"epsilon": "big"}, "reps kwarg epsilon must be a finite number"),
     ],

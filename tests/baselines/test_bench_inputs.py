@@ -86,7 +86,11 @@ def test_an_unreadable_config_is_one_line(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("kwargs", "where", "says"),
     [
-        ({"supported": "maybe"}, "kwargs.supported", "supported must be a bool, got 'maybe'"),
+        (
+            {"reset_noise_scale": -1.0},
+            "kwargs.reset_noise_scale",
+            "reset_noise_scale must be a finite number >= 0, got -1.0",
+        ),
         ({"supportd": True}, "kwargs.supportd", "unexpected keyword argument 'supportd'"),
     ],
 )
@@ -111,7 +115,7 @@ def test_env_kwargs_the_env_refuses_name_task_and_key(kwargs, where, says, tmp_p
         ),
         (
             {"learners": [{"name": "ppo", "steps": 64, "kwargs": {"n_envs": 10**8}}]},
-            "learners.0",
+            "learners.0.kwargs.n_envs",
             "n_envs must be an int from 1 to 64",
         ),
         ({"evaluation": {"episodes": 10**8}}, "evaluation.episodes", "10000"),
