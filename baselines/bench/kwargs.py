@@ -1,35 +1,39 @@
-"""The kwargs a config gives each learner and shaping, checked by type and range before any work.
+"""The kwargs a config gives each learner, shaping and task, checked by type and range first.
 
-A config's ``learners[i].kwargs`` and ``shapings[i].kwargs`` (and, for a Stable-Baselines3
-learner, the yml entries of ``baselines/hyperparams/`` its cells will read) are checked here
-when the config is read (:mod:`baselines.bench.config`), so that a wrong type or an
-out-of-range value is one line naming its key path and the expected form
-(``learners.0.kwargs.n_steps: ppo kwarg n_steps must be an int >= 1, got 'abc'``) instead of a
-grid whose every cell fails.
+A config's ``learners[i].kwargs``, ``shapings[i].kwargs`` and ``tasks[i].kwargs`` (and, for a
+Stable-Baselines3 learner, the yml entries of ``baselines/hyperparams/`` its cells will read)
+are checked here when the config is read (:mod:`baselines.bench.config`), before any store is
+opened or cell runs, so that a wrong type or an out-of-range value is one line naming its key
+path and the expected form (``learners.0.kwargs.n_steps: ppo kwarg n_steps must be an int >= 1,
+got 'abc'``) instead of a grid whose every cell fails.
 
 Where the schemas come from:
 
-* **SB3 learners** (``ppo``, ``a2c``, ``sac``, ``td3``, ``dqn``, ``sac-demo``): the keys are the
-  algorithm constructor's parameters (``inspect.signature``, as
+* **SB3 learners** (``ppo``, ``a2c``, ``sac``, ``td3``, ``dqn``, ``sac-demo``): from the
+  algorithm constructor's signature. Its parameters are the keys (as
   :func:`baselines.sb3.check_kwargs` reads them), less those lfd-bench sets itself
   (:data:`SET_BY_LFD_BENCH`: the cell's seed, ``verbose``, ``tensorboard_log``), plus
-  ``n_envs`` and ``normalize`` (and ``demo_fraction`` for ``sac-demo``). A parameter's type is
-  its annotation's (``int``, ``float``, ``bool``, ``str``, ``dict``, ``X | None``); its range,
-  where it has one, comes from :data:`SB3_RANGES` (written from SB3's own checks and
-  documentation), which also gives the forms rl-zoo3 writes (``lr: lin_0.001``, ``train_freq:
-  [1, episode]``, ``ent_coef: auto``). Strings that rl-zoo3 reads as Python expressions
-  (``policy_kwargs``, ``normalize``, ``replay_buffer_class``, ...) are read as data first
-  (:func:`baselines.sb3.read_expressions`) and their results checked here.
-* **the other learners and every shaping**: an explicit table per name (:data:`LEARNER_KWARGS`,
-  :data:`SHAPING_KWARGS`), written from the constructors' own checks (``QLearning``,
-  ``BehaviourCloning``, :func:`baselines.bench.episodic.check_kwargs`, the
+  ``n_envs`` and ``normalize`` (and ``demo_fraction`` for ``sac-demo``); a parameter's type is
+  its annotation's (``int``, ``float``, ``bool``, ``str``, ``dict``, ``X | None``). Ranges
+  cannot be read from a signature: they come from an explicit table, :data:`SB3_RANGES`
+  (written from SB3's own checks and documentation), which also admits the forms rl-zoo3
+  writes (``learning_rate: lin_0.001``, ``train_freq: [1, episode]``, ``ent_coef: auto``).
+  Strings that rl-zoo3 reads as Python expressions (``policy_kwargs``, ``normalize``,
+  ``replay_buffer_class``, ...) are read as data first (:func:`baselines.sb3.read_expressions`)
+  and what they stand for is checked here.
+* **the other learners and every shaping**: an explicit schema per name
+  (:data:`LEARNER_KWARGS`, :data:`SHAPING_KWARGS`), written from the constructors' own checks
+  (``QLearning``, ``BehaviourCloning``, :func:`baselines.bench.episodic.check_kwargs`, the
   ``reward_shaping`` wrappers and ``STARHMM``); ``tests/baselines/test_bench_kwargs.py`` checks
-  that each table names every parameter its constructor takes from a config.
+  that each names every parameter its constructor takes from a config, and that PI²'s and
+  REPS's agree with :func:`baselines.bench.episodic.check_kwargs` value by value.
+* **tasks**: the env constructor's annotated scalar types (:func:`check_task_kwargs`); the env
+  itself, built once by the config, judges the ranges.
 
-Values are checked by pydantic (``TypeAdapter`` of a strict type with ``Field`` constraints: a
-bool is not an int, ``"64"`` is not a number, NaN and inf are refused), the library the config
-schema already uses; only the messages are composed here, from each :class:`Kwarg`'s ``form``.
-The constructors keep their own checks: these run first, on the config as written.
+Values are checked by pydantic (a ``TypeAdapter`` of a strict type with ``Field`` constraints:
+a bool is not an int, ``"64"`` is not a number, NaN and inf are refused), the library the
+config schema already uses; only the messages are composed here, from each :class:`Kwarg`'s
+``form``. The constructors keep their own checks, which run again when a cell starts.
 """
 
 from __future__ import annotations
