@@ -17,6 +17,7 @@ import lfd_gym
 from baselines.bench.site import best_row, best_seed, build_site, render_table
 from baselines.bench.site_cards import CARDS, docstring_sections, env_facts
 from baselines.bench.videos import playback_speed, record_episode
+from baselines.results import versions
 
 ROOT = Path(__file__).resolve().parents[2]
 QUICK = ROOT / "results" / "quick"
@@ -148,10 +149,18 @@ def test_site_says_when_the_results_were_made_with_other_versions(tmp_path: Path
     shutil.copytree(QUICK, src)
     meta = json.loads((src / "meta.json").read_text())
     out = tmp_path / "site"
+    # made with the running versions (and SIMD level) of whatever machine runs this: no note
+    (src / "meta.json").write_text(json.dumps({**meta, "versions": versions()}))
     built = build_site(str(src), str(out), videos=False, quiet=True, command="test")
-    assert built["versions_differ"] == [] or all(
-        "numpy_simd" not in d for d in built["versions_differ"]
+    assert built["versions_differ"] == []
+    assert "Versions differ" not in (out / "index.html").read_text()
+    # the committed meta of another machine's SIMD level is named as such
+    other = "X86_V3" if versions()["numpy_simd"] != "X86_V3" else "X86_V4"
+    (src / "meta.json").write_text(
+        json.dumps({**meta, "versions": {**versions(), "numpy_simd": other}})
     )
+    built = build_site(str(src), str(out), videos=False, quiet=True, command="test")
+    assert built["versions_differ"] == [f"numpy_simd {other} -> {versions()['numpy_simd']}"]
     meta.pop("versions", None)
     meta["mujoco"] = "3.1.0"
     (src / "meta.json").write_text(json.dumps(meta))
