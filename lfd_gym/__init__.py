@@ -26,7 +26,8 @@ from lfd_gym.vector import entry_point_name
 
 __version__ = "0.1.0"
 
-#: Every registered task id; tests and the benchmark iterate over it.
+#: The v0 ids: the ids of the committed benchmark results, which tests and the benchmark
+#: iterate over. Each stays registered, bit for bit, after a later version supersedes it.
 ENV_IDS: tuple[str, ...] = (
     "lfd_gym/SitUp-v0",
     "lfd_gym/SitUpJoint-v0",
@@ -35,6 +36,11 @@ ENV_IDS: tuple[str, ...] = (
     "lfd_gym/AppleReach-v0",
     "lfd_gym/BoxLift-v0",
 )
+#: The v1 ids (the task-design issue): a reward, success test or progress that no exploit of
+#: ``lfd_gym.exploits`` beats; each env's manual says what changed from its v0.
+V1_IDS: tuple[str, ...] = ("lfd_gym/WalkJoint-v1", "lfd_gym/AppleReach-v1", "lfd_gym/BoxLift-v1")
+#: Every registered id.
+REGISTERED_IDS: tuple[str, ...] = ENV_IDS + V1_IDS
 
 _ENTRY_POINTS: dict[str, tuple[str, int]] = {
     "lfd_gym/SitUp-v0": ("lfd_gym.envs.sit_up:SitUpEnv", 2),
@@ -43,6 +49,9 @@ _ENTRY_POINTS: dict[str, tuple[str, int]] = {
     "lfd_gym/WalkJoint-v0": ("lfd_gym.envs.walk_joint:WalkJointEnv", 80),
     "lfd_gym/AppleReach-v0": ("lfd_gym.envs.apple_reach:AppleReachEnv", 200),
     "lfd_gym/BoxLift-v0": ("lfd_gym.envs.box_lift:BoxLiftEnv", 400),
+    "lfd_gym/WalkJoint-v1": ("lfd_gym.envs.walk_joint:WalkJointV1Env", 100),
+    "lfd_gym/AppleReach-v1": ("lfd_gym.envs.apple_reach:AppleReachV1Env", 200),
+    "lfd_gym/BoxLift-v1": ("lfd_gym.envs.box_lift:BoxLiftV1Env", 400),
 }
 
 for _env_id, (_entry_point, _max_steps) in _ENTRY_POINTS.items():
@@ -54,4 +63,4 @@ for _env_id, (_entry_point, _max_steps) in _ENTRY_POINTS.items():
             max_episode_steps=_max_steps,
         )
 
-__all__ = ["ENV_IDS", "__version__"]
+__all__ = ["ENV_IDS", "REGISTERED_IDS", "V1_IDS", "__version__"]

@@ -40,6 +40,7 @@ its action space).
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -69,10 +70,16 @@ def _full_id(env_id: object) -> str:
     """``"lfd_gym/<name>"`` for ``"<name>"`` or ``"lfd_gym/<name>"``; ValueError otherwise."""
     if isinstance(env_id, str):
         full = env_id if env_id.startswith("lfd_gym/") else f"lfd_gym/{env_id}"
-        if full in lfd_gym.ENV_IDS:
+        if full in lfd_gym.REGISTERED_IDS:
             return full
-    names = ", ".join(i.removeprefix("lfd_gym/") for i in lfd_gym.ENV_IDS)
+    names = ", ".join(i.removeprefix("lfd_gym/") for i in lfd_gym.REGISTERED_IDS)
     raise ValueError(f"env_id must be one of the lfd-gym ids ({names}), got {env_id!r}")
+
+
+def _base_id(full: str) -> str:
+    """The v0 id of a task (``"lfd_gym/BoxLift-v1"`` -> ``"lfd_gym/BoxLift-v0"``): a later
+    version changes rewards, success or progress, never the demonstrator or the actions."""
+    return re.sub(r"-v\d+$", "-v0", full)
 
 
 def tracked(env_id: str, observations: np.ndarray) -> np.ndarray:
@@ -83,15 +90,16 @@ def tracked(env_id: str, observations: np.ndarray) -> np.ndarray:
     position (m, observation 12-14). Shape (n_steps + 1, k).
     """
     full = _full_id(env_id)
+    base = _base_id(full)
     obs = np.asarray(observations, dtype=float)
-    if full in ("lfd_gym/SitUp-v0", "lfd_gym/Walk-v0"):
+    if base in ("lfd_gym/SitUp-v0", "lfd_gym/Walk-v0"):
         return obs[:, :_N_JOINTS]
-    if full in ("lfd_gym/SitUpJoint-v0", "lfd_gym/WalkJoint-v0"):
+    if base in ("lfd_gym/SitUpJoint-v0", "lfd_gym/WalkJoint-v0"):
         env = make_traced(full, None)
         idx = env.unwrapped._act_idx
         env.close()
         return obs[:, idx]
-    if full == "lfd_gym/AppleReach-v0":
+    if base == "lfd_gym/AppleReach-v0":
         return obs[:, 12:15]
     return obs
 
@@ -176,7 +184,7 @@ def action_demos_with_references(
     demos: list[Demo] = []
     references: list[np.ndarray] = []
     try:
-        if full == "lfd_gym/AppleReach-v0":
+        if _base_id(full) == "lfd_gym/AppleReach-v0":
             for i in chosen:
                 s = seeds[i]
                 follower = WristPathFollower(
@@ -198,9 +206,9 @@ def action_demos_with_references(
             finally:
                 teacher_env.close()
             for demo in source:
-                if full in ("lfd_gym/SitUp-v0", "lfd_gym/Walk-v0"):
+                if _base_id(full) in ("lfd_gym/SitUp-v0", "lfd_gym/Walk-v0"):
                     actions: list[Any] = _keyframe_actions(unwrapped, demo)
-                elif full == "lfd_gym/BoxLift-v0":
+                elif _base_id(full) == "lfd_gym/BoxLift-v0":
                     actions = list(demo.actions)
                 else:
                     actions = _joint_target_actions(unwrapped, demo)
@@ -215,7 +223,7 @@ def action_demos_with_references(
             sensor_dt=float(unwrapped.sensor_dt),
             demos=demos,
             seed=int(seed),
-            source=f"action_demos: {SOURCES[full]} ({condition} condition)",
+            source=f"action_demos: {SOURCES[_base_id(full)]} ({condition} condition)",
         )
     finally:
         env.close()

@@ -119,7 +119,7 @@ def __getattr__(name: str) -> PaddedVectorEntryPoint:
     """``lfd_gym.vector.SitUp_v0`` and the like: the entry point of each registered id."""
     import lfd_gym
 
-    for env_id in lfd_gym.ENV_IDS:
+    for env_id in lfd_gym.REGISTERED_IDS:
         if entry_point_name(env_id) == f"{__name__}:{name}":
             return PaddedVectorEntryPoint(env_id)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -715,3 +715,100 @@ class AppleReachEnv(ExactCopy, MujocoEnv):
             "reward_ctrl": -self.ctrl_cost_weight * float(a @ a),
         }
         return terms, bool(grasped), success, bool(lost)
+
+
+#: Registered horizon of the apple ids (``max_episode_steps``): 10 s at 20 Hz.
+APPLE_HORIZON = 200
+#: m: the grasp site this far from the apple centre earns ``1 - tanh(1) = 0.24`` of the reach.
+_REACH_SCALE = 0.1
+
+
+class AppleReachV1Env(AppleReachEnv):
+    """``lfd_gym/AppleReach-v1``: ``AppleReach-v0``'s arm, apple, controller and success test under
+    a bounded, non-negative reward in which losing the fruit is worse than any grasp attempt.
+
+    Everything of ``AppleReachEnv`` is as documented there except the following.
+
+    ## Rewards
+    Every step pays ``reward_stage = (reach + reach orient + grasped) / 3`` in [0, 1] of the state
+    after the step: ``reach = 1 - tanh(|p_grasp - p_apple| / 0.1 m)``, ``orient = 1 -
+    angle(gripper up, stem) / pi``, ``grasped`` 1 while both fingers touch the apple and its stem
+    is intact (v0's three success conditions, staged as ManiSkill's dense rewards: the
+    orientation counts as far as the gripper is near the apple, so an arm idle at its home
+    pose, whose gripper already points along the stem, earns nearly nothing). On the
+    success step ``reward_success = horizon - t`` (t: steps since the reset), the stage value 1
+    for every step left to the ``horizon``: a success is worth at least holding it there. **A
+    lost fruit** (stem torn, or the apple off the tree and more than 0.1 m from the grasp site)
+    terminates with 0 for that step: every step of any continuation pays more than 0
+    (``1 - tanh`` > 0), so a loss is strictly worse than continuing any grasp attempt, and no
+    term is negative (v0 charged distance and control every step, so that losing the fruit
+    early cost about what hovering beside it did). ``info["reward_stage"]`` and
+    ``info["reward_success"]`` hold the terms.
+
+    ## Progress
+    ``(f_pos + f_pos f_orient + grasped) / 3`` with ``f_pos``, ``f_orient`` v0's fractions of
+    the way to the position and orientation tolerances (``fraction_toward``): v0's mean of the
+    success test's three conditions, the orientation staged behind the position as in the
+    reward (v0 gave an idle arm 1/3); 1 exactly on success; **0 once the fruit is lost**.
+
+    ## Arguments
+    Those of ``AppleReach-v0`` without its reward weights (``reach_weight``,
+    ``orient_weight``, ``grasp_reward``, ``success_bonus``, ``damage_penalty``,
+    ``ctrl_cost_weight``), and ``horizon`` (default 200, the registered ``max_episode_steps``:
+    set it to the ``TimeLimit`` you use).
+
+    ## Version History
+    * v1: the staged non-negative reward, success worth the rest of the horizon, a lost fruit
+      worth nothing and its progress 0 (``lfd_gym.exploits``: on v0 pulling the fruit off
+      scored about what hovering beside it did, with the same progress).
+    * v0: ``AppleReachEnv``.
+    """
+
+    def __init__(self, *, horizon: int = APPLE_HORIZON, **kwargs: Any) -> None:
+        retired = {"reach_weight", "orient_weight", "grasp_reward", "success_bonus",
+                   "damage_penalty", "ctrl_cost_weight"} & set(kwargs)  # fmt: skip
+        if retired:
+            raise TypeError(
+                f"AppleReach-v1 has no {sorted(retired)} (its reward has no weights; see the "
+                "manual)"
+            )
+        if isinstance(horizon, bool) or not isinstance(horizon, int | np.integer) or horizon < 1:
+            raise ValueError(f"horizon must be a positive int (steps), got {horizon!r}")
+        super().__init__(**kwargs)
+        self.horizon = int(horizon)
+        self._t = 0
+        self._lost = False
+
+    def reset_model(self) -> np.ndarray:
+        self._t = 0
+        self._lost = False
+        return super().reset_model()
+
+    def _reward(
+        self, a: np.ndarray, flags: np.ndarray, dist: float, angle: float, ok: bool
+    ) -> tuple[dict[str, float], bool, bool, bool]:
+        """v1's terms (see the manual); grasped, success and loss as ``AppleReach-v0``'s tests."""
+        _, grasped, success, lost = super()._reward(a, flags, dist, angle, ok)
+        self._t += 1
+        self._lost = self._lost or lost
+        stage = 0.0
+        if not lost:
+            reach = 1.0 - math.tanh(dist / _REACH_SCALE)
+            stage = (reach + reach * (1.0 - angle / math.pi) + float(grasped)) / 3.0
+        bonus = 0.0
+        if success and self.terminate_on_success:
+            bonus = float(max(self.horizon - self._t, 0))
+        return {"reward_stage": stage, "reward_success": bonus}, grasped, success, lost
+
+    def task_progress(
+        self, grasped: bool, dist: float | None = None, angle: float | None = None
+    ) -> float:
+        """The staged progress of the manual; 0 once the fruit is lost."""
+        if self._lost:
+            return 0.0
+        if dist is None or angle is None:
+            dist, angle = self.grasp_errors()
+        d0, a0 = self._errors0
+        f_pos = fraction_toward(dist, d0, high=self.position_tolerance)
+        f_orient = fraction_toward(angle, a0, high=self.orientation_tolerance)
+        return (f_pos + f_pos * f_orient + float(grasped)) / 3.0

@@ -1020,3 +1020,121 @@ class BoxLiftEnv(ExactCopy, MujocoEnv):
             self._prev_y = y
         terms["reward_ctrl"] = -self.ctrl_cost_weight * float(a @ a)
         return terms, bool(success), bool(fallen), h
+
+
+#: Registered horizon of the box ids (``max_episode_steps``): 40 s at 10 Hz.
+BOX_HORIZON = 400
+#: m: a palm this far from its face earns ``1 - tanh(1) = 0.24`` of its hand's reach stage.
+_REACH_SCALE = 0.2
+
+
+class BoxLiftV1Env(BoxLiftEnv):
+    """``lfd_gym/BoxLift-v1``: ``BoxLift-v0``'s world, tasks and success tests under a staged,
+    bounded, non-negative reward whose optimum is the task.
+
+    Everything of ``BoxLiftEnv`` (scene, control, observation, phases, success tests,
+    demonstrations) is as documented there, except the rewards, the end of an episode on
+    success and the progress of a fallen object.
+
+    ## Rewards
+    Every step pays a stage value ``reward_stage`` in [0, 1] of the state after the step, built
+    on the five contact phases (Fig. 3), as ManiSkill's staged dense rewards and robosuite's
+    ``TwoArmLift`` (reach, then grasp, then lift; each stage's value above every value of the
+    stages before it). Per hand, ``hand = 1`` while it touches the object, else
+    ``0.5 (1 - tanh(d / 0.2 m))`` with d its palm's ``palm_reach`` distance; ``hands`` is the
+    mean of the two.
+
+    * ``"grasp"``: ``0.5 hands`` outside phase 4 (0.5 in phase 3: both hands on the object,
+      the object on the table); in phase 4 (lifted with both hands)
+      ``0.5 + 0.25 min(h / 5 cm, 1) + 0.25 min(t_held / hold_time, 1)``, so the height counts
+      only in the grasped phase and a hold that is broken starts its last quarter again.
+    * ``"lift"``: ``0.5 hands`` outside phase 4, ``0.5 + 0.5 min(h / 5 cm, 1)`` in it.
+    * ``"move-left"`` (the paper: move the box left quickly, no height): ``0.25 hands +
+      0.75 Phi``, with ``Phi = clip(dy / 10 cm, 0, 1)`` of the object's leftward travel while it
+      is on the table (0 while it is off it): a potential of the state, paid at every step, so
+      travel made on the way to a fall is not kept: a fall ends the payments.
+
+    ``reward_success`` on the step that meets the task's success test (then the episode
+    terminates, with ``terminate_on_success``): ``horizon - t``, the stage value 1 for every
+    step left to the ``horizon`` (t: steps since the reset, this one included), so a success
+    is worth at least holding it to the horizon (Gymnasium's rule for early termination,
+    settled the other way round by robosuite's fixed horizon). Without ``terminate_on_success``
+    a success step pays its stage value only. The object falling off the table terminates with
+    0 for that step: every step of any continuation pays more than 0 (``1 - tanh`` > 0), so a
+    fall is strictly worse than continuing. No term is negative (no control cost).
+    ``info["reward_stage"]`` and ``info["reward_success"]`` hold the terms.
+
+    ## Progress
+    As ``BoxLift-v0``, but 0 once the object has fallen (a knock-off is no progress).
+
+    ## Arguments
+    Those of ``BoxLift-v0`` without its reward weights (``reach_weight``, ``hold_reward``,
+    ``success_bonus``, ``height_weight``, ``centre_weight``, ``left_weight``,
+    ``ctrl_cost_weight``), and ``horizon`` (default 400, the registered ``max_episode_steps``:
+    set it to the ``TimeLimit`` you use).
+
+    ## Version History
+    * v1: the staged reward, success worth the rest of the horizon, a fall worth nothing, the
+      progress of a fallen object 0 (the task-design issue's exploit suite,
+      ``lfd_gym.exploits``: on v0 a dip before the 15 s hold ends out-scored the grasp, and a
+      box held 3-4 cm up out-scored the lift).
+    * v0: ``BoxLiftEnv``.
+    """
+
+    def __init__(self, *, horizon: int = BOX_HORIZON, **kwargs: Any) -> None:
+        retired = {"reach_weight", "hold_reward", "success_bonus", "height_weight",
+                   "centre_weight", "left_weight", "ctrl_cost_weight"} & set(kwargs)  # fmt: skip
+        if retired:
+            raise TypeError(
+                f"BoxLift-v1 has no {sorted(retired)} (its reward has no weights; see the manual)"
+            )
+        if isinstance(horizon, bool) or not isinstance(horizon, int | np.integer) or horizon < 1:
+            raise ValueError(f"horizon must be a positive int (steps), got {horizon!r}")
+        super().__init__(**kwargs)
+        self.horizon = int(horizon)
+        self._t = 0
+        self._fallen = False
+
+    def reset_model(self) -> np.ndarray:
+        self._t = 0
+        self._fallen = False
+        return super().reset_model()
+
+    def hands_stage(self, phase: int) -> float:
+        """The mean over the two hands of 1 (touching) or ``0.5 (1 - tanh(d / 0.2 m))``."""
+        touch = (phase in (2, 3, 4), phase in (5, 3, 4))
+        reach = self.palm_reach()
+        return 0.5 * sum(
+            1.0 if t else 0.5 * (1.0 - math.tanh(d / _REACH_SCALE))
+            for t, d in zip(touch, reach.tolist(), strict=True)
+        )
+
+    def _reward(
+        self, a: np.ndarray, phase: int, dists: tuple, ok: bool
+    ) -> tuple[dict[str, float], bool, bool, float]:
+        """v1's terms (see the manual); success, fall and height as ``BoxLift-v0``'s tests."""
+        _, success, fallen, h = super()._reward(a, phase, dists, ok)
+        self._t += 1
+        self._fallen = self._fallen or fallen
+        hands = self.hands_stage(phase)
+        lift = min(max(h, 0.0) / 0.05, 1.0)
+        if fallen:
+            stage = 0.0
+        elif self.task == "grasp":
+            held = min(self._lifted_time / self.hold_time, 1.0)
+            stage = 0.5 + 0.25 * lift + 0.25 * held if phase == 4 else 0.5 * hands
+        elif self.task == "lift":
+            stage = 0.5 + 0.5 * lift if phase == 4 else 0.5 * hands
+        else:
+            on_table = dists[1] < CONTACT_DISTANCE
+            dy = float(self.data.xpos[self._obj_body, 1]) - float(self._object_start[1])
+            stage = 0.25 * hands + 0.75 * (min(max(dy / 0.10, 0.0), 1.0) if on_table else 0.0)
+        bonus = (
+            float(max(self.horizon - self._t, 0)) if success and self.terminate_on_success else 0.0
+        )
+        return {"reward_stage": stage, "reward_success": bonus}, success, fallen, h
+
+    def task_progress(self, phase: int | None = None, on_table: bool = True) -> float:
+        """``BoxLift-v0``'s progress, 0 once the object has fallen off the table."""
+        progress = super().task_progress(phase, on_table)
+        return 0.0 if self._fallen else progress

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from lfd_gym.envs.child_humanoid import JointTargetControl
-from lfd_gym.envs.walk import GOAL_CELL, WalkBase, _clip_cell, cell_index
+from lfd_gym.envs.walk import GOAL_BOX, GOAL_CELL, WalkBase, _clip_cell, cell_index
 from lfd_gym.teachers import WalkTeacher
 
 #: Joints the agent commands by default: those the walk keyframes move, plus knees and ankles.
@@ -156,3 +156,150 @@ class WalkJointEnv(JointTargetControl, WalkBase):
             trace, error, **terms, is_success=success, state_index=cell_index(_clip_cell(cell))
         )
         return self._get_obs(), reward, fell, error is not None, info
+
+
+#: Registered horizon of ``WalkJoint-v1`` (``max_episode_steps``): 2.0 s at 50 Hz (v0: 1.6 s).
+#: The supported teacher's head enters the goal cell after 1.50-1.62 s and stays 0.4-0.56 s
+#: (6 seeds), so its success (0.2 s held) fits; within v0's 1.6 s it would not.
+WALK_JOINT_HORIZON = 100
+
+
+class WalkJointV1Env(WalkJointEnv):
+    """``lfd_gym/WalkJoint-v1``: ``WalkJoint-v0``'s scene, action and observation under a reward,
+    success test and progress that a fall cannot game.
+
+    Everything of ``WalkJointEnv`` is as documented there except the following.
+
+    ## Rewards
+    With ``reward_type="dense"``, per step while upright: ``reward_upright`` as v0 (in
+    (0, ``upright_weight``]), ``reward_goal = 1`` while the head is in the goal cell s_19 and
+    upright (v0's ``reward_success``), and ``reward_forward = forward_weight (Phi(x_t) -
+    Phi(x_{t-1})) / control_dt`` with ``Phi(x) = clip(x - x_0, 0, x_far - x_0)`` of the head's x
+    (``x_0`` at the reset, ``x_far`` the goal cell's far edge): forward progress as a potential
+    difference (Ng et al. 1999), so that the forward terms of an episode sum to
+    ``forward_weight Phi(x_T) / control_dt``. **A fall** terminates, as in v0, and its step
+    pays ``reward_forward = -forward_weight Phi(x_{t-1}) / control_dt``: the forward credit of
+    the episode is taken back, and no other term (the episode's forward terms sum to 0), so a
+    fall is strictly worse than continuing upright (each upright step pays more than 0).
+    **Success** terminates and pays ``reward_success = (horizon - t) (upright_weight + 1) +
+    forward_weight (Phi(x_far) - Phi(x_t)) / control_dt``: the most that holding the goal to the
+    ``horizon`` could pay. No control cost by default (``ctrl_cost_weight = 0``: a negative
+    term would let an early fall end a run of costs). With ``reward_type="sparse"`` only
+    ``reward_goal`` and ``reward_success``. Each term is in ``info["reward_<term>"]``.
+
+    Gymnasium's locomotion envs settle the same question with ``healthy_reward`` and
+    ``terminate_when_unhealthy`` (a constant paid while upright, lost with the fall); here the
+    upright term is that healthy reward and the refund makes the forward credit go with it.
+
+    ## Episode End
+    Terminates on a fall (a head Euler angle beyond +-20 degrees, v0's test) or on success:
+    the head in the goal cell s_19 and upright for ``success_hold`` s (default 0.2 s, 10 steps)
+    in a row, so a head falling through the goal cell does not pass. The registered
+    ``TimeLimit`` (100 steps = 2.0 s; v0: 80) truncates: the supported teacher's head enters
+    the goal cell after 1.50-1.62 s, so v0's 1.6 s left no time to hold it. A physics blow-up
+    truncates with ``info["physics_error"]``.
+
+    ## Progress
+    ``0.8 f + 0.2 held / success_hold`` while upright, with f v0's fraction of the way to the
+    goal cell's near edge and ``held`` the time at the goal so far; 1 on success; **0 after a
+    fall**.
+
+    ## Arguments
+    Those of ``WalkJoint-v0`` (``ctrl_cost_weight`` default 0.0 here), and ``success_hold``
+    (s, a multiple of ``control_dt``, default 0.2) and ``horizon`` (default 100, the registered
+    ``max_episode_steps``: set it to the ``TimeLimit`` you use).
+
+    ## Version History
+    * v1: forward credit as a potential taken back by a fall, success held for
+      ``success_hold``, progress zeroed by a fall, no control cost, 2.0 s episodes (on v0 one
+      constant "lean forward" posture fell after ~45 steps with a return of 16-20 and progress
+      0.84-1.0, above the demonstration replayed in the learner's condition:
+      ``lfd_gym.exploits``).
+    * v0: ``WalkJointEnv``.
+    """
+
+    def __init__(
+        self,
+        *,
+        ctrl_cost_weight: float = 0.0,
+        success_hold: float = 0.2,
+        horizon: int = WALK_JOINT_HORIZON,
+        **kwargs: Any,
+    ) -> None:
+        super().__init__(ctrl_cost_weight=ctrl_cost_weight, **kwargs)
+        if isinstance(horizon, bool) or not isinstance(horizon, int | np.integer) or horizon < 1:
+            raise ValueError(f"horizon must be a positive int (steps), got {horizon!r}")
+        hold_steps = round(float(success_hold) / self.dt) if np.isfinite(success_hold) else 0
+        if hold_steps < 1 or not np.isclose(hold_steps * self.dt, success_hold):
+            raise ValueError(
+                f"success_hold must be a positive multiple of control_dt={self.dt} s, got "
+                f"{success_hold!r}"
+            )
+        self.success_hold = float(success_hold)
+        self.horizon = int(horizon)
+        self._hold_steps = hold_steps
+        self._held = 0
+        self._t = 0
+        self._phi = 0.0
+        self._fallen = False
+
+    def _potential(self, x: float) -> float:
+        return min(max(x - self._head_start, 0.0), GOAL_BOX[0][1] - self._head_start)
+
+    def reset_model(self) -> np.ndarray:
+        obs = super().reset_model()
+        self._held, self._t, self._phi, self._fallen = 0, 0, 0.0, False
+        return obs
+
+    def task_progress(self) -> float:
+        """v0's fraction f while upright as ``0.8 f + 0.2 held / success_hold``; 1 on success;
+        0 after a fall (see the manual)."""
+        if self._fallen:
+            return 0.0
+        if self._held >= self._hold_steps:
+            return 1.0
+        f = super().task_progress()
+        return 0.8 * f + 0.2 * self._held / self._hold_steps
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        a = self._action_array(action)
+        trace, error = self._advance(
+            (lambda: None) if self.supported else lambda: self._command_action(a)
+        )
+        _, fell, cell = self._step_outcome()
+        fell = fell and error is None
+        self._t += 1
+        goal = error is None and not fell and cell == GOAL_CELL
+        self._held = self._held + 1 if goal else 0
+        success = self._held >= self._hold_steps
+        self._fallen = fell
+        x = float(self._xpos[self._head_id, 0])
+        phi = self._potential(x)
+        terms = {"reward_goal": float(goal), "reward_success": 0.0}
+        scale = self.forward_weight / self._dt
+        if success:
+            far = self._potential(GOAL_BOX[0][1])
+            terms["reward_success"] = max(self.horizon - self._t, 0) * (
+                self.upright_weight + 1.0
+            ) + scale * (far - phi)
+            if self.reward_type == "sparse":
+                terms["reward_success"] = float(max(self.horizon - self._t, 0))
+        if self.reward_type == "dense":
+            if fell:
+                terms["reward_forward"] = -scale * self._phi
+                terms["reward_upright"] = 0.0
+            else:
+                terms["reward_forward"] = scale * (phi - self._phi)
+                roll, pitch = self._head_roll_pitch()
+                tilt = max(abs(roll), abs(pitch))
+                terms["reward_upright"] = self.upright_weight * (1.0 - tilt / _UPRIGHT_LIMIT)
+            terms["reward_ctrl"] = -self.ctrl_cost_weight * self._action_change_cost(a)
+        else:
+            self._action_change_cost(a)  # keeps the previous action, as v0
+        self._phi = phi
+        self._prev_head_x = x
+        reward = float(sum(terms.values()))
+        info = self._step_info(
+            trace, error, **terms, is_success=success, state_index=cell_index(_clip_cell(cell))
+        )
+        return self._get_obs(), reward, fell or success, error is not None, info
