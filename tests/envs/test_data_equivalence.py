@@ -58,7 +58,7 @@ def _make(env_id: str, **kwargs: Any) -> gym.Env:
 #: (id, make): every registered id, then the supported condition of the humanoid ids.
 ENV_CASES = [
     pytest.param(lambda env_id=env_id: _make(env_id), id=env_id.split("/")[1])
-    for env_id in lfd_gym.ENV_IDS
+    for env_id in lfd_gym.REGISTERED_IDS
 ] + [
     pytest.param(
         lambda env_id=env_id: _make(env_id, supported=True),

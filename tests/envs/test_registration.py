@@ -1,4 +1,4 @@
-"""Every registered id: API conformance, determinism, vector envs, rendering, bad input."""
+"""Every registered id (v0 and v1): API conformance, determinism, vector envs, rendering, bad input."""
 
 from __future__ import annotations
 
@@ -9,13 +9,14 @@ from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import lfd_gym
-from lfd_gym import ENV_IDS
+from lfd_gym import ENV_IDS, REGISTERED_IDS
 from lfd_gym.wrappers import valid_trace
 
 
 def test_env_ids_are_registered():
     assert "lfd_gym/SitUp-v0" in ENV_IDS
-    for env_id in ENV_IDS:
+    assert set(ENV_IDS) < set(REGISTERED_IDS) and "lfd_gym/BoxLift-v1" in REGISTERED_IDS
+    for env_id in REGISTERED_IDS:
         assert env_id in gym.registry
         assert gym.registry[env_id].max_episode_steps is not None
 
@@ -26,7 +27,7 @@ def test_make_without_import_uses_module_prefix():
     env.close()
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", REGISTERED_IDS)
 @pytest.mark.parametrize("supported", [False, True])
 def test_gymnasium_and_sb3_check_env(env_id, supported):
     env = gym.make(env_id, supported=supported)
@@ -65,12 +66,12 @@ def _assert_same(a, b):
         np.testing.assert_array_equal(a, b)
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", REGISTERED_IDS)
 def test_same_seed_and_actions_give_identical_rollouts(env_id):
     _assert_same(_rollout(env_id, 3), _rollout(env_id, 3))
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", REGISTERED_IDS)
 def test_sensor_trace_contract(env_id):
     env = gym.make(env_id)
     u = env.unwrapped
@@ -94,7 +95,7 @@ def test_sensor_trace_contract(env_id):
     env.close()
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", REGISTERED_IDS)
 def test_async_vector_env_runs(env_id):
     # Gymnasium's explicit async mode with plain sub-envs; their traces stack because every
     # trace has the same shape (tests/envs/test_vector_handmade.py runs hand-built vector envs
@@ -110,7 +111,7 @@ def test_async_vector_env_runs(env_id):
     envs.close()
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", REGISTERED_IDS)
 def test_rgb_array_render_is_headless(env_id):
     env = gym.make(env_id, render_mode="rgb_array", width=96, height=64)
     env.reset(seed=0)
@@ -120,7 +121,7 @@ def test_rgb_array_render_is_headless(env_id):
     env.close()
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", REGISTERED_IDS)
 def test_bad_actions_raise_value_error_naming_the_space(env_id):
     env = gym.make(env_id)
     env.reset(seed=0)
@@ -137,13 +138,13 @@ def test_bad_actions_raise_value_error_naming_the_space(env_id):
     env.close()
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", REGISTERED_IDS)
 def test_unknown_kwarg_raises_type_error(env_id):
     with pytest.raises(TypeError):
         gym.make(env_id, suported=True)
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("env_id", REGISTERED_IDS)
 def test_physics_blow_up_truncates_cleanly(env_id):
     env = gym.make(env_id)
     env.reset(seed=0)
