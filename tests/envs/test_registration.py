@@ -1,4 +1,4 @@
-"""Every registered id (v0 and v1): API conformance, determinism, vector envs, rendering, bad input."""
+"""Every registered id (v0, v1): conformance, determinism, vector envs, rendering, bad input."""
 
 from __future__ import annotations
 
