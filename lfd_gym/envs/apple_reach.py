@@ -32,7 +32,9 @@ from lfd_gym.envs.physics import (
     WARNING_SLICE,
     ExactCopy,
     check_box_action,
+    check_horizon,
     instability_error,
+    refuse_kwargs,
 )
 from lfd_gym.envs.sampling import pad_trace, sample_clock
 from lfd_gym.envs.task_progress import fraction_toward
@@ -765,15 +767,19 @@ class AppleReachV1Env(AppleReachEnv):
     """
 
     def __init__(self, *, horizon: int = APPLE_HORIZON, **kwargs: Any) -> None:
-        retired = {"reach_weight", "orient_weight", "grasp_reward", "success_bonus",
-                   "damage_penalty", "ctrl_cost_weight"} & set(kwargs)  # fmt: skip
-        if retired:
-            raise TypeError(
-                f"AppleReach-v1 has no {sorted(retired)} (its reward has no weights; see the "
-                "manual)"
-            )
-        if isinstance(horizon, bool) or not isinstance(horizon, int | np.integer) or horizon < 1:
-            raise ValueError(f"horizon must be a positive int (steps), got {horizon!r}")
+        refuse_kwargs(
+            kwargs,
+            {
+                "reach_weight",
+                "orient_weight",
+                "grasp_reward",
+                "success_bonus",
+                "damage_penalty",
+                "ctrl_cost_weight",
+            },
+            "AppleReach-v1 (its reward has no weights; see the manual)",
+        )
+        check_horizon(horizon)
         super().__init__(**kwargs)
         self.horizon = int(horizon)
         self._t = 0

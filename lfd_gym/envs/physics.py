@@ -25,7 +25,9 @@ __all__ = [
     "WARNING_SLICE",
     "ExactCopy",
     "check_box_action",
+    "check_horizon",
     "instability_error",
+    "refuse_kwargs",
 ]
 
 #: The warnings that mean the simulation is no longer physical.
@@ -53,6 +55,24 @@ def instability_error(counts: np.ndarray, time: float) -> str | None:
         return None
     w = INSTABILITY_WARNINGS[next(i for i, c in enumerate(values) if c)]
     return f"MuJoCo {mujoco.mjtWarning(w).name} (t={time:.4f} s after the reset)"
+
+
+def check_horizon(horizon: object) -> int:
+    """A v1 env's ``horizon`` (steps to which a success is paid) as an int, else ``ValueError``.
+
+    >>> check_horizon(400)
+    400
+    """
+    if isinstance(horizon, bool) or not isinstance(horizon, int | np.integer) or horizon < 1:
+        raise ValueError(f"horizon must be a positive int (steps), got {horizon!r}")
+    return int(horizon)
+
+
+def refuse_kwargs(kwargs: dict, names: set[str], owner: str) -> None:
+    """``TypeError`` naming the ``kwargs`` among ``names`` that ``owner`` no longer takes."""
+    retired = sorted(names & set(kwargs))
+    if retired:
+        raise TypeError(f"{owner} has no {retired}")
 
 
 def check_box_action(action: object, space: spaces.Box) -> np.ndarray:

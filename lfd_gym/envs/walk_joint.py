@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from lfd_gym.envs.child_humanoid import JointTargetControl
+from lfd_gym.envs.physics import check_horizon
 from lfd_gym.envs.walk import GOAL_BOX, GOAL_CELL, WalkBase, _clip_cell, cell_index
 from lfd_gym.teachers import WalkTeacher
 
@@ -131,14 +132,27 @@ class WalkJointEnv(JointTargetControl, WalkBase):
         self._prev_head_x = float(self._xpos[self._head_id, 0])
         return obs
 
-    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        a = self._action_array(action)
+    def _advance_action(
+        self, a: np.ndarray
+    ) -> tuple[np.ndarray, str | None, bool, tuple[int, int, int]]:
+        """One control step of action ``a``: ``(trace, error, fell, cell)`` (``fell`` only
+        without a physics error; the head's raw grid cell after the step)."""
         # while supported the reactive controller drives the joints; the action has no effect
         trace, error = self._advance(
             (lambda: None) if self.supported else lambda: self._command_action(a)
         )
         _, fell, cell = self._step_outcome()
-        fell = fell and error is None
+        return trace, error, fell and error is None, cell
+
+    def _upright_reward(self) -> float:
+        """``upright_weight (1 - max(|roll|, |pitch|) / 20 deg)`` of the head now."""
+        roll, pitch = self._head_roll_pitch()
+        tilt = max(abs(roll), abs(pitch))
+        return self.upright_weight * (1.0 - tilt / _UPRIGHT_LIMIT)
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        a = self._action_array(action)
+        trace, error, fell, cell = self._advance_action(a)
         # not fell: every sample of the step, the last (now) included, was upright
         success = error is None and not fell and cell == GOAL_CELL
         terms = {"reward_success": float(success)}
@@ -146,9 +160,7 @@ class WalkJointEnv(JointTargetControl, WalkBase):
         change = self._action_change_cost(a)
         if self.reward_type == "dense":
             terms["reward_forward"] = self.forward_weight * (x - self._prev_head_x) / self._dt
-            roll, pitch = self._head_roll_pitch()
-            tilt = max(abs(roll), abs(pitch))
-            terms["reward_upright"] = self.upright_weight * (1.0 - tilt / _UPRIGHT_LIMIT)
+            terms["reward_upright"] = self._upright_reward()
             terms["reward_ctrl"] = -self.ctrl_cost_weight * change
         self._prev_head_x = x
         reward = float(sum(terms.values()))
@@ -227,8 +239,7 @@ class WalkJointV1Env(WalkJointEnv):
         **kwargs: Any,
     ) -> None:
         super().__init__(ctrl_cost_weight=ctrl_cost_weight, **kwargs)
-        if isinstance(horizon, bool) or not isinstance(horizon, int | np.integer) or horizon < 1:
-            raise ValueError(f"horizon must be a positive int (steps), got {horizon!r}")
+        check_horizon(horizon)
         hold_steps = round(float(success_hold) / self.dt) if np.isfinite(success_hold) else 0
         if hold_steps < 1 or not np.isclose(hold_steps * self.dt, success_hold):
             raise ValueError(
@@ -263,11 +274,7 @@ class WalkJointV1Env(WalkJointEnv):
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = self._action_array(action)
-        trace, error = self._advance(
-            (lambda: None) if self.supported else lambda: self._command_action(a)
-        )
-        _, fell, cell = self._step_outcome()
-        fell = fell and error is None
+        trace, error, fell, cell = self._advance_action(a)
         self._t += 1
         goal = error is None and not fell and cell == GOAL_CELL
         self._held = self._held + 1 if goal else 0
@@ -290,9 +297,7 @@ class WalkJointV1Env(WalkJointEnv):
                 terms["reward_upright"] = 0.0
             else:
                 terms["reward_forward"] = scale * (phi - self._phi)
-                roll, pitch = self._head_roll_pitch()
-                tilt = max(abs(roll), abs(pitch))
-                terms["reward_upright"] = self.upright_weight * (1.0 - tilt / _UPRIGHT_LIMIT)
+                terms["reward_upright"] = self._upright_reward()
             terms["reward_ctrl"] = -self.ctrl_cost_weight * self._action_change_cost(a)
         else:
             self._action_change_cost(a)  # keeps the previous action, as v0

@@ -117,19 +117,26 @@ def assert_views_are_the_copys(original: gym.Env, twin: gym.Env) -> None:
         assert renderer.model is v.model and renderer.data is v.data
 
 
-def run_together(envs: list[gym.Env], actions: list[Any], seed: int) -> int:
-    """Step every env with the same actions, comparing each step with the first env's; reset
-    all with the same seed where an episode ends. Returns the number of episode ends."""
+def run_together(
+    envs: list[gym.Env],
+    actions: list[Any],
+    seed: int,
+    same: Callable[[Any, Any, str], None] | None = None,
+) -> int:
+    """Step every env with the same actions, comparing each step with the first env's
+    (``same(first, other, where)``, default :func:`assert_same`); reset all with the same seed
+    where an episode ends. Returns the number of episode ends."""
+    same = assert_same if same is None else same
     ends = 0
     for t, action in enumerate(actions):
         first, *rest = [env.step(action) for env in envs]
         for out in rest:
-            assert_same(first, out, f"step {t}")
+            same(first, out, f"step {t}")
         if first[2] or first[3]:
             ends += 1
             first, *rest = [env.reset(seed=seed + 1 + t) for env in envs]
             for out in rest:
-                assert_same(first, out, f"reset after step {t}")
+                same(first, out, f"reset after step {t}")
     return ends
 
 

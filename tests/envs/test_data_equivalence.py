@@ -35,6 +35,7 @@ import lfd_gym
 import reward_shaping
 from lfd_gym.envs.sampling import pad_trace
 from lfd_gym.wrappers import TRACE_PAD, PadSensorTrace, SensorTrace, valid_trace
+from tests.envs.test_copy import run_together
 
 SEED = 3
 EPISODE_STEPS = 3  # max_episode_steps of every env here: each roll-out crosses a reset
@@ -124,22 +125,6 @@ def assert_equivalent(a: Any, b: Any, when: str) -> None:
     assert data_equivalence(a, b, exact=True), f"{when}: {_difference(a, b)}"
 
 
-def _step_together(envs: list[gym.Env], actions: list[Any]) -> int:
-    """Step every env with the same actions, comparing each result with the first env's; reset
-    all with one seed where an episode ends. Returns the number of episode ends."""
-    ends = 0
-    for t, action in enumerate(actions):
-        first, *rest = [env.step(action) for env in envs]
-        for out in rest:
-            assert_equivalent(first, out, f"step {t}")
-        if first[2] or first[3]:
-            ends += 1
-            first, *rest = [env.reset(seed=SEED + 1 + t) for env in envs]
-            for out in rest:
-                assert_equivalent(first, out, f"reset after step {t}")
-    return ends
-
-
 def check_copies(make: Callable[[], gym.Env], when: str) -> None:
     """The original and its pickled and deep-copied twins, copied ``when`` ("fresh" or "mid"),
     return data_equivalence-equal results for the same actions, across an episode end."""
@@ -155,7 +140,9 @@ def check_copies(make: Callable[[], gym.Env], when: str) -> None:
         first, *rest = [e.reset(seed=SEED) for e in envs]
         for out in rest:
             assert_equivalent(first, out, "reset")
-    assert _step_together(envs, actions[N_BEFORE:]) >= 1  # a reset after the copy is compared
+    assert (
+        run_together(envs, actions[N_BEFORE:], SEED, assert_equivalent) >= 1
+    )  # a reset after the copy is compared
     for e in envs:
         e.close()
 
