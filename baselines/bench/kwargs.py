@@ -582,7 +582,14 @@ def check_task_kwargs(task_id: str, kwargs: dict[str, Any]) -> None:
     creator = load_env_creator(entry) if isinstance(entry, str) else entry
     if not isinstance(creator, type):
         return
-    params = inspect.signature(creator.__init__).parameters
+    # A subclass that passes ``**kwargs`` on (``BoxLiftV1Env``) takes its parents' parameters
+    # too: the first class in the method resolution order that names a key annotates it.
+    params: dict[str, inspect.Parameter] = {}
+    for cls in creator.__mro__:
+        if "__init__" in vars(cls):
+            for name, p in inspect.signature(cls.__init__).parameters.items():
+                if p.kind is p.KEYWORD_ONLY or p.kind is p.POSITIONAL_OR_KEYWORD:
+                    params.setdefault(name, p)
     problems = []
     for key, value in kwargs.items():
         spec = _annotated(params[key].annotation) if key in params else None

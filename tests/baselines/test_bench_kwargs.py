@@ -185,6 +185,20 @@ def test_a_task_kwarg_of_the_wrong_type_is_named_by_its_key(kwargs, says):
     assert line == f"  tasks.0.kwargs.{key}: {TASK} kwarg {says}", line
 
 
+@pytest.mark.parametrize(
+    ("task", "kwargs", "says"),
+    [
+        ("lfd_gym/BoxLift-v1", {"hold_time": "x"}, "hold_time must be a finite number, got 'x'"),
+        ("lfd_gym/WalkJoint-v1", {"reward_type": 5}, "reward_type must be a string, got 5"),
+    ],
+)
+def test_a_v1_task_kwarg_is_typed_by_the_v0_constructor_it_passes_on_to(task, kwargs, says):
+    """A v1 env takes ``**kwargs`` on to its v0 class: the v0 annotations still type them."""
+    key = next(iter(kwargs))
+    line = _line({"tasks": [{"id": task, "kwargs": kwargs}]}, f"tasks.0.kwargs.{key}")
+    assert line == f"  tasks.0.kwargs.{key}: {task} kwarg {says}", line
+
+
 def test_every_bad_kwarg_is_named_at_once():
     lines = _problems({
         "shapings": [{"name": "none"}, {"name": "euclidean", "kwargs": {"c": 0, "scale": "x"}}],
