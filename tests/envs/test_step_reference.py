@@ -73,7 +73,9 @@ from lfd_gym.wrappers import valid_trace
 #: an ``X86_V4`` one by its rounding signature). ``step_reference_x86_v3.npz`` was written on an
 #: ``X86_V3`` machine (AMD EPYC) under the lock after checking that it agrees with the original
 #: within the tolerance. Both are one behaviour (:func:`test_the_tolerance_references_agree`).
-TOLERANCE_REFERENCES = ("step_reference.npz", "step_reference_x86_v3.npz")
+#: ``step_reference_v1.npz`` holds the v1 ids' cases (written by ``--add-cases`` under the lock
+#: when the v1 ids were registered: they have no older reference).
+TOLERANCE_REFERENCES = ("step_reference.npz", "step_reference_x86_v3.npz", "step_reference_v1.npz")
 #: The exact references: per numerics fingerprint (``baselines.results.numerics_fingerprint``,
 #: keyed by its digest) the SHA-256 of every array of every case, recorded by ``--record`` on a
 #: machine of that fingerprint after its rollouts passed the tolerance check.
@@ -100,6 +102,9 @@ CASES: tuple[tuple[str, str, dict[str, Any], int], ...] = (
     ("WalkJoint_supported", "lfd_gym/WalkJoint-v0", {"supported": True}, 30),
     ("AppleReach", "lfd_gym/AppleReach-v0", {}, 30),
     ("BoxLift", "lfd_gym/BoxLift-v0", {}, 30),
+    ("WalkJoint_v1", "lfd_gym/WalkJoint-v1", {}, 30),
+    ("AppleReach_v1", "lfd_gym/AppleReach-v1", {}, 30),
+    ("BoxLift_v1", "lfd_gym/BoxLift-v1", {}, 30),
 )
 
 
@@ -187,6 +192,14 @@ def references() -> list[dict[str, np.ndarray]]:
 def case_arrays(reference: dict[str, np.ndarray], name: str) -> dict[str, np.ndarray]:
     """A case's arrays in a reference file (keys ``"<case>/<array>"``), by array name."""
     return {k.split("/", 1)[1]: v for k, v in reference.items() if k.startswith(f"{name}/")}
+
+
+def first_holding(references: list[dict[str, np.ndarray]], name: str) -> dict[str, np.ndarray]:
+    """The case's arrays in the first tolerance reference that holds it."""
+    for reference in references:
+        if any(k.startswith(f"{name}/") for k in reference):
+            return case_arrays(reference, name)
+    raise KeyError(f"no tolerance reference holds the case {name} (run --add-cases)")
 
 
 def array_digest(value: np.ndarray) -> str:
@@ -321,10 +334,13 @@ def test_the_reference_holds_on_a_second_dispatch_path():
 
 
 def test_the_tolerance_references_agree(references):
-    """The tolerance references are one behaviour: only float rounding tells them apart."""
-    first, *rest = references
-    for other in rest:
-        for name, *_ in CASES:
+    """The tolerance references are one behaviour: only float rounding tells them apart, on
+    every case two of them hold; and every case has one."""
+    for name, *_ in CASES:
+        holding = [r for r in references if case_arrays(r, name)]
+        assert holding, f"no tolerance reference holds {name}"
+        first, *rest = holding
+        for other in rest:
             assert not tolerance_differences(name, case_arrays(other, name), first)
 
 
@@ -336,7 +352,7 @@ def test_every_exact_reference_is_of_the_tolerance_references_cases(references):
         assert fingerprint_digest(entry["fingerprint"]) == digest
         assert set(entry["cases"]) == {c[0] for c in CASES}
         for name, hashes in entry["cases"].items():
-            assert set(hashes) == set(case_arrays(references[0], name)), name
+            assert set(hashes) == set(first_holding(references, name)), name
 
 
 def test_the_exact_check_catches_one_ulp(references):
@@ -373,18 +389,19 @@ def test_the_tolerance_catches_a_behaviour_change(references, monkeypatch):
 
     monkeypatch.setattr(gym, "make", perturbed)
     for name, env_id, kwargs, n_steps in CASES:
-        assert tolerance_differences(name, rollout(env_id, kwargs, n_steps), references[0]), name
+        expected = {f"{name}/{k}": v for k, v in first_holding(references, name).items()}
+        assert tolerance_differences(name, rollout(env_id, kwargs, n_steps), expected), name
 
 
 def test_reference_rollouts_are_not_trivial(references):
     """The fixture exercises what it should: traces, rewards that move, an episode end."""
-    reference = references[0]
+    arrays = {name: first_holding(references, name) for name, *_ in CASES}
     for name, _, _, n_steps in CASES:
-        assert reference[f"{name}/rewards"].shape == (n_steps,)
-        assert reference[f"{name}/trace"].shape[0] > n_steps
-        assert np.isfinite(reference[f"{name}/trace"]).all()
-        assert np.unique(reference[f"{name}/rewards"]).size > 1
-    ended = [n for n, *_ in CASES if reference[f"{n}/flags"].any()]
+        assert arrays[name]["rewards"].shape == (n_steps,)
+        assert arrays[name]["trace"].shape[0] > n_steps
+        assert np.isfinite(arrays[name]["trace"]).all()
+        assert np.unique(arrays[name]["rewards"]).size > 1
+    ended = [n for n, *_ in CASES if arrays[n]["flags"].any()]
     assert ended, "no case reaches an episode end (the reset-after-end path is untested)"
 
 
@@ -410,6 +427,7 @@ def _record() -> int:
     cases: dict[str, dict[str, str]] = {}
     for name, env_id, kwargs, n_steps in CASES:
         got = rollout(env_id, kwargs, n_steps)
+        first_holding(references, name)  # KeyError: a case without a tolerance reference
         _, failures = check_case(name, got, references, {})
         if failures:
             print(f"not recorded, a behaviour change beyond rounding: {failures}", file=sys.stderr)
@@ -424,8 +442,33 @@ def _record() -> int:
     return 0
 
 
+def _add_cases(name: str) -> int:
+    """``--add-cases NAME.npz``: the full arrays of the cases no tolerance reference holds yet
+    (a newly registered id's), written to ``data/NAME.npz``; then list it in
+    :data:`TOLERANCE_REFERENCES` and ``--record``."""
+    path = os.path.join(DATA, name)
+    existing = [_load(n) for n in TOLERANCE_REFERENCES if os.path.exists(os.path.join(DATA, n))]
+    new = [c for c in CASES if not any(case_arrays(r, c[0]) for r in existing)]
+    if not new or os.path.exists(path):
+        print(f"nothing written: {'every case has a reference' if not new else path + ' exists'}")
+        return 1
+    arrays = {
+        f"{case}/{key}": value
+        for case, env_id, kwargs, n_steps in new
+        for key, value in rollout(env_id, kwargs, n_steps).items()
+    }
+    np.savez_compressed(path, **arrays)
+    print(f"wrote {path}: {', '.join(c[0] for c in new)}")
+    return 0
+
+
 if __name__ == "__main__":
     commands = {"--check": _check, "--record": _record}
+    if len(sys.argv) == 3 and sys.argv[1] == "--add-cases":
+        raise SystemExit(_add_cases(sys.argv[2]))
     if len(sys.argv) != 2 or sys.argv[1] not in commands:
-        raise SystemExit("usage: python tests/envs/test_step_reference.py --check | --record")
+        raise SystemExit(
+            "usage: python tests/envs/test_step_reference.py --check | --record | "
+            "--add-cases NAME.npz"
+        )
     raise SystemExit(commands[sys.argv[1]]())
