@@ -20,7 +20,11 @@ measurement):
   teacher); ``AppleReach-v0`` has no teacher: the human wrist demonstrations of
   ``lfd_gym.human_demos`` followed as its Cartesian commands in the learner's condition
   (``lfd_gym.demos.action_demos(id, REF_EPISODES, seed=0)``: its own reset seeds), their
-  actions replayed.
+  actions replayed. ``AppleReach-v1``: the same demonstrations followed in the demonstrated
+  condition (``supported=True``: the teacher steadies the apple; ``condition="demonstrated"``),
+  so that on every v1 id the score's 1 is the task done with the teacher's support (in the
+  learner's condition the wrist paths lose the fruit on 5 of 8 resets, and v1 zeroes the
+  progress of a lost fruit).
 
 Constants as D4RL ships ``REF_MIN_SCORE`` / ``REF_MAX_SCORE``: a score does not depend on
 running the references again; the reference command records the versions they were made with.
@@ -109,8 +113,8 @@ def measure_reference(env_id: str, episodes: int = REF_EPISODES) -> dict[str, An
 
     if not isinstance(episodes, int) or isinstance(episodes, bool) or episodes < 1:
         raise ValueError(f"episodes: expected a positive int, got {episodes!r}")
-    if env_id not in lfd_gym.ENV_IDS:
-        raise ValueError(f"env_id: expected one of {list(lfd_gym.ENV_IDS)}, got {env_id!r}")
+    if env_id not in lfd_gym.REGISTERED_IDS:
+        raise ValueError(f"env_id: expected one of {list(lfd_gym.REGISTERED_IDS)}, got {env_id!r}")
     env = gym.make(env_id)
     has_teacher = hasattr(env.unwrapped, "teaching_action")
     random, random_ok = [], 0
@@ -132,12 +136,13 @@ def measure_reference(env_id: str, episodes: int = REF_EPISODES) -> dict[str, An
     else:
         from lfd_gym.demos import action_demos
 
+        condition = "learner" if env_id in lfd_gym.ENV_IDS else "demonstrated"
         kind = (
             "human wrist demonstrations followed as Cartesian commands "
-            "(lfd_gym.demos.action_demos, learner's condition), replayed"
+            f"(lfd_gym.demos.action_demos, {condition} condition), replayed"
         )
-        demos = action_demos(env_id, episodes, seed=0, condition="learner")
-        env = gym.make(env_id)
+        demos = action_demos(env_id, episodes, seed=0, condition=condition)
+        env = gym.make(env_id, **({"supported": True} if condition == "demonstrated" else {}))
         for d in demos:
             actions = np.asarray(d.actions)
             p, ok = episode_progress(

@@ -8,6 +8,8 @@ task progress and success count of a uniform random policy and of the demonstrat
 measurement)::
 
     python -m baselines.experiments.score_reference --quiet
+    python -m baselines.experiments.score_reference --quiet --out results/score_reference_v1 \
+        --ids lfd_gym/WalkJoint-v1 lfd_gym/AppleReach-v1 lfd_gym/BoxLift-v1
 """
 
 from __future__ import annotations
@@ -30,12 +32,19 @@ def main(argv: Sequence[str] | None = None) -> pd.DataFrame:
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=REF_EPISODES)
+    parser.add_argument(
+        "--ids", nargs="*", default=None, help="only these ids (default: lfd_gym.ENV_IDS)"
+    )
     parser.add_argument("--out", default="results/score_reference")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     rows = []
-    for env_id in progress(lfd_gym.ENV_IDS, desc="score references", quiet=args.quiet):
+    ids = lfd_gym.ENV_IDS if args.ids is None else tuple(args.ids)
+    unknown = sorted(set(ids) - set(lfd_gym.REGISTERED_IDS))
+    if unknown or not ids:
+        parser.error(f"--ids: expected ids of {list(lfd_gym.REGISTERED_IDS)}, got {unknown}")
+    for env_id in progress(ids, desc="score references", quiet=args.quiet):
         c0, w0 = time.process_time(), time.perf_counter()
         r = measure_reference(env_id, args.episodes)
         rows.append(
@@ -75,7 +84,7 @@ def main(argv: Sequence[str] | None = None) -> pd.DataFrame:
         args.out,
         seeds=list(range(args.episodes)),
         wall_time_s=time.perf_counter() - t0,
-        extra={"episodes": args.episodes},
+        extra={"episodes": args.episodes, "ids": list(ids)},
     )
     print("\n".join(lines))
     return table
