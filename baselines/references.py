@@ -82,7 +82,7 @@ def supported_demonstrations(task: str, n_demos: int, demo_seed: int) -> DemoSet
 
     if _has_teacher(task):
         return collect(task, n_demos, demo_seed, supported=True)
-    if task in lfd_gym.ENV_IDS:
+    if task in lfd_gym.REGISTERED_IDS:
         return action_demos(task, n_demos, demo_seed, condition="demonstrated")
     return None
 

@@ -58,6 +58,10 @@ REF_RANDOM: dict[str, float] = {
     "lfd_gym/WalkJoint-v0": 0.04081083699748862,
     "lfd_gym/BoxLift-v0": 0.04320137055357617,
     "lfd_gym/AppleReach-v0": 0.17860079635889684,
+    # v1 (results/score_reference_v1): a random policy's falls end at progress 0
+    "lfd_gym/WalkJoint-v1": 0.0,
+    "lfd_gym/AppleReach-v1": 0.017210556107502707,
+    "lfd_gym/BoxLift-v1": 0.04320137055357617,
 }
 
 #: Mean final ``task_progress`` of the id's demonstrator, per id.
@@ -68,6 +72,10 @@ REF_DEMONSTRATOR: dict[str, float] = {
     "lfd_gym/WalkJoint-v0": 1.0,
     "lfd_gym/BoxLift-v0": 1.0,
     "lfd_gym/AppleReach-v0": 0.6987885468107942,
+    # v1 (results/score_reference_v1): the task done in the demonstrated condition
+    "lfd_gym/WalkJoint-v1": 1.0,
+    "lfd_gym/AppleReach-v1": 0.9311638507324556,
+    "lfd_gym/BoxLift-v1": 1.0,
 }
 
 

@@ -217,8 +217,8 @@ def _cmd_list(args: argparse.Namespace) -> int:
     from baselines.bench.config import LEARNERS, MODES
     from baselines.bench.configs import shipped
 
-    print("env ids (lfd_gym.ENV_IDS):")
-    for i in lfd_gym.ENV_IDS:
+    print("env ids (lfd_gym.ENV_IDS; v1: lfd_gym.V1_IDS):")
+    for i in lfd_gym.REGISTERED_IDS:
         print(f"  {i}")
     print(f"shapings (reward_shaping.SHAPINGS), modes {', '.join(MODES)}:")
     for name in reward_shaping.SHAPINGS:

@@ -107,9 +107,10 @@ class ConfigError(ValueError):
 
 
 def _env_ids() -> tuple[str, ...]:
+    """Every lfd-gym id a config may name (``lfd_gym.REGISTERED_IDS``: v0 and v1)."""
     import lfd_gym
 
-    return lfd_gym.ENV_IDS
+    return lfd_gym.REGISTERED_IDS
 
 
 _FOREIGN_FORM = "a registered Gymnasium id whose env is a MujocoEnv (e.g. Hopper-v5)"
@@ -372,7 +373,9 @@ class BenchConfig(_Strict):
     @classmethod
     def _tasks(cls, v: Any) -> list[TaskSpec]:
         if v == "all":
-            return [TaskSpec(id=i) for i in _env_ids()]
+            import lfd_gym
+
+            return [TaskSpec(id=i) for i in lfd_gym.ENV_IDS]
         if not v:
             raise ValueError('tasks must be "all" or a non-empty list of {id, kwargs}')
         return v

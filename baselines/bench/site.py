@@ -244,7 +244,7 @@ def _tasks(table: pd.DataFrame, skipped: pd.DataFrame) -> list[str]:
     import lfd_gym
 
     seen = list(dict.fromkeys([*table.get("task", []), *skipped.get("task", [])]))
-    order = {t: i for i, t in enumerate(lfd_gym.ENV_IDS)}
+    order = {t: i for i, t in enumerate(lfd_gym.REGISTERED_IDS)}
     return sorted(seen, key=lambda t: (order.get(t, len(order)), t))
 
 

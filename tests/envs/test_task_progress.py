@@ -99,7 +99,8 @@ def test_box_progress_rewards_reaching_before_any_contact():
 
 
 def test_normalized_score():
-    for env_id in lfd_gym.ENV_IDS:
+    assert set(REF_RANDOM) == set(REF_DEMONSTRATOR) == set(lfd_gym.REGISTERED_IDS)
+    for env_id in lfd_gym.REGISTERED_IDS:
         assert normalized_score(env_id, REF_RANDOM[env_id]) == pytest.approx(0.0)
         assert normalized_score(env_id, REF_DEMONSTRATOR[env_id]) == pytest.approx(1.0)
         assert REF_DEMONSTRATOR[env_id] > REF_RANDOM[env_id]
@@ -113,7 +114,9 @@ def test_normalized_score():
         measure_reference("lfd_gym/SitUp-v0", 0)
 
 
-@pytest.mark.parametrize("env_id", ["lfd_gym/SitUp-v0", "lfd_gym/SitUpJoint-v0"])
+@pytest.mark.parametrize(
+    "env_id", ["lfd_gym/SitUp-v0", "lfd_gym/SitUpJoint-v0", "lfd_gym/WalkJoint-v1"]
+)
 def test_reference_constants_are_measured(env_id):
     """The shipped constants are what ``measure_reference`` measures (the cheap ids here; the
     command ``python -m baselines.experiments.score_reference`` measures all)."""
