@@ -40,7 +40,7 @@ def site(tmp_path_factory: pytest.TempPathFactory) -> dict:
 
 
 def test_the_registry_gives_the_task_pages() -> None:
-    assert env_ids() == list(lfd_gym.ENV_IDS)
+    assert env_ids() == list(lfd_gym.REGISTERED_IDS)
     assert slug("lfd_gym/SitUp-v0") == "SitUp-v0"
 
 
