@@ -13,7 +13,6 @@ import lfd_gym  # noqa: F401 - registers the ids
 from lfd_gym.box_teacher import BoxLiftTeacher
 from lfd_gym.demos import collect
 from lfd_gym.envs.box_lift import (
-    CONTACT_DISTANCE,
     OBJECT_MAX_YAW,
     OBJECT_REGION_HIGH,
     OBJECT_REGION_LOW,
@@ -24,6 +23,9 @@ from lfd_gym.envs.box_lift import (
 )
 
 ENV = "lfd_gym/BoxLift-v0"
+#: The paper's contact test (Section IV-A): a point is in contact "if it was within 1cm of the
+#: other object". A literal, not the env's constant: the test below is its oracle.
+_CONTACT_M = 0.01
 _OPEN = np.array([0.0, 0.0, 0.0, 0.0, -1.0] * 2)  # hold the targets, fingers open
 
 
@@ -73,12 +75,12 @@ def test_phase_labels_match_info_and_an_independent_distance_test():
         assert info["phase"] == phases_of(obs[None])[0]
         near = {
             k: min(mujoco.mj_geomDistance(m, d, g, o, 1.0, None) for g in gs for o in obj)
-            < CONTACT_DISTANCE
+            < _CONTACT_M
             for k, gs in hand.items()
         }
         table = min(mujoco.mj_geomDistance(m, d, m.geom("table").id, o, 1.0, None) for o in obj)
         expected = {(False, False): 1, (True, False): 2, (False, True): 5}.get(
-            (near["right"], near["left"]), 3 if table < CONTACT_DISTANCE else 4
+            (near["right"], near["left"]), 3 if table < _CONTACT_M else 4
         )
         assert info["phase"] == expected
         seen.add(expected)
