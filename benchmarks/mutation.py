@@ -1,0 +1,351 @@
+"""Mutation testing of the core modules with mutmut 3: how many one-line bugs the tests catch.
+
+``[tool.mutmut]`` in ``pyproject.toml`` names the files mutmut rewrites and the test files it
+runs; this script runs the mutants of the functions in ``SCOPE`` (the shaping wrappers, LCS,
+RSST, PTS, STARHMM, Q-learning, PI², REPS, the report's statistics, the store, the envs'
+success, contact and fall tests, the scores), each against the tests of that selection that call
+the mutated function, then writes ``results/mutation/``:
+
+* ``summary.md``: mutants total, killed, survived, timeout, the score (killed / non-equivalent
+  mutants) and every survivor with its diff and verdict;
+* ``mutants.csv``: every mutant of the scope with its status (and verdict, where one is given);
+* ``meta.json``: command, versions, git revision and wall time (``baselines.results``).
+
+A verdict (``benchmarks/mutation_verdicts.py``: a reason and the mutants it covers) is the
+written argument that a survivor is *equivalent* (it cannot change behaviour) or, for one that
+is not, *open* (what test would kill it). A survivor killed by a test added since is run
+again (``mutmut run`` re-tests what the changed test file covers) and reported as it now is.
+Timeouts count as killed (the tests stopped the mutant); "no tests" mutants count as survivors.
+
+Usage::
+
+    python benchmarks/mutation.py               # run the scope, write results/mutation/
+    python benchmarks/mutation.py --report-only # write the files from mutants/ as it stands
+
+mutmut keeps its results in ``mutants/`` (git-ignored); a second run re-runs only the mutants
+whose function, or whose tests, changed. Runs on one core (``--max-children 1``): about 40 min
+on the 2-core development machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import fnmatch
+import json
+import os
+import subprocess
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))  # baselines.results, when run as ``python benchmarks/...``
+
+#: mutmut's names of the functions in scope: ``module.x_function`` for a module function,
+#: ``module.xǁClassǁmethod`` for a method (mutmut's own naming).
+SCOPE: dict[str, tuple[str, ...]] = {
+    "shaping wrappers": (
+        "reward_shaping.wrappers.xǁSubgoalShapingǁstep",
+        "reward_shaping.wrappers.xǁSubgoalShapingǁreset",
+        "reward_shaping.wrappers.xǁSubgoalShapingǁ_checked",
+        "reward_shaping.wrappers.xǁPTSLCSShapingǁ_update",
+        "reward_shaping.wrappers.xǁEuclideanShapingǁ_update",
+        "reward_shaping.wrappers.xǁTimeWarpingShapingǁ_update",
+        "reward_shaping.wrappers.xǁPhaseLikelihoodShapingǁ_update",
+        "reward_shaping.wrappers.x_demonstrated_phase_order",
+    ),
+    "LCS": (
+        "reward_shaping.lcs.x_lcs_length",
+        "reward_shaping.lcs.x_g_pts",
+        "reward_shaping.lcs.xǁLabelCoderǁ*",
+    ),
+    "RSST": (
+        "reward_shaping.rsst.x_normalise_scores",
+        "reward_shaping.rsst.x_rsst_scores",
+        "reward_shaping.rsst.x_change_points",
+        "reward_shaping.rsst.x_n_essential",
+        "reward_shaping.rsst.x_min_length",
+        "reward_shaping.rsst.x_scored_range",
+        "reward_shaping.rsst.x_rsst_raw_scores",
+    ),
+    "PTS": (
+        "reward_shaping.pts.x__merge",
+        "reward_shaping.pts.x_phase_transfer_events",
+        "reward_shaping.pts.x_phase_transfer_sequence",
+        "reward_shaping.pts.xǁIncrementalPTSǁextend",
+        "reward_shaping.pts.xǁIncrementalPTSǁevents",
+    ),
+    "STARHMM": (
+        "reward_shaping.starhmm.x_logsumexp",
+        "reward_shaping.starhmm.xǁSTARHMMǁ_estep",
+        "reward_shaping.starhmm.xǁSTARHMMǁ_phase_terms",
+        "reward_shaping.starhmm.xǁSTARHMMǁlog_likelihood",
+        "reward_shaping.starhmm.xǁSTARHMMǁpredict_proba",
+        "reward_shaping.starhmm.xǁSTARHMMǁtransition_prob",
+        "reward_shaping.starhmm.xǁOnlineFilterǁupdate",
+    ),
+    "Q-learning": (
+        "baselines.qlearning.x_q_update",
+        "baselines.qlearning.x_epsilon_greedy",
+        "baselines.qlearning.xǁQLearningǁepisode",
+        "baselines.qlearning.xǁQLearningǁrun",
+    ),
+    "PI²": (
+        "baselines.pi2.x__probabilities",
+        "baselines.pi2.x_probability_weights",
+        "baselines.pi2.x__delta_pi2",
+        "baselines.pi2.x__delta_pibb",
+        "baselines.pi2.x__time_average_matrix",
+        "baselines.pi2.x_pi2_update",
+    ),
+    "REPS": (
+        "baselines.reps.x_reps_dual",
+        "baselines.reps.x_reps_weights",
+        "baselines.reps.x__scaled",
+        "baselines.reps.xǁREPSǁupdate",
+    ),
+    "report statistics": (
+        "baselines.bench.report.x__boot_counts",
+        "baselines.bench.report.x__iqm_from_counts",
+        "baselines.bench.report.x_iqm_ci",
+        "baselines.bench.report.x_poi_ci",
+        "baselines.bench.report.x__mwu",
+        "baselines.bench.report.x_episodes_to_convergence",
+        "baselines.bench.power.x__iqm",
+        "baselines.bench.power.x_pooled_residuals",
+        "baselines.bench.power.x_mde",
+        "baselines.bench.power.x_mde_normal",
+        "baselines.bench.power.x_converged",
+    ),
+    "store": (
+        "baselines.bench.store.x_stale",
+        "baselines.bench.store.xǁStoreǁimport_rows",
+        "baselines.bench.store.xǁStoreǁ_claim",
+        "baselines.bench.store.xǁStoreǁclaim_cell",
+        "baselines.bench.store.xǁStoreǁstatuses",
+        "baselines.bench.store.xǁStoreǁattempts",
+    ),
+    "env success, contact and fall tests": (
+        "lfd_gym.envs.box_lift.x_phase_of_contacts",
+        "lfd_gym.envs.box_lift.xǁBoxLiftEnvǁ_reward",
+        "lfd_gym.envs.box_lift.xǁBoxLiftEnvǁfinger_contacts",
+        "lfd_gym.envs.box_lift.xǁBoxLiftEnvǁphase",
+        "lfd_gym.envs.walk.x__clip_cell",
+        "lfd_gym.envs.walk.x_cell_index",
+        "lfd_gym.envs.walk.x__tilted",
+        "lfd_gym.envs.walk.x__first_failure_numpy",
+        "lfd_gym.envs.walk.xǁWalkBaseǁ_step_outcome",
+        "lfd_gym.envs.walk.xǁWalkBaseǁis_upright",
+        "lfd_gym.envs.walk.xǁWalkEnvǁstep",
+        "lfd_gym.envs.walk_joint.xǁWalkJointEnvǁstep",
+        "lfd_gym.envs.sit_up.xǁSitUpBaseǁis_sitting",
+        "lfd_gym.envs.sit_up.xǁSitUpEnvǁstep",
+        "lfd_gym.envs.apple_reach.xǁAppleReachEnvǁcontact_flags",
+    ),
+    "scores": (
+        "lfd_gym.scores.x_normalized_score",
+        "lfd_gym.scores.x__check_id",
+    ),
+}
+
+#: Left out of ``SCOPE`` on purpose, with the reason (printed in the summary).
+LEFT_OUT = (
+    "`BoxLiftEnv.object_distances`: its bounding-sphere pre-test only decides which geoms get "
+    "the exact `mj_geomDistance` (a speed-up; most of its mutants measure more geoms, the same "
+    "contacts), and its results are tested through `finger_contacts` and `phase`, which are in "
+    "scope; its 68 mutants would cost 15 s of box-lift tests each.",
+    "`WalkBase.in_grid`, `WalkBase.at_goal`, `AppleReachEnv.is_grasped`: no line of them runs "
+    "in the selected tests (the steps use the per-sample monitor and the contact flags), so "
+    "mutmut makes no mutant of them.",
+    "numba kernels (`walk._first_failure_kernel`, `reward_shaping/_rsst_numba.py`, "
+    "`_starhmm_kernels.py`): compiled code cannot be traced or trampolined; the numpy "
+    "references beside them (`_first_failure_numpy`, `rsst_scores_reference`) are tested "
+    "equal to them, and `_first_failure_numpy` is in scope.",
+)
+
+#: mutmut's exit-code meanings (``mutmut.stats.status_by_exit_code``), as this report counts them.
+KILLED = ("killed", "timeout")
+
+
+def patterns() -> list[str]:
+    """The ``mutmut run`` name patterns of the scope."""
+    return [f"{name}__mutmut_*" for names in SCOPE.values() for name in names]
+
+
+def _statuses() -> dict[str, tuple[str, str]]:
+    """``{mutant name: (status, source path)}`` of every mutant in ``mutants/`` (mutmut's
+    ``.meta`` files)."""
+    from mutmut.stats import status_by_exit_code
+
+    out: dict[str, tuple[str, str]] = {}
+    mutants = ROOT / "mutants"
+    for meta in sorted(mutants.rglob("*.py.meta")):
+        data = json.loads(meta.read_text())
+        source = str(meta.relative_to(mutants)).removesuffix(".meta")
+        for name, code in data.get("exit_code_by_key", {}).items():
+            out[name] = (status_by_exit_code[code], source)
+    return out
+
+
+def _area(name: str) -> str | None:
+    for area, names in SCOPE.items():
+        if any(fnmatch.fnmatchcase(name, f"{n}__mutmut_*") for n in names):
+            return area
+    return None
+
+
+def _diff(name: str, source: str) -> str:
+    """The mutant's change as a unified diff (mutmut's ``show``, in process)."""
+    from mutmut.mutation.diff_apply import get_diff_for_mutant
+
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        text = get_diff_for_mutant(name, path=Path(source))
+    finally:
+        os.chdir(cwd)
+    lines = [ln for ln in text.splitlines() if ln.startswith(("-", "+"))]
+    return "\n".join(ln for ln in lines if not ln.startswith(("---", "+++")))
+
+
+def _mutmut() -> str:
+    here = Path(sys.executable).parent / "mutmut"
+    return str(here) if here.exists() else "mutmut"
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ, MUJOCO_GL="egl", OMP_NUM_THREADS="1")
+    env.pop("PYTHONPATH", None)  # mutmut puts mutants/ first; the checkout must not shadow it
+    return env
+
+
+def run(max_children: int, names: list[str] | None = None) -> float:
+    """``mutmut run`` over the scope (or ``names``); returns its wall time (s)."""
+    t0 = time.time()
+    cmd = [_mutmut(), "run", "--max-children", str(max_children), *(names or patterns())]
+    subprocess.run(cmd, cwd=ROOT, env=_env(), check=True)
+    return time.time() - t0
+
+
+def load_verdicts() -> dict[str, dict[str, str]]:
+    """``{mutant name: {"verdict", "why"}}`` from ``benchmarks/mutation_verdicts.py``: each
+    entry of its ``VERDICTS`` gives one reason for the mutants it lists."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "verdicts", ROOT / "benchmarks/mutation_verdicts.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    out: dict[str, dict[str, str]] = {}
+    for entry in module.VERDICTS:
+        if entry["verdict"] not in ("equivalent", "open"):
+            raise ValueError(f"verdict must be 'equivalent' or 'open', got {entry['verdict']!r}")
+        for name in entry["mutants"]:
+            if name in out:
+                raise ValueError(f"{name}: two verdicts")
+            out[name] = {"verdict": entry["verdict"], "why": entry["why"]}
+    return out
+
+
+def report(out: Path, wall_time_s: float, command: str) -> dict[str, object]:
+    """Write ``summary.md``, ``mutants.csv`` and ``meta.json`` to ``out``; return the counts."""
+    from importlib.metadata import version
+
+    from baselines.results import atomic_write_text, write_meta
+
+    verdicts = load_verdicts()
+    statuses = _statuses()
+    rows = [
+        (name, area, status)
+        for name, (status, _) in statuses.items()
+        if (area := _area(name)) is not None
+    ]
+    counts = Counter(status for _, _, status in rows)
+    survivors = [(n, a) for n, a, s in rows if s not in (*KILLED, "not checked")]
+    equivalent = [n for n, _ in survivors if verdicts.get(n, {}).get("verdict") == "equivalent"]
+    killed = sum(counts[s] for s in KILLED)
+    checked = len(rows) - counts["not checked"]
+    score = killed / max(checked - len(equivalent), 1)
+    by_area = {area: Counter(s for _, a, s in rows if a == area) for area in SCOPE}
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "mutants.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["mutant", "area", "status", "verdict"])
+        for name, area, status in sorted(rows):
+            w.writerow([name, area, status, verdicts.get(name, {}).get("verdict", "")])
+    lines = [
+        "# Mutation testing of the core modules",
+        "",
+        f"`{command}` (mutmut {version('mutmut')}, `[tool.mutmut]` in `pyproject.toml`): "
+        f"every mutant of the {sum(len(v) for v in SCOPE.values())} functions of "
+        "`benchmarks/mutation.py`'s `SCOPE`, each run against the tests of the selection that "
+        "call its function; only lines those tests execute are mutated. "
+        f"Wall time {wall_time_s / 60:.0f} min on one core.",
+        "",
+        "| mutants | killed | survived | timeout | no tests | not checked | equivalent | score |",
+        "|---|---|---|---|---|---|---|---|",
+        f"| {len(rows)} | {counts['killed']} | {counts['survived']} | {counts['timeout']} | "
+        f"{counts['no tests']} | {counts['not checked']} | {len(equivalent)} | "
+        f"**{100 * score:.1f} %** |",
+        "",
+        "Score = (killed + timeout) / (checked mutants - equivalent survivors). "
+        "Per area (killed / checked):",
+        "",
+        "| area | killed | checked |",
+        "|---|---|---|",
+        *(
+            f"| {area} | {c['killed'] + c['timeout']} | {sum(c.values()) - c['not checked']} |"
+            for area, c in by_area.items()
+        ),
+        "",
+        "Left out of the scope:",
+        "",
+        *(f"* {reason}" for reason in LEFT_OUT),
+        "",
+        f"## Survivors ({len(survivors)})",
+        "",
+        "Each with its verdict (`benchmarks/mutation_verdicts.py`): *equivalent* (cannot change "
+        "behaviour, the reason given) or *open* (a real gap, not yet closed by a test).",
+        "",
+    ]
+    for name, area in sorted(survivors):
+        v = verdicts.get(name, {"verdict": "open", "why": "no verdict yet"})
+        lines += [f"### `{name}` ({area}): {v['verdict']}", "", v["why"], "", "```diff"]
+        lines += [_diff(name, statuses[name][1]), "```", ""]
+    atomic_write_text(out / "summary.md", "\n".join(lines))
+    result = {
+        "mutants": len(rows),
+        **{k: counts[k] for k in ("killed", "survived", "timeout", "no tests", "not checked")},
+        "equivalent": len(equivalent),
+        "score": round(score, 4),
+    }
+    write_meta(
+        out,
+        command=command,
+        seeds=None,
+        wall_time_s=wall_time_s,
+        extra={"mutmut": version("mutmut"), "counts": result, "scope": SCOPE},
+    )
+    return result
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--max-children", type=int, default=1, help="parallel mutants (default 1)")
+    p.add_argument("--out", default="results/mutation", help="results folder")
+    p.add_argument("--report-only", action="store_true", help="write the report, run nothing")
+    p.add_argument("--wall-time", type=float, default=None,
+                   help="with --report-only: the wall time (s) of the run it reports")  # fmt: skip
+    args = p.parse_args()
+    wall = 0.0 if args.report_only else run(args.max_children)
+    if args.report_only and args.wall_time is not None:
+        wall = args.wall_time
+    command = "python benchmarks/mutation.py"
+    print(json.dumps(report(ROOT / args.out, wall, command), indent=2))
+
+
+if __name__ == "__main__":
+    main()
