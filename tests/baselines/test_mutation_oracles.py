@@ -562,3 +562,62 @@ def test_walk_joint_supported_ignores_the_action():
             o, *_ = env.step(a)
         obs.append(o)
     np.testing.assert_array_equal(obs[0], obs[1])
+
+
+def test_demonstrated_phase_order_divides_by_the_visit_count():
+    from reward_shaping.wrappers import demonstrated_phase_order
+
+    # t = 0, .25, .5, .75, 1: phase 1 at (0 + .25 + .5 + 1) / 4 = .4375, phase 0 at .75
+    assert demonstrated_phase_order(_Paths(), [np.array([1, 1, 1, 0, 1])]) == (1, 0, 2, 3)
+
+
+def test_label_coder_checks_its_reference_and_the_label_limit():
+    from reward_shaping.lcs import LabelCoder
+
+    with pytest.raises(TypeError, match=r"^reference must be a sequence"):
+        LabelCoder("ab")
+    # 0xF8FF - 0xE000 = 6399 private-use codes, one of them kept for unknown labels
+    assert LabelCoder([str(i) for i in range(6399)]).lcs(["0", "6398"]) == 2
+    with pytest.raises(ValueError, match="6399 distinct labels"):
+        LabelCoder([str(i) for i in range(6400)])
+
+
+def test_reps_weights_solve_the_dual_without_warnings():
+    import warnings
+
+    r = np.array([0.0, 1.0, 2.0, 5.0, 5.5])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # e.g. scipy's OptimizeWarning on an unknown option
+        p, eta = reps_weights(r, 0.3)
+    assert float(np.sum(p * np.log(len(p) * p))) == pytest.approx(0.3, abs=2e-8)
+    assert np.isfinite(eta) and eta > 0
+
+
+def test_pts_events_follow_a_non_default_config():
+    """phase_transfer_events is rsst_scores then change_points per channel, merged by time,
+    with the config's noise floor, centring, threshold and separation (none of them default)."""
+    from reward_shaping.pts import ChannelConfig, PTSConfig, phase_transfer_events
+    from reward_shaping.rsst import change_points, rsst_scores
+
+    rng = np.random.default_rng(5)
+    t = np.arange(200)
+    x = np.stack([np.where(t < 70, 0.0, 2.0) + np.where(t < 140, 0.0, -1.5),
+                  np.where(t < 100, 1.0, 3.0) + 0.3 * np.sin(t / 3.0)], axis=1)  # fmt: skip
+    x = x + rng.normal(0.0, 0.02, x.shape)
+    config = PTSConfig(
+        (ChannelConfig(8, 6, "a"), ChannelConfig(10, 4, "b")),
+        threshold=0.3,
+        min_separation=5,
+        noise_floor=0.0,
+        centre=False,
+    )
+    expected = []
+    for c, (w, n, label) in enumerate(((8, 6, "a"), (10, 4, "b"))):
+        s = rsst_scores(x[:, c], w, n, noise_floor=0.0, centre=False)
+        expected += [(int(i), c, label) for i in change_points(s, threshold=0.3, min_separation=5)]
+    want = [(i, label) for i, _, label in sorted(expected)]
+    assert want and phase_transfer_events(x, config) == want
+    default = phase_transfer_events(
+        x, PTSConfig((ChannelConfig(8, 6, "a"), ChannelConfig(10, 4, "b")))
+    )
+    assert default != want  # the non-default settings matter here
