@@ -621,3 +621,48 @@ def test_pts_events_follow_a_non_default_config():
         x, PTSConfig((ChannelConfig(8, 6, "a"), ChannelConfig(10, 4, "b")))
     )
     assert default != want  # the non-default settings matter here
+
+
+def _trim_mean_25(sample: np.ndarray) -> float:
+    """rliable's IQM by hand: sort, cut int(n / 4) values from each end, average the rest."""
+    s = np.sort(sample)
+    cut = len(s) // 4
+    return float(s[cut : len(s) - cut].mean())
+
+
+def test_iqm_and_poi_intervals_are_the_seeded_percentiles_of_the_resamples():
+    from baselines.bench.report import _boot_counts, poi_ci
+
+    x = np.array([0.1, 0.4, 0.4, 0.5, 0.9, 0.2, 0.7])
+    y = np.array([0.0, 0.3, 0.3, 0.6, 0.1])
+    values, counts = _boot_counts(x, 300, np.random.default_rng(0))
+    iqms = [_trim_mean_25(np.repeat(values, c)) for c in counts]
+    point, lo, hi = iqm_ci(x, 300)  # the default seed is 0
+    np.testing.assert_allclose((lo, hi), np.percentile(iqms, [2.5, 97.5]), rtol=1e-12)
+    assert iqm_ci(x, 300) == iqm_ci(x, 300, seed=0)
+    rng = np.random.default_rng(0)  # x's resamples first, then y's, from one generator
+    (vx, a), (vy, b) = _boot_counts(x, 300, rng), _boot_counts(y, 300, rng)
+    pois = []
+    for ca, cb in zip(a, b, strict=True):
+        xs, ys = np.repeat(vx, ca), np.repeat(vy, cb)
+        pois.append(np.mean([(u > v) + 0.5 * (u == v) for u in xs for v in ys]))
+    _, plo, phi = poi_ci(x, y, 300)
+    np.testing.assert_allclose((plo, phi), np.percentile(pois, [2.5, 97.5]), rtol=1e-12)
+    assert poi_ci(x, y, 300) == poi_ci(x, y, 300, seed=0)
+
+
+def test_walk_reports_a_fall_inside_the_grid_as_fell():
+    """Walk-v0 with the head spun about the vertical at 30 rad/s (MuJoCo state), well inside
+    the grid: the step fails with ``"fell"`` (a yaw beyond 20 degrees) and reward -1."""
+    import mujoco
+
+    import lfd_gym  # noqa: F401 - registers the ids
+
+    env = gym.make("lfd_gym/Walk-v0")
+    u = env.unwrapped
+    m, d = u.model, u.data
+    env.reset(seed=0)
+    d.qvel[m.jnt_dofadr[m.joint("root").id] + 5] = 30.0
+    mujoco.mj_forward(m, d)
+    _, reward, terminated, _, info = env.step(0)
+    assert info["failure"] == "fell" and reward == -1.0 and terminated
