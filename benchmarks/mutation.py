@@ -221,6 +221,32 @@ def _env() -> dict[str, str]:
     return env
 
 
+def unfinished() -> list[str]:
+    """The scope's mutants that a resumed run must (re)test: every one not yet killed, and every
+    one of a function whose covering tests live in a test file changed since mutmut's last test
+    statistics (mutmut resets those verdicts; named explicitly, only these run again)."""
+    import hashlib
+
+    stats = json.loads((ROOT / "mutants/mutmut-stats.json").read_text())
+    changed = {
+        path
+        for path, digest in stats["test_file_hashes"].items()
+        if not (ROOT / path).is_file()
+        or hashlib.sha256((ROOT / path).read_bytes()).hexdigest()[:12] != digest
+    }
+    touched = {
+        function
+        for function, tests in stats["tests_by_mangled_function_name"].items()
+        if any(t.split("::")[0] in changed for t in tests)
+    }
+    return sorted(
+        name
+        for name, (status, _) in _statuses().items()
+        if _area(name) is not None
+        and (status not in KILLED or name.rpartition("__mutmut_")[0] in touched)
+    )
+
+
 def run(max_children: int, names: list[str] | None = None) -> float:
     """``mutmut run`` over the scope (or ``names``); returns its wall time (s)."""
     t0 = time.time()
@@ -315,6 +341,18 @@ def report(out: Path, wall_time_s: float, command: str) -> dict[str, object]:
         v = verdicts.get(name, {"verdict": "open", "why": "no verdict yet"})
         lines += [f"### `{name}` ({area}): {v['verdict']}", "", v["why"], "", "```diff"]
         lines += [_diff(name, statuses[name][1]), "```", ""]
+    stale = sorted(
+        n for n in verdicts if n not in statuses or statuses[n][0] in (*KILLED, "not checked")
+    )
+    if stale:
+        lines += [
+            f"## Verdicts without a surviving mutant ({len(stale)})",
+            "",
+            "Killed, not checked or gone since the verdict was written (not counted):",
+            "",
+            *(f"* `{n}`: {statuses[n][0] if n in statuses else 'no such mutant'}" for n in stale),
+            "",
+        ]
     atomic_write_text(out / "summary.md", "\n".join(lines))
     result = {
         "mutants": len(rows),
@@ -337,13 +375,17 @@ def main() -> None:
     p.add_argument("--max-children", type=int, default=1, help="parallel mutants (default 1)")
     p.add_argument("--out", default="results/mutation", help="results folder")
     p.add_argument("--report-only", action="store_true", help="write the report, run nothing")
+    p.add_argument("--resume", action="store_true",
+                   help="run only the mutants not yet killed, and those of functions whose tests "
+                   "changed since the last run (mutants/ kept)")  # fmt: skip
     p.add_argument("--wall-time", type=float, default=None,
                    help="with --report-only: the wall time (s) of the run it reports")  # fmt: skip
     args = p.parse_args()
-    wall = 0.0 if args.report_only else run(args.max_children)
+    names = unfinished() if args.resume else None
+    wall = 0.0 if args.report_only else run(args.max_children, names)
     if args.report_only and args.wall_time is not None:
         wall = args.wall_time
-    command = "python benchmarks/mutation.py"
+    command = "python benchmarks/mutation.py" + (" --resume" if args.resume else "")
     print(json.dumps(report(ROOT / args.out, wall, command), indent=2))
 
 

@@ -4,9 +4,268 @@ Each entry of ``VERDICTS`` gives one reason for the mutants it lists (mutmut's n
 ``"equivalent"``: the mutants cannot change behaviour, ``why`` says why; ``"open"``: real gaps
 that no test closes yet, ``why`` says what test would. A survivor without a verdict is reported
 as open. Mutant numbers follow the source: after a change to a function in scope, check its
-verdicts again (the report flags a verdict whose mutant was killed or no longer exists).
+verdicts again (the report lists a verdict whose mutant was killed or no longer exists).
 """
 
 from __future__ import annotations
 
-VERDICTS: list[dict[str, object]] = []
+
+def _names(prefix: str, *numbers: int) -> list[str]:
+    return [f"{prefix}__mutmut_{n}" for n in numbers]
+
+
+_PI2 = "baselines.pi2.x_"
+_REPORT = "baselines.bench.report.x_"
+_POWER = "baselines.bench.power.x_"
+_STORE = "baselines.bench.store.x"
+_LCS = "reward_shaping.lcs.x"
+
+VERDICTS: list[dict[str, object]] = [
+    {
+        "verdict": "equivalent",
+        "why": "A conversion to float64 dropped (`dtype=None` or no dtype) on arrays that the "
+        "function then only compares, sorts, resamples by index or combines in true division, "
+        "sums with floats or matrix products with float arrays: for every numeric input (the "
+        "documented ones: floats, ints, bools) each result is the same float64 value; only "
+        "the exception raised for a non-numeric input could differ.",
+        "mutants": [
+            *_names(f"{_PI2}pi2_update", 14, 16),
+            *_names(f"{_PI2}probability_weights", 3, 5),
+            *_names("baselines.reps.xǁREPSǁupdate", 3, 5),
+            *_names(f"{_POWER}mde", 7, 9),
+            *_names(f"{_POWER}pooled_residuals", 3, 5),
+            *_names(f"{_REPORT}episodes_to_convergence", 2),
+            *_names(f"{_REPORT}poi_ci", 5, 7, 9, 11),
+            *_names(f"{_REPORT}iqm_ci", 5, 7),
+            *_names("reward_shaping.rsst.x_n_essential", 3, 5),
+        ],
+    },
+    {
+        "verdict": "equivalent",
+        "why": "`zip(..., strict=True)` weakened (`strict=False`, `None` or dropped) over two "
+        "sequences built from the same source, of equal length by construction: strict only "
+        "raises on unequal lengths, which cannot occur.",
+        "mutants": [
+            *_names(f"{_REPORT}episodes_to_convergence", 18, 21, 22),
+            *_names("reward_shaping.pts.xǁIncrementalPTSǁevents", 11, 14, 15),
+        ],
+    },
+    {
+        "verdict": "equivalent",
+        "why": "An SQL statement's keywords and names in another case: SQLite's keywords, table "
+        "and column names are case-insensitive.",
+        "mutants": [
+            *_names(f"{_STORE}ǁStoreǁattempts", 7, 8),
+            *_names(f"{_STORE}ǁStoreǁstatuses", 7, 8),
+            *_names(f"{_STORE}ǁStoreǁ_claim", 10, 11, 18, 19, 43, 44),
+            *_names(f"{_STORE}ǁStoreǁclaim_cell", 8, 9),
+        ],
+    },
+    {
+        "verdict": "equivalent",
+        "why": "REPS's dual solved the same way: `method=None` makes scipy choose L-BFGS-B for a "
+        "bounded problem without constraints, scipy reads method names case-insensitively, "
+        "`maxiter` 1001 instead of 1000 never binds (the solve stops after a few dozen "
+        "iterations), and `r + r.max()` equals `r - r.max()` because `r` was shifted to a "
+        "maximum of 0 three lines above. The start `x0 = 2` instead of 1: the dual is strictly "
+        "convex in eta, so L-BFGS-B stops at the same minimiser (to its ftol 1e-15, gtol "
+        "1e-12; the KL test holds to 2e-8 either way).",
+        "mutants": _names("baselines.reps.x_reps_weights", 24, 43, 46, 55, 63),
+    },
+    {
+        "verdict": "equivalent",
+        "why": "The MDE's simulation unchanged in effect: `float('NAN')` is NaN; `axis=+1` is "
+        "`axis=-1` on the (reps, n) arrays it is applied to; `side='left'` is "
+        "`searchsorted`'s default; `side='right'` -> default changes the count only where "
+        "`c - delta` equals a simulated difference exactly, a point the bisection's limit does "
+        "not depend on; the bracket's top `- 1e-12` or `+ 1.000000000001` and 61 instead of 60 "
+        "halvings change the bisection's result only below double precision (60 halvings "
+        "already shrink the bracket below one ulp of the MDE).",
+        "mutants": [
+            *_names(f"{_POWER}mde", 22, 30, 67, 77, 86, 90, 92),
+            *_names(f"{_POWER}_iqm", 8),
+        ],
+    },
+    {
+        "verdict": "equivalent",
+        "why": "The Mann-Whitney shortcut for two samples of one common value only skips a call "
+        "that gives the same answer: scipy's `mannwhitneyu` returns p = 1.0 for them (checked), "
+        "so disabling the shortcut (`np.all(None)`, `x != x[0]`) changes nothing; "
+        "`alternative='two-sided'` is scipy's default and scipy lower-cases it "
+        "(`'TWO-SIDED'` gives the same p-value, checked).",
+        "mutants": _names(f"{_REPORT}_mwu", 2, 3, 5, 15, 17),
+    },
+    {
+        "verdict": "equivalent",
+        "why": "PI²'s weights when every roll-out costs the same: the span fallback (1.0 -> "
+        "2.0) divides `S - min S`, which is 0 there, so `exp(0) = 1` for every roll-out "
+        "whatever the divisor.",
+        "mutants": _names(f"{_PI2}_probabilities", 17),
+    },
+    {
+        "verdict": "equivalent",
+        "why": "`np.einsum('KC,KC->C', ...)`: einsum subscripts are any letters, upper case "
+        "included; the contraction is the same.",
+        "mutants": _names("reward_shaping.wrappers.xǁEuclideanShapingǁ_update", 24),
+    },
+    {
+        "verdict": "equivalent",
+        "why": "Walk's fall monitor: `reshape(-2, 6, 4)`: NumPy infers a negative size "
+        "whatever its value (checked: shape (1, 6, 4)); `rows[:, :5]` passes one column more "
+        "to the numba kernel, which reads only columns 0-3 of each quaternion row (numba is a "
+        "declared dependency; the numpy fallback is never used).",
+        "mutants": [
+            *_names("lfd_gym.envs.walk.x__tilted", 11),
+            *_names("lfd_gym.envs.walk.xǁWalkBaseǁ_step_outcome", 3),
+        ],
+    },
+    {
+        "verdict": "equivalent",
+        "why": "Q-learning: `rng.random() <= epsilon` instead of `<` differs only when the "
+        "draw equals epsilon exactly (probability 2^-53 per call for the paper's 0.5 and for "
+        "0.0); `info.get('is_success', None)` and `.get('is_success')` are falsy exactly when "
+        "`False` is; the successes list is never empty and holds Python bools, so "
+        "`np.asarray` gives a bool array with or without `dtype=bool`.",
+        "mutants": [
+            *_names("baselines.qlearning.x_epsilon_greedy", 1),
+            *_names("baselines.qlearning.xǁQLearningǁepisode", 52, 54),
+            *_names("baselines.qlearning.xǁQLearningǁrun", 53, 55),
+        ],
+    },
+    {
+        "verdict": "equivalent",
+        "why": "The store's stale test splits `host:pid` with `partition` instead of "
+        "`rpartition`: the same split, since a host name (RFC 1123) holds no ':'.",
+        "mutants": _names(f"{_STORE}_stale", 13),
+    },
+    {
+        "verdict": "equivalent",
+        "why": "LCS coding: the codes `chr(BASE - i)` instead of `chr(BASE + i)` are still "
+        "distinct, and distinct from the filler, and the LCS only tests equality; "
+        "'XXXX' between the reference's (or the current sequence's) codes never matches a "
+        "code of the other, which are private-use characters, so the LCS length is the same.",
+        "mutants": [
+            *_names(f"{_LCS}ǁLabelCoderǁ__init__", 13, 16, 19),
+            *_names(f"{_LCS}ǁLabelCoderǁencode", 3),
+        ],
+    },
+    {
+        "verdict": "equivalent",
+        "why": "`STARHMM.log_likelihood` with `want_stats` True or None: the E-step then also "
+        "computes the sufficient statistics, but the total it returns first is the forward "
+        "pass's sum either way (read: `_estep`).",
+        "mutants": _names("reward_shaping.starhmm.xǁSTARHMMǁlog_likelihood", 10, 12, 13),
+    },
+    {
+        "verdict": "equivalent",
+        "why": "WalkJoint's supported command `lambda: 0` instead of `lambda: None`: "
+        "`_advance` calls it and ignores what it returns.",
+        "mutants": _names("lfd_gym.envs.walk_joint.xǁWalkJointEnvǁstep", 7),
+    },
+    {
+        "verdict": "equivalent",
+        "why": "The demonstrated phase order: adding 2 per visit halves every visited phase's "
+        "mean time (the order is kept, and the unvisited phases' 2 + i still come after all "
+        "of them); 3 + i instead of 2 + i for the unvisited keeps them last, by index; "
+        "`argsort` without `kind='stable'` (NumPy's default introsort) sorts fewer than 17 "
+        "values by insertion sort, which is stable.",
+        "mutants": _names("reward_shaping.wrappers.x_demonstrated_phase_order", 28, 45, 50, 52),
+    },
+    {
+        "verdict": "equivalent",
+        "why": "`IncrementalPTS.extend` passes the bank's own default name ('samples') "
+        "explicitly or not; the subgoal wrapper's `info.get('is_success', None)` (or no "
+        "default) is falsy exactly when the `False` default is.",
+        "mutants": [
+            *_names("reward_shaping.pts.xǁIncrementalPTSǁextend", 17),
+            *_names("reward_shaping.wrappers.xǁSubgoalShapingǁstep", 23, 25),
+        ],
+    },
+    {
+        "verdict": "equivalent",
+        "why": "RSST's essential count when the largest singular value is 0 (`s[0] < 0` instead "
+        "of `<= 0`): the input is sorted descending and non-negative, so all values are 0, and "
+        "the count of values > 0 that follows is 0, the early return's value.",
+        "mutants": _names("reward_shaping.rsst.x_n_essential", 10),
+    },
+    {
+        "verdict": "equivalent",
+        "why": "`epsilon_greedy` drawing `rng.choice(best)` also for a single best action: "
+        "NumPy's `Generator.choice` of one element draws `integers(0, 1)`, which returns 0 "
+        "without consuming the bit stream (checked by the rng-state test, which passes), so "
+        "the action and every later draw are the same; dropping `method='L-BFGS-B'` is "
+        "`method=None` (see the REPS entry above).",
+        "mutants": [
+            *_names("baselines.qlearning.x_epsilon_greedy", 9),
+            *_names("baselines.reps.x_reps_weights", 30),
+        ],
+    },
+    {
+        "verdict": "open",
+        "why": "The store's claim: `stale(..., None)` reads the clock again after the "
+        "transaction's lock wait instead of the `now` of the claim (differs by that wait); a "
+        "`done` cell misspelled no longer counts as finished for a driver whose attempts "
+        "match, and the default `attempts=1`: a test of `claim_cell` on a done cell with the "
+        "default attempts would kill the last three.",
+        "mutants": [
+            *_names(f"{_STORE}ǁStoreǁ_claim", 29, 33),
+            *_names(f"{_STORE}ǁStoreǁclaim_cell", 1, 15, 16),
+        ],
+    },
+    {
+        "verdict": "open",
+        "why": "AppleReach's contact flags: no selected test checks which flag a contact "
+        "sets (a test placing the apple against each finger and the palm by MuJoCo state, "
+        "with `mj_geomDistance` as the oracle, would), nor their dtype.",
+        "mutants": _names(
+            "lfd_gym.envs.apple_reach.xǁAppleReachEnvǁcontact_flags", 3, 12, 14, 15, 17, 19, 20, 21
+        ),
+    },
+    {
+        "verdict": "open",
+        "why": "Boundaries no test reaches: a head angle of exactly 20 degrees (`>=` in the "
+        "fall forms); RSST's rank and tie tolerances (1e-7 and 1e-9 of s_1) and the tie "
+        "extension of the essential count, and `n_essential([])` (raises IndexError under "
+        "`and`); a zero-row block in `IncrementalPTS.extend` (the early return). Tests with "
+        "singular values built at those tolerances would kill the RSST ones.",
+        "mutants": [
+            *_names("lfd_gym.envs.walk.x__tilted", 18),
+            *_names("reward_shaping.rsst.x_n_essential", 6, 14, 20, 21, 25, 31, 33, 37, 38),
+            *_names("reward_shaping.rsst.x_n_essential", 40, 41, 42, 45),
+            *_names("reward_shaping.pts.xǁIncrementalPTSǁextend", 11),
+        ],
+    },
+    {
+        "verdict": "open",
+        "why": "STARHMM's online filter and transition probability: their tests pass float64 "
+        "arrays, a model without actions and without features, and valid phases, so the "
+        "float64 conversions, the zero-width action array, features (`f` dropped) and the "
+        "phase range check are untested, and so are the filter's `predictive`/`filtered` "
+        "attributes and `predict_proba` of a list; a test with a fitted model on features "
+        "(tests/reward_shaping/test_starhmm.py has one, outside the selection) would kill "
+        "most.",
+        "mutants": [
+            *_names("reward_shaping.starhmm.xǁOnlineFilterǁupdate", 4, 6, 7, 15, 18, 20, 24),
+            *_names("reward_shaping.starhmm.xǁOnlineFilterǁupdate", 26, 28, 75, 78),
+            *_names("reward_shaping.starhmm.xǁSTARHMMǁpredict_proba", 14),
+            *_names("reward_shaping.starhmm.xǁSTARHMMǁtransition_prob", 3, 5, 13, 15, 17, 18),
+            *_names("reward_shaping.starhmm.xǁSTARHMMǁtransition_prob", 19, 20, 21, 24, 35),
+            *_names("reward_shaping.starhmm.xǁSTARHMMǁtransition_prob", 38, 48),
+        ],
+    },
+    {
+        "verdict": "open",
+        "why": "The shaping wrappers: the phase-likelihood sub-goal's stride bookkeeping and "
+        "clamp (tests/reward_shaping/test_phase_likelihood.py checks them but is not in the "
+        "selection), `reset`'s `options` and `subgoal`, the [0, 1] check's upper bound and a "
+        "termination without `is_success` (paper mode counts it a failure): a stub-env test "
+        "per item would kill them.",
+        "mutants": [
+            *_names("reward_shaping.wrappers.xǁPhaseLikelihoodShapingǁ_update", 1, 3, 4, 5),
+            *_names("reward_shaping.wrappers.xǁPhaseLikelihoodShapingǁ_update", 7, 8, 25, 26),
+            *_names("reward_shaping.wrappers.xǁSubgoalShapingǁ_checked", 7),
+            *_names("reward_shaping.wrappers.xǁSubgoalShapingǁreset", 3, 5, 24),
+            *_names("reward_shaping.wrappers.xǁSubgoalShapingǁstep", 28),
+        ],
+    },
+]
