@@ -317,13 +317,14 @@ def report(out: Path, wall_time_s: float, command: str) -> dict[str, object]:
         f"{counts['no tests']} | {counts['not checked']} | {len(equivalent)} | "
         f"**{100 * score:.1f} %** |",
         "",
-        "Score = (killed + timeout) / (checked mutants - equivalent survivors). "
-        "Per area (killed / checked):",
+        "Score = (killed + timeout) / (checked mutants - equivalent survivors); mutants not "
+        "checked (the run stopped before them) are left out of it. Per area:",
         "",
-        "| area | killed | checked |",
-        "|---|---|---|",
+        "| area | killed | checked | not checked |",
+        "|---|---|---|---|",
         *(
-            f"| {area} | {c['killed'] + c['timeout']} | {sum(c.values()) - c['not checked']} |"
+            f"| {area} | {c['killed'] + c['timeout']} | {sum(c.values()) - c['not checked']} | "
+            f"{c['not checked']} |"
             for area, c in by_area.items()
         ),
         "",
@@ -378,6 +379,11 @@ def main() -> None:
     p.add_argument("--resume", action="store_true",
                    help="run only the mutants not yet killed, and those of functions whose tests "
                    "changed since the last run (mutants/ kept)")  # fmt: skip
+    p.add_argument(
+        "--command",
+        default=None,
+        help="with --report-only: the command line(s) of the runs it reports",
+    )
     p.add_argument("--wall-time", type=float, default=None,
                    help="with --report-only: the wall time (s) of the run it reports")  # fmt: skip
     args = p.parse_args()
@@ -386,6 +392,8 @@ def main() -> None:
     if args.report_only and args.wall_time is not None:
         wall = args.wall_time
     command = "python benchmarks/mutation.py" + (" --resume" if args.resume else "")
+    if args.report_only and args.command:
+        command = args.command
     print(json.dumps(report(ROOT / args.out, wall, command), indent=2))
 
 
