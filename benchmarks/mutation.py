@@ -267,8 +267,8 @@ def load_verdicts() -> dict[str, dict[str, str]]:
     spec.loader.exec_module(module)
     out: dict[str, dict[str, str]] = {}
     for entry in module.VERDICTS:
-        if entry["verdict"] not in ("equivalent", "open"):
-            raise ValueError(f"verdict must be 'equivalent' or 'open', got {entry['verdict']!r}")
+        if entry["verdict"] not in ("equivalent", "open", "killed since"):
+            raise ValueError(f"unknown verdict {entry['verdict']!r}")
         for name in entry["mutants"]:
             if name in out:
                 raise ValueError(f"{name}: two verdicts")
@@ -335,7 +335,9 @@ def report(out: Path, wall_time_s: float, command: str) -> dict[str, object]:
         f"## Survivors ({len(survivors)})",
         "",
         "Each with its verdict (`benchmarks/mutation_verdicts.py`): *equivalent* (cannot change "
-        "behaviour, the reason given) or *open* (a real gap, not yet closed by a test).",
+        "behaviour, the reason given), *open* (a real gap, not yet closed by a test) or *killed "
+        "since* (a test added after the run kills it, checked by hand; counted as a survivor "
+        f"here). Counts: {dict(Counter(verdicts.get(n, {}).get('verdict', 'open') for n, _ in survivors))}.",
         "",
     ]
     for name, area in sorted(survivors):

@@ -2,7 +2,8 @@
 
 Each entry of ``VERDICTS`` gives one reason for the mutants it lists (mutmut's names):
 ``"equivalent"``: the mutants cannot change behaviour, ``why`` says why; ``"open"``: real gaps
-that no test closes yet, ``why`` says what test would. A survivor without a verdict is reported
+that no test closes yet, ``why`` says what test would; ``"killed since"``: a test added after
+the run kills them (checked by hand), still counted as survivors until mutmut re-runs them. A survivor without a verdict is reported
 as open. Mutant numbers follow the source: after a change to a function in scope, check its
 verdicts again (the report lists a verdict whose mutant was killed or no longer exists).
 """
@@ -267,5 +268,63 @@ VERDICTS: list[dict[str, object]] = [
             *_names("reward_shaping.wrappers.xǁSubgoalShapingǁreset", 3, 5, 24),
             *_names("reward_shaping.wrappers.xǁSubgoalShapingǁstep", 28),
         ],
+    },
+    {
+        "verdict": "equivalent",
+        "why": "`to_numpy(dtype=None)` of a map to Python bools is a bool array already; "
+        "`allow_zero=None` is falsy exactly as `False` in `_check_fraction`'s two tests of it; "
+        "NumPy reads `argsort`'s `kind` case-insensitively ('STABLE' sorts stably, checked); "
+        "WalkJoint supported running the agent's command anyway: the reactive controller's "
+        "physics hook sets the joint targets at every physics step, overwriting it (the "
+        "supported-ignores-the-action test passes under this mutant: the same observations "
+        "for actions -1 and +1).",
+        "mutants": [
+            *_names(f"{_POWER}converged", 8),
+            *_names("reward_shaping.rsst.x_change_points", 4),
+            *_names("reward_shaping.wrappers.x_demonstrated_phase_order", 54),
+            *_names("lfd_gym.envs.walk_joint.xǁWalkJointEnvǁstep", 5),
+        ],
+    },
+    {
+        "verdict": "killed since",
+        "why": "Killed by the MDE and interval tests of tests/baselines/test_mutation_oracles.py "
+        "as rewritten after the run (continuous residuals and samples: with a few discrete "
+        "values the MDE and the percentiles stayed on the same step); each mutant applied by "
+        "hand, the test run and failed, the source restored. Not re-run by mutmut (its "
+        "re-collection costs 8 minutes), so counted as survivors in the score.",
+        "mutants": [
+            *_names(f"{_POWER}mde", 1, 2, 54, 101),
+            *_names(f"{_REPORT}iqm_ci", 31, 32),
+            *_names(f"{_REPORT}poi_ci", 52, 53),
+        ],
+    },
+    {
+        "verdict": "open",
+        "why": "The MDE's power with `above - below`: equal to `above + below` wherever the power "
+        "is near its target, since there delta > c and `below` counts simulated differences "
+        "below -2c, none for these residuals; a test with heavy-tailed residuals at a low "
+        "power target would separate them.",
+        "mutants": _names(f"{_POWER}mde", 83),
+    },
+    {
+        "verdict": "open",
+        "why": "Walk: the state of a head outside the grid (clipping bounds), a step that "
+        "leaves the grid without a fall reported as left_grid, the episode's last decision "
+        "(`>` lets one more step run), a physics error passed on, and an upright head at "
+        "exactly 20 degrees: tests with the head set outside the grid by MuJoCo state and "
+        "running a Walk-v0 episode to its last decision would kill all but the boundary one.",
+        "mutants": [
+            *_names("lfd_gym.envs.walk.x__clip_cell", 12, 23, 24, 33, 34),
+            *_names("lfd_gym.envs.walk.xǁWalkBaseǁ_step_outcome", 15),
+            *_names("lfd_gym.envs.walk.xǁWalkBaseǁis_upright", 4),
+            *_names("lfd_gym.envs.walk.xǁWalkEnvǁstep", 22, 35),
+            *_names("lfd_gym.envs.walk_joint.xǁWalkJointEnvǁstep", 64),
+        ],
+    },
+    {
+        "verdict": "open",
+        "why": "The wording of `change_points`' error for a bad `min_separation` (no test "
+        "matches the message).",
+        "mutants": _names("reward_shaping.rsst.x_change_points", 16, 24),
     },
 ]

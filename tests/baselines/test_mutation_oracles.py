@@ -408,7 +408,9 @@ def _mde_exact(r, n1, n2, reps=4000, seed=0, alpha=0.05, power=0.8):
 def test_mde_is_the_first_delta_with_the_stated_power():
     from baselines.bench.power import mde
 
-    r = np.array([-2.0, -1.0, -0.5, 0.0, 0.0, 0.5, 1.0, 3.0])
+    # continuous residuals: the MDE then moves with every draw, the quantile rule and the
+    # power's inequality (a few discrete values would pin it to the same step)
+    r = np.random.default_rng(1).normal(0.0, 1.0, 40)
     assert mde(r, 5) == pytest.approx(_mde_exact(r, 5, 5), abs=1e-9)
     assert mde(r, 5, 10) == pytest.approx(_mde_exact(r, 5, 10), abs=1e-9)
     assert mde(r, 5, 10) < mde(r, 5)  # more seeds on one side: a smaller detectable gap
@@ -633,8 +635,8 @@ def _trim_mean_25(sample: np.ndarray) -> float:
 def test_iqm_and_poi_intervals_are_the_seeded_percentiles_of_the_resamples():
     from baselines.bench.report import _boot_counts, poi_ci
 
-    x = np.array([0.1, 0.4, 0.4, 0.5, 0.9, 0.2, 0.7])
-    y = np.array([0.0, 0.3, 0.3, 0.6, 0.1])
+    rng = np.random.default_rng(2)  # many distinct values: every percentile its own value
+    x, y = rng.uniform(0.0, 1.0, 40), rng.uniform(0.0, 1.0, 30)
     values, counts = _boot_counts(x, 300, np.random.default_rng(0))
     iqms = [_trim_mean_25(np.repeat(values, c)) for c in counts]
     point, lo, hi = iqm_ci(x, 300)  # the default seed is 0
