@@ -291,6 +291,7 @@ def report(out: Path, wall_time_s: float, command: str) -> dict[str, object]:
     ]
     counts = Counter(status for _, _, status in rows)
     survivors = [(n, a) for n, a, s in rows if s not in (*KILLED, "not checked")]
+    verdict_counts = Counter(verdicts.get(n, {}).get("verdict", "open") for n, _ in survivors)
     equivalent = [n for n, _ in survivors if verdicts.get(n, {}).get("verdict") == "equivalent"]
     killed = sum(counts[s] for s in KILLED)
     checked = len(rows) - counts["not checked"]
@@ -337,7 +338,7 @@ def report(out: Path, wall_time_s: float, command: str) -> dict[str, object]:
         "Each with its verdict (`benchmarks/mutation_verdicts.py`): *equivalent* (cannot change "
         "behaviour, the reason given), *open* (a real gap, not yet closed by a test) or *killed "
         "since* (a test added after the run kills it, checked by hand; counted as a survivor "
-        f"here). Counts: {dict(Counter(verdicts.get(n, {}).get('verdict', 'open') for n, _ in survivors))}.",
+        f"here). Counts: {dict(verdict_counts)}.",
         "",
     ]
     for name, area in sorted(survivors):

@@ -3,9 +3,10 @@
 Each entry of ``VERDICTS`` gives one reason for the mutants it lists (mutmut's names):
 ``"equivalent"``: the mutants cannot change behaviour, ``why`` says why; ``"open"``: real gaps
 that no test closes yet, ``why`` says what test would; ``"killed since"``: a test added after
-the run kills them (checked by hand), still counted as survivors until mutmut re-runs them. A survivor without a verdict is reported
-as open. Mutant numbers follow the source: after a change to a function in scope, check its
-verdicts again (the report lists a verdict whose mutant was killed or no longer exists).
+the run kills them (checked by hand), still counted as survivors until mutmut re-runs them. A
+survivor without a verdict is reported as open. Mutant numbers follow the source: after a change
+to a function in scope, check its verdicts again (the report lists a verdict whose mutant was
+killed or no longer exists).
 """
 
 from __future__ import annotations
