@@ -324,8 +324,49 @@ VERDICTS: list[dict[str, object]] = [
     },
     {
         "verdict": "open",
-        "why": "The wording of `change_points`' error for a bad `min_separation` (no test "
-        "matches the message).",
-        "mutants": _names("reward_shaping.rsst.x_change_points", 16, 24),
+        "why": "Error wording: `change_points`' error for a bad `min_separation`, "
+        "`normalise_scores`' argument name and its non-negative message (no test matches "
+        "these messages; `pytest.raises(..., match=...)` would kill them).",
+        "mutants": [
+            *_names("reward_shaping.rsst.x_change_points", 16, 24, 25),
+            *_names("reward_shaping.rsst.x_normalise_scores", 18, 20, 21, 22, 27),
+        ],
+    },
+    {
+        "verdict": "equivalent",
+        "why": "`maximum_filter1d(..., cval=...)` dropped: its default `cval` is 0.0, the value "
+        "given; `logsumexp`'s fallback shift for a non-finite maximum 1.0 instead of 0.0: such "
+        "a row is all -inf (the result -inf either way) or holds +inf (+inf either way).",
+        "mutants": [
+            *_names("reward_shaping.rsst.x_normalise_scores", 41),
+            *_names("reward_shaping.starhmm.x_logsumexp", 18),
+        ],
+    },
+    {
+        "verdict": "open",
+        "why": "RSST at the edges: `maximum_filter1d`'s default mode 'reflect' instead of "
+        "'constant' changes the local maximum within w + n samples of either end; an empty raw "
+        "score (`raw.size == 1`); the scored range's end (`+ max(n, w - 1)`): a test of "
+        "`normalise_scores` by hand on a short raw score with a peak at the edge would kill "
+        "them.",
+        "mutants": [
+            *_names("reward_shaping.rsst.x_normalise_scores", 32, 40),
+            *_names("reward_shaping.rsst.x_rsst_raw_scores", 19),
+        ],
+    },
+    {
+        "verdict": "open",
+        "why": "STARHMM numerics: `logsumexp` without the max shift, with the shift of the "
+        "global instead of the row maximum (underflow for rows far below it), squeezing every "
+        "unit axis; the E-step's statistics (`gamma`, `neg`, the last-phase messages, "
+        "`per_traj`, the break after one trajectory without statistics) and the phase terms' "
+        "row normalisation. The EM tests that would catch them are marked slow and the "
+        "selection runs `-m 'not slow'`; a fast test of `logsumexp` on [1000, 1000] and on "
+        "rows of different scale, and of the E-step against hmmlearn on a tiny model, would.",
+        "mutants": [
+            *_names("reward_shaping.starhmm.x_logsumexp", 4, 7, 11, 34, 36),
+            *_names("reward_shaping.starhmm.xǁSTARHMMǁ_estep", 46, 60, 64, 77, 79, 89, 109),
+            *_names("reward_shaping.starhmm.xǁSTARHMMǁ_phase_terms", 11),
+        ],
     },
 ]
