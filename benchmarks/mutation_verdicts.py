@@ -360,9 +360,12 @@ VERDICTS: list[dict[str, object]] = [
         "global instead of the row maximum (underflow for rows far below it), squeezing every "
         "unit axis; the E-step's statistics (`gamma`, `neg`, the last-phase messages, "
         "`per_traj`, the break after one trajectory without statistics) and the phase terms' "
-        "row normalisation. The EM tests that would catch them are marked slow and the "
-        "selection runs `-m 'not slow'`; a fast test of `logsumexp` on [1000, 1000] and on "
-        "rows of different scale, and of the E-step against hmmlearn on a tiny model, would.",
+        "row normalisation. No selected test compares them with independent values (the fit "
+        "tests check the recovered phases, which tolerate them). Not understood: `gamma = None` "
+        "(NaN in NumPy) makes a plain `pytest tests/reward_shaping/test_starhmm.py` crash in "
+        "the numba kernels, yet mutmut's worker reported it survived. A fast test of "
+        "`logsumexp` on [1000, 1000] and on rows of different scale, and of the E-step's "
+        "posteriors against hmmlearn on a tiny model, would kill them.",
         "mutants": [
             *_names("reward_shaping.starhmm.x_logsumexp", 4, 7, 11, 34, 36),
             *_names("reward_shaping.starhmm.xǁSTARHMMǁ_estep", 46, 60, 64, 77, 79, 89, 109),
