@@ -372,4 +372,35 @@ VERDICTS: list[dict[str, object]] = [
             *_names("reward_shaping.starhmm.xǁSTARHMMǁ_phase_terms", 11),
         ],
     },
+    {
+        "verdict": "equivalent",
+        "why": "The grasp's hold test `>` instead of `>=` against `hold_time - 1e-9`: the held "
+        "time is a sum of 0.1 s steps, which lands within rounding of a multiple of 0.1 and "
+        "so never exactly on `hold_time - 1e-9` (the margin exists for that rounding).",
+        "mutants": _names("lfd_gym.envs.box_lift.xǁBoxLiftEnvǁ_reward", 25),
+    },
+    {
+        "verdict": "open",
+        "why": "BoxLift's grasp task and fall: no selected test checks the grasp's reach and "
+        "hold terms by hand, that the grasp succeeds at the first step after `hold_time` s in "
+        "phase 4 (`+ 1e-9` makes it one step later), or that an object knocked off the table "
+        "ends the episode (tests/baselines/test_boxlift_falls.py, outside the selection) or "
+        "exactly 10 cm below; `phase_of_contacts` on a single contact vector or a 3-D batch "
+        "(`axis=+1` is `axis=-1` only in 2-D). Tests setting the state by MuJoCo (as "
+        "tests/envs/test_success_oracles.py does for lift and move-left) would kill them.",
+        "mutants": [
+            *_names("lfd_gym.envs.box_lift.xǁBoxLiftEnvǁ_reward", 7, 9, 26, 31, 32, 37, 38, 39),
+            *_names("lfd_gym.envs.box_lift.x_phase_of_contacts", 9, 14),
+        ],
+    },
+    {
+        "verdict": "open",
+        "why": "SitUp's step info: `sitting` and a physics error passed on are not checked by "
+        "a selected test; RSST's scored range for w > n + 1 (`max(n, w - 2)`): the tests use "
+        "w <= n + 1.",
+        "mutants": [
+            *_names("lfd_gym.envs.sit_up.xǁSitUpEnvǁstep", 33, 36, 42),
+            *_names("reward_shaping.rsst.x_rsst_raw_scores", 25),
+        ],
+    },
 ]
