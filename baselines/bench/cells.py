@@ -303,15 +303,16 @@ def _run_episodic(cell: Cell, ref: Any, eval_env: gym.Env, seeds: list[int]) -> 
     counted = _Counting(env, track)
     ep_seeds = np.random.SeedSequence(cell.seed).generate_state(cell.steps)
     while track.steps < cell.steps:
-        batch, rewards = search.ask(), []
+        batch, rewards, failed = search.ask(), [], []
         for actions in batch:
             if track.steps >= cell.steps:
                 break  # the budget is spent: an unfinished iteration makes no update
-            r, ok = run_episode(counted, actions, int(ep_seeds[track.episodes]))
-            track.episode_end(ok)
-            rewards.append(r)
+            rollout = run_episode(counted, actions, int(ep_seeds[track.episodes]))
+            track.episode_end(rollout.success)
+            rewards.append(rollout.rewards)
+            failed.append(rollout.failed)
             if len(rewards) == len(batch):  # update before a checkpoint at the same step
-                search.tell(rewards)
+                search.tell(rewards, failed)
                 mean[:] = search.mean_actions()
                 iterations += 1
             while k < len(marks) and track.steps >= marks[k]:

@@ -713,11 +713,12 @@ def count_cells(config: BenchConfig) -> int:
 def _learner_kwargs(learner: LearnerSpec, task: str) -> dict[str, Any]:
     """A cell's learner kwargs: the config's, and for PI²/REPS the start ``init`` made explicit
     (``demo``, the papers' DMP imitated from the action-space demonstration, on the lfd-gym ids,
-    which have one; ``zero`` on a Gymnasium MuJoCo id, which has none), so that it is part of
-    the cell's key."""
+    which have one; ``zero`` on a Gymnasium MuJoCo id, which has none) and the early-end rule
+    ``early_end`` (``worst`` unless set) made explicit, so that they are part of the cell's key."""
     kwargs = dict(learner.kwargs)
     if learner.name in ("pi2", "reps"):
         kwargs.setdefault("init", "zero" if is_foreign(task) else "demo")
+        kwargs.setdefault("early_end", "worst")  # baselines.bench.episodic: part of the key
     return kwargs
 
 

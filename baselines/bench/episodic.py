@@ -41,7 +41,7 @@ the (shaped) env from a fresh reset seed, and updates:
   reward (cost-to-go S_k(i) = Σ_{j≥i} q_k(j)); the projection uses the DMP basis vector g_i
   (f = g_iᵀ w) and, for the goal, its constant gain α_v β_v in Eq. (1), both divided by the
   path scale of their parameter; the goal's time average weights every step by 1. A roll-out
-  that terminates before H costs 0 at the steps after its end (the absorbing state of the MDP).
+  that ends before H is padded to H steps by the early-end rule below.
   The noise is annealed, σ_n = σ_0 · decay^n after n updates (``noise_decay``, default 0.9), as
   PI² implementations usually do (Stulp & Sigaud 2012): with a constant σ the update, a
   weighted mean of the noise, keeps the mean jittering by about σ per iteration (on the
@@ -59,6 +59,22 @@ the (shaped) env from a fresh reset seed, and updates:
   REPS's update uses only the episode return (no per-step credit assignment) and its KL bound
   needs samples to be meaningful.
 
+**Roll-outs that end early** (``early_end``). PI² (Theodorou et al. 2010, Table 2: the
+cost-to-go S(τ_i) sums q over a fixed duration t_i ... t_N) and episodic REPS (Peters et al.
+2010: the return of a fixed-length episode) assume every roll-out lasts the whole horizon; an
+env that terminates leaves the steps after the end to the learner. ``"worst"`` (the default):
+a roll-out that *failed* (``lfd_gym.exploits.is_failure``: terminated, not truncated, without
+``info["is_success"]``; a fall, a knock-over, a lost fruit) scores, at each of its missing
+steps, the worst per-step reward of the batch, min(0, min_k,i r_k(i)) over every step every
+roll-out of the iteration took, so ending early
+is never better than any step the batch saw, and on a task with negative rewards a fall is
+not a way to stop paying them. A roll-out that succeeded, or that was truncated, scores 0 at
+its missing steps (the absorbing state after the task is done: the env's own terminal value,
+which a success bonus such as the v1 ids' already prices in). ``"absorbing"``: 0 after every
+end, the only rule before ``early_end`` existed: the PI²/REPS cells of ``results/`` whose cell
+kwargs do not name ``early_end`` were computed with it (a config that sets ``early_end:
+absorbing`` reproduces their numbers; their cell keys, without the kwarg, differ).
+
 The deterministic policy evaluated at the grid's checkpoints is the current mean (PI²'s θ,
 REPS's μ), without noise; a checkpoint reached by the episode that completes an iteration is
 evaluated after that iteration's update. Everything random (exploration noise, training reset
@@ -73,7 +89,7 @@ and ``baselines.reps``, which no library provides for Gymnasium envs).
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -82,13 +98,17 @@ from threadpoolctl import threadpool_limits
 from baselines.dmp import ALPHA_V, BETA_V, DMP, N_BASIS, dmp_imitate, dmp_linear_map
 from baselines.pi2 import PI2, H
 from baselines.reps import REPS
+from lfd_gym.exploits import is_failure
 
 __all__ = [
     "DEFAULTS",
+    "EARLY_ENDS",
     "EPISODIC_LEARNERS",
     "EpisodicSearch",
     "OpenLoopDMP",
+    "Rollout",
     "check_kwargs",
+    "pad_rollouts",
     "run_episode",
     "space_reason",
 ]
@@ -105,7 +125,9 @@ DEFAULTS: dict[str, dict[str, float]] = {
     "reps": {"n_rollouts": 20, "noise_std": 0.5, "epsilon": 0.5, "n_basis": N_BASIS},
 }
 #: Kwargs of both learners that are not numbers: the start.
-_CHOICES = {"init": INITS}
+#: What a failed roll-out scores after its end (module docstring); the first is the default.
+EARLY_ENDS = ("worst", "absorbing")
+_CHOICES = {"init": INITS, "early_end": EARLY_ENDS}
 _INT_KEYS = ("n_rollouts", "n_basis")
 
 
@@ -120,7 +142,9 @@ def check_kwargs(name: str, kwargs: dict[str, Any]) -> dict[str, Any]:
         ``noise_std`` (> 0), ``noise_decay`` (PI², in (0, 1]), ``h`` (PI², >= 0), ``epsilon``
         (REPS, > 0), ``init`` (``"demo"`` or ``"zero"``; not filled in: the grid's cells
         always name it, ``baselines.bench.config``, and :class:`EpisodicSearch` starts from
-        the demonstration it is given, or from zero without one).
+        the demonstration it is given, or from zero without one), ``early_end``
+        (``"worst"``, the default, or ``"absorbing"``: the score of a failed roll-out's
+        missing steps, module docstring; filled in).
     """
     if name not in DEFAULTS:
         raise ValueError(f"unknown episodic learner {name!r}; allowed: {', '.join(DEFAULTS)}")
@@ -128,7 +152,7 @@ def check_kwargs(name: str, kwargs: dict[str, Any]) -> dict[str, Any]:
     bad = sorted(set(kwargs) - allowed)
     if bad:
         raise ValueError(f"{name} takes no kwargs {bad}; allowed: {', '.join(sorted(allowed))}")
-    out = {**DEFAULTS[name], **kwargs}
+    out = {**DEFAULTS[name], "early_end": EARLY_ENDS[0], **kwargs}
     for key, choices in _CHOICES.items():
         if key in out and out[key] not in choices:
             raise ValueError(f"{name} kwarg {key} must be one of {choices}, got {out[key]!r}")
@@ -279,25 +303,60 @@ class OpenLoopDMP:
         return np.clip(a, self._low, self._high).astype(self.space.dtype)
 
 
-def run_episode(env: gym.Env, actions: np.ndarray, seed: int) -> tuple[np.ndarray, bool]:
-    """Play ``actions : array, shape (horizon, n_dims)`` open loop from ``env.reset(seed=seed)``.
+class Rollout(NamedTuple):
+    """One open-loop roll-out (:func:`run_episode`)."""
 
-    Returns
-    -------
-    rewards : array, shape (n_steps,)
-        One reward per step taken (n_steps <= horizon: the episode may terminate early).
-    success : bool
-        ``info["is_success"]`` at the end.
-    """
+    #: One reward per step taken, shape (n_steps,) (n_steps <= horizon).
+    rewards: np.ndarray
+    #: ``info["is_success"]`` at the end.
+    success: bool
+    #: Ended in a failure (``lfd_gym.exploits.is_failure``: ``info["failure"]`` where the env
+    #: reports one, else terminated, not truncated, without success): the steps after its end
+    #: score the batch's worst under ``early_end="worst"`` (module docstring).
+    failed: bool
+
+
+def run_episode(env: gym.Env, actions: np.ndarray, seed: int) -> Rollout:
+    """Play ``actions : array, shape (horizon, n_dims)`` open loop from ``env.reset(seed=seed)``."""
     env.reset(seed=seed)
     shape = env.action_space.shape
-    rewards, info = [], {}
+    rewards, info, terminated, truncated = [], {}, False, False
     for a in actions:
         _, r, terminated, truncated, info = env.step(a.reshape(shape))
         rewards.append(float(r))
         if terminated or truncated:
             break
-    return np.asarray(rewards), bool(info.get("is_success", False))
+    success = bool(info.get("is_success", False))
+    return Rollout(np.asarray(rewards), success, is_failure(info, terminated, truncated))
+
+
+def pad_rollouts(
+    rewards: list[np.ndarray], failed: list[bool] | None, horizon: int, early_end: str = "worst"
+) -> np.ndarray:
+    """The batch's per-step rewards padded to ``horizon`` steps, shape (K, horizon).
+
+    ``early_end="worst"``: a failed roll-out's missing steps score min(0, the lowest reward of
+    any step of the batch); every other roll-out's 0. ``"absorbing"``: 0 for all (module
+    docstring, "Roll-outs that end early").
+    """
+    if early_end not in EARLY_ENDS:
+        raise ValueError(f"early_end must be one of {EARLY_ENDS}, got {early_end!r}")
+    failed = [False] * len(rewards) if failed is None else list(failed)
+    if len(failed) != len(rewards):
+        raise ValueError(
+            f"failed must hold one flag per roll-out ({len(rewards)}), got {len(failed)}"
+        )
+    padded = np.zeros((len(rewards), horizon))
+    for k, r in enumerate(rewards):
+        if len(r) > horizon:
+            raise ValueError(f"rewards[{k}] has {len(r)} steps, more than the horizon {horizon}")
+        padded[k, : len(r)] = r
+    if early_end == "worst" and any(failed):
+        worst = min(0.0, min((float(np.min(r)) for r in rewards if len(r)), default=0.0))
+        for k, r in enumerate(rewards):
+            if failed[k]:
+                padded[k, len(r) :] = worst
+    return padded
 
 
 class EpisodicSearch:
@@ -343,6 +402,7 @@ class EpisodicSearch:
         self.policy = OpenLoopDMP(space, horizon, int(kw["n_basis"]))
         self.n_rollouts = int(kw["n_rollouts"])
         self.noise_decay = float(kw.get("noise_decay", 1.0))
+        self.early_end = str(kw["early_end"])
         rng = np.random.default_rng(seed)
         if self.init == "demo":
             if demo_actions is None:
@@ -381,15 +441,18 @@ class EpisodicSearch:
         self._samples = self._mean + self._std * z
         return self.policy.actions(self._samples.reshape(-1, *self.policy.shape))
 
-    def tell(self, rewards: list[np.ndarray]) -> None:
-        """Update from each roll-out's per-step rewards (length <= horizon; 0 after its end)."""
+    def tell(self, rewards: list[np.ndarray], failed: list[bool] | None = None) -> None:
+        """Update from each roll-out's per-step rewards (length <= horizon).
+
+        ``failed[k]``: roll-out k terminated without success (:class:`Rollout`); its missing
+        steps score the batch's worst step under ``early_end="worst"``, the others' 0 (module
+        docstring). None: no roll-out failed.
+        """
         if len(rewards) != self.n_rollouts:
             raise ValueError(
                 f"rewards must hold n_rollouts = {self.n_rollouts} arrays, got {len(rewards)}"
             )
-        padded = np.zeros((self.n_rollouts, self.policy.horizon))
-        for k, r in enumerate(rewards):
-            padded[k, : len(r)] = r
+        padded = pad_rollouts(rewards, failed, self.policy.horizon, self.early_end)
         if self.name == "pi2":
             self._pi2.tell(-padded)  # per-step cost q = −r (Theodorou et al. 2010, Table 2)
             self._pi2.noise_std *= self.noise_decay

@@ -397,6 +397,7 @@ LEARNER_KWARGS: dict[str, dict[str, Kwarg]] = {
         "h": _num(ge=0, what="PI²'s temperature"),
         "n_basis": _int(ge=1, what="DMP basis functions"),
         "init": _choice("demo", "zero", what="the start"),
+        "early_end": _choice("worst", "absorbing", what="a failed roll-out's missing steps"),
     },
     "reps": {
         "n_rollouts": _int(ge=2, what="roll-outs per update, K"),
@@ -404,6 +405,7 @@ LEARNER_KWARGS: dict[str, dict[str, Kwarg]] = {
         "epsilon": _num(gt=0, what="the KL bound"),
         "n_basis": _int(ge=1, what="DMP basis functions"),
         "init": _choice("demo", "zero", what="the start"),
+        "early_end": _choice("worst", "absorbing", what="a failed roll-out's missing steps"),
     },
     "bc": {  # BehaviourCloning
         "hidden": _positive_ints("the MLP's hidden widths"),

@@ -91,7 +91,7 @@ lfd_gym/SitUpJoint-v0:
 # training seed 0 (record: baselines/hyperparams/tuning/ppo-WalkJoint-v0.json): best trial
 # 9, AUC 0.142, final score 0.22; five trials lie within
 # 0.022 of it (one seed each: the study tells these apart no better than its noise).
-lfd_gym/WalkJoint-v0:
+lfd_gym/WalkJoint-v0: &tuned_walkjoint
   <<: *continuous
   learning_rate: 0.00015079479089830122   # tuned
   n_steps: 256                   # tuned
@@ -109,7 +109,7 @@ lfd_gym/WalkJoint-v0:
 # training seed 0 (record: baselines/hyperparams/tuning/ppo-BoxLift-v0.json): best trial 6,
 # AUC 0.083, final score 0.11; the other nine AUC -0.045 to 0.017. At 8000 steps (20 episodes)
 # no trial gets far from a random policy: the box lift is the dearest id to learn from scratch.
-lfd_gym/BoxLift-v0:
+lfd_gym/BoxLift-v0: &tuned_boxlift
   <<: *continuous
   learning_rate: 0.000128089988707509   # tuned
   n_steps: 512                   # tuned
@@ -128,7 +128,7 @@ lfd_gym/BoxLift-v0:
 # AUC 0.275, final score 0.71; the other nine score AUC -0.25 to 0.07 (below 0: worse than a
 # uniform random policy's task progress). The shaping reference of this id comes from the six
 # human demonstrators' wrist paths replayed through the env (issue 20), as for the other ids.
-lfd_gym/AppleReach-v0:
+lfd_gym/AppleReach-v0: &tuned_applereach
   <<: *continuous
   learning_rate: 0.0012484398885548977   # tuned
   n_steps: 1024                  # tuned
@@ -185,3 +185,9 @@ Walker2d-v5:
   gae_lambda: 0.95               # zoo
   max_grad_norm: 1               # zoo
   vf_coef: 0.871923              # zoo
+# The v1 ids (issue 35: rewards whose optimum is the task) take their v0 id's tuned entry as it
+# is: not re-tuned on the v1 reward (a study per v1 id is owed; the v1 slice,
+# results/v1_slice, says so beside its numbers).
+lfd_gym/WalkJoint-v1: *tuned_walkjoint
+lfd_gym/AppleReach-v1: *tuned_applereach
+lfd_gym/BoxLift-v1: *tuned_boxlift

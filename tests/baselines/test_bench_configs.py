@@ -25,6 +25,7 @@ SHIPPED = (
     "situp_table4_10",
     "situp_table4_100",
     "situp_table4_greedy_100",
+    "v1_slice",
 )
 
 

@@ -11,7 +11,13 @@ from baselines.bench import configs
 from baselines.bench.cells import run_cell
 from baselines.bench.cli import main
 from baselines.bench.config import ConfigError, expand, load_config
-from baselines.bench.episodic import EpisodicSearch, OpenLoopDMP, check_kwargs, run_episode
+from baselines.bench.episodic import (
+    EpisodicSearch,
+    OpenLoopDMP,
+    check_kwargs,
+    pad_rollouts,
+    run_episode,
+)
 from baselines.bench.runner import run
 from baselines.bench.store import Store
 
@@ -221,3 +227,119 @@ def test_open_loop_policy_counts_its_own_steps_without_step_index():
     fresh = policy.fresh()
     np.testing.assert_array_equal(fresh(None, {}), actions[0])
     np.testing.assert_array_equal(fresh(None, {"step_index": 2}), actions[2])
+
+
+class _Cliff(_Tracking):
+    """``_Tracking`` with a cliff: an action with a_0 > 0.4 terminates the episode (a fall,
+    no success); every step costs at least a little, so under the absorbing rule a fall that
+    stops the costs early would be the best thing a roll-out can do."""
+
+    def step(self, action: np.ndarray) -> tuple:
+        obs, reward, _, truncated, info = super().step(action)
+        fell = bool(action[0] > 0.4)
+        return obs, reward - 1.0, fell, truncated and not fell, info
+
+
+def test_pad_rollouts_scores_a_failed_rollouts_missing_steps_at_the_batchs_worst():
+    rewards = [np.full(3, -1.0), np.array([-1.0, -2.0, -0.5, -1.0, -1.0]), np.full(2, -0.1)]
+    padded = pad_rollouts(rewards, [True, False, False], horizon=5)
+    assert padded.shape == (3, 5)
+    assert padded[0].tolist() == [-1.0, -1.0, -1.0, -2.0, -2.0]  # min over the whole batch
+    assert padded[2].tolist() == [-0.1, -0.1, 0.0, 0.0, 0.0]  # truncated or succeeded: 0
+    assert pad_rollouts(rewards, [True, False, False], 5, "absorbing")[0, 3:].tolist() == [0, 0]
+    # rewards that are all positive: a failure's missing steps score 0, never a positive reward
+    assert pad_rollouts([np.ones(2), np.ones(4)], [True, False], 4)[0].tolist() == [1, 1, 0, 0]
+    with pytest.raises(ValueError, match="early_end must be one of"):
+        pad_rollouts(rewards, None, 5, "zero")
+    with pytest.raises(ValueError, match="one flag per roll-out"):
+        pad_rollouts(rewards, [True], 5)
+    with pytest.raises(ValueError, match=r"rewards\[1\] has 5 steps, more than the horizon 4"):
+        pad_rollouts(rewards, None, 4)
+
+
+def test_a_fall_does_not_outscore_continuing_in_the_update():
+    """Two roll-outs, the same costs per step until one falls off the cliff at step 3: under
+    ``early_end="worst"`` PI² and REPS weight the one that went on more; under the old absorbing
+    rule (0 after the end) the fall wins (the bug the rule fixes)."""
+    env = _Cliff()
+    fall = np.zeros((HORIZON, 2), np.float32)
+    fall[3:, 0] = 1.0
+    stay = np.zeros((HORIZON, 2), np.float32)
+    a, b = run_episode(env, fall, seed=0), run_episode(env, stay, seed=0)
+    assert a.failed and len(a.rewards) == 4 and not b.failed and len(b.rewards) == HORIZON
+    for rule, fall_wins in (("worst", False), ("absorbing", True)):
+        padded = pad_rollouts([a.rewards, b.rewards], [a.failed, b.failed], HORIZON, rule)
+        assert bool(padded[0].sum() > padded[1].sum()) is fall_wins, rule
+    demo = np.zeros((HORIZON, 2), np.float32)  # the noise takes some roll-outs off the cliff
+    for name in ("pi2", "reps"):
+        for rule in ("worst", "absorbing"):
+            kw = {"n_rollouts": 6, "early_end": rule, "noise_std": 0.3, "init": "demo"}
+            search = EpisodicSearch(name, env.action_space, HORIZON, kw, seed=0, demo_actions=demo)
+            batch = search.ask()
+            outs = [run_episode(env, x, seed=0) for x in batch]
+            fell = np.array([o.failed for o in outs])
+            assert 0 < fell.sum() < len(fell), (name, fell)  # some of each at this seed
+            before = search.mean_actions()
+            search.tell([o.rewards for o in outs], fell.tolist())
+            step = search.mean_actions() - before
+            towards = batch[fell].mean(axis=0) - batch[~fell].mean(axis=0)
+            # the mean moves towards the falling roll-outs' actions only under "absorbing"
+            assert bool((step * towards).sum() > 0) is (rule == "absorbing"), (name, rule)
+
+
+def test_early_end_is_a_checked_kwarg_and_part_of_every_episodic_cells_key():
+    assert check_kwargs("pi2", {})["early_end"] == "worst"
+    with pytest.raises(ValueError, match="early_end must be one of"):
+        check_kwargs("reps", {"early_end": "zero"})
+    cells = expand(load_config(TINY))
+    assert {c.learner_kwargs["early_end"] for c in cells} == {"worst"}
+
+
+def _recorded(mode, name: str, episode: int = 0) -> np.ndarray:
+    """The actions the exploit suite's scripted policy ``name`` takes on ``mode``'s first reset."""
+    import zlib
+
+    from lfd_gym import exploits
+
+    policy = next(p for p in (*exploits.REFERENCES, *exploits.EXPLOITS) if p.name == name)
+    reset_seed, demo = exploits._demonstrations(mode, episode + 1, 0, "learner")[episode]
+    env = gym.make(mode.env_id, **dict(mode.kwargs))
+    rng = np.random.default_rng([0, episode, zlib.crc32(name.encode())])
+    act = policy.make(exploits.Episode(env, mode, reset_seed, demo.astype(np.float32), rng))
+    obs, info = env.reset(seed=reset_seed)
+    actions, done, t = [], False, 0
+    while not done:
+        a = act(obs, info, t)
+        obs, _, terminated, truncated, info = env.step(a)
+        actions.append(a)
+        done, t = terminated or truncated, t + 1
+    env.close()
+    out = np.zeros((env.spec.max_episode_steps, *env.action_space.shape), np.float32)
+    out[: len(actions)] = actions
+    return out, reset_seed
+
+
+@pytest.mark.slow
+def test_knocking_the_box_off_does_not_outscore_reaching_for_the_episodic_learners():
+    """BoxLift-v0 grasp (a negative reach term per step): the exploit suite's "push off to the
+    left" knocks the box off the table after ~50 steps on this reset (return about -20), a
+    reach that then stops costs about -84 over the 400 steps. Under the absorbing rule the fall
+    is the better roll-out (the issue's finding); under ``"worst"`` it is below continuing."""
+    from lfd_gym.exploits import modes_of
+
+    mode = next(m for m in modes_of("lfd_gym/BoxLift-v0") if m.name == "grasp")
+    env = gym.make(mode.env_id, **dict(mode.kwargs))
+    horizon = env.spec.max_episode_steps
+    outs = {}
+    for name in ("push off to the left", "reach and stop"):
+        actions, reset_seed = _recorded(mode, name, episode=2)
+        outs[name] = run_episode(env, actions, seed=reset_seed)
+    env.close()
+    fell, reach = outs["push off to the left"], outs["reach and stop"]
+    assert fell.failed and len(fell.rewards) < horizon // 4
+    assert not reach.failed and len(reach.rewards) == horizon
+    rewards, failed = [fell.rewards, reach.rewards], [fell.failed, reach.failed]
+    worst = pad_rollouts(rewards, failed, horizon, "worst").sum(axis=1)
+    absorbing = pad_rollouts(rewards, failed, horizon, "absorbing").sum(axis=1)
+    assert absorbing[0] > absorbing[1]  # the old rule: knocking the box off wins
+    assert worst[0] < worst[1]

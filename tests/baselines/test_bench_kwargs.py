@@ -132,6 +132,7 @@ def test_the_console_command_refuses_a_bad_kwarg_as_a_user_runs_it(tmp_path):
         ("pi2", {"n_rollouts": 1}, "n_rollouts", "must be an int >= 2"),
         ("pi2", {"noise_decay": 1.5}, "noise_decay", "must be a number in (0, 1]"),
         ("pi2", {"init": "random"}, "init", "must be one of demo, zero"),
+        ("reps", {"early_end": 0}, "early_end", "must be one of worst, absorbing"),
         ("reps", {"epsilon": 0}, "epsilon", "must be a finite number > 0"),
         ("bc", {"hidden": [64, 0]}, "hidden", "must be a non-empty list of ints >= 1"),
         ("bc", {"lr": "fast"}, "lr", "must be a finite number > 0"),
@@ -297,7 +298,7 @@ def _params(fn) -> set[str]:
 def test_the_schemas_cover_every_parameter_the_constructors_take_from_a_config():
     """A constructor that gains a parameter fails here until its schema names it."""
     from baselines.bc import BehaviourCloning
-    from baselines.bench.episodic import DEFAULTS, INITS
+    from baselines.bench.episodic import DEFAULTS, EARLY_ENDS, INITS
     from baselines.qlearning import CONVERGENCE, QLearning
     from baselines.sb3 import ALGOS
 
@@ -314,8 +315,10 @@ def test_the_schemas_cover_every_parameter_the_constructors_take_from_a_config()
     ) | {"n_consecutive", "convergence"}
     assert LEARNER_KWARGS["qlearning"]["convergence"].check(CONVERGENCE[-1]) is None
     for name in ("pi2", "reps"):
-        assert set(LEARNER_KWARGS[name]) == set(DEFAULTS[name]) | {"init"}
+        assert set(LEARNER_KWARGS[name]) == set(DEFAULTS[name]) | {"init", "early_end"}
         assert all(LEARNER_KWARGS[name]["init"].check(i) is None for i in INITS)
+        assert all(LEARNER_KWARGS[name]["early_end"].check(e) is None for e in EARLY_ENDS)
+        assert LEARNER_KWARGS[name]["early_end"].check("zero") is not None
 
 
 def test_the_schemas_agree_with_the_episodic_learners_own_checks():
