@@ -322,6 +322,8 @@ def write_meta(
         "numpy": np.__version__,
         "versions": running,
         "machine": f"{platform.machine()} {os.cpu_count()} cpu",
+        # what decides the last bits (numerics_fingerprint): equal digests, equal bits
+        "numerics_fingerprint": fingerprint_digest(numerics_fingerprint()),
     }
     if extra:
         meta.update(_portable_values(extra, root))

@@ -26,3 +26,20 @@ def test_write_meta_records_command_seeds_and_revision(tmp_path):
     assert on_disk == meta
     assert meta["command"] == "python -m x --runs 3" and meta["seeds"] == [0, 1, 2]
     assert meta["wall_time_s"] == 1.5 and "revision" in meta and "dirty" in meta
+
+
+def test_write_meta_records_the_numerics_fingerprint_that_decides_the_bits(tmp_path, monkeypatch):
+    import hashlib
+
+    from baselines import results
+
+    meta = write_meta(tmp_path, command="x", seeds=None, wall_time_s=0.0)
+    fp = results.numerics_fingerprint()
+    canonical = json.dumps(fp, sort_keys=True, separators=(",", ":")).encode()
+    assert meta["numerics_fingerprint"] == hashlib.sha256(canonical).hexdigest()[:16]
+    # another dispatch path is another digest
+    monkeypatch.setattr(
+        results, "numerics_fingerprint", lambda: {**fp, "numpy_dispatch": ["X86_V3"]}
+    )
+    other = write_meta(tmp_path, command="x", seeds=None, wall_time_s=0.0)
+    assert other["numerics_fingerprint"] != meta["numerics_fingerprint"]
