@@ -51,7 +51,7 @@ from baselines.bench.report import _condition
 from baselines.bench.site_cards import CARDS, PAPERS, env_facts
 from baselines.results import atomic_write_text, version_differences, write_meta
 
-__all__ = ["best_row", "best_seed", "build_site", "render_table"]
+__all__ = ["best_row", "best_seed", "build_site", "render_table", "rerun_best"]
 
 _ASSETS = ("site.css", "site.js")
 _OWNED_DIRS = ("figures", "videos", "data")
@@ -248,7 +248,7 @@ def _tasks(table: pd.DataFrame, skipped: pd.DataFrame) -> list[str]:
     return sorted(seen, key=lambda t: (order.get(t, len(order)), t))
 
 
-def _rerun_best(config: dict, task: str, learner: str, condition: str, seed: int) -> dict:
+def rerun_best(config: dict, task: str, learner: str, condition: str, seed: int) -> dict:
     """Re-run the cell ``(task, learner, condition, seed)`` of ``config``, keeping its policy;
     ``learner`` is the row's label (``pi2 [init demo]``: the learner and its start)."""
     from baselines.bench.cells import run_cell
@@ -345,7 +345,7 @@ def _film(
             return entry
         cell_seed = best_seed(curves, task, best.learner, best.shaping)
         entry["title"] = f"best learned policy: {best.learner} / {best.shaping}, seed {cell_seed}"
-        row = _rerun_best(config, task, best.learner, best.shaping, cell_seed)
+        row = rerun_best(config, task, best.learner, best.shaping, cell_seed)
         final = curves[
             (curves.task == task)
             & (curves.learner == best.learner)

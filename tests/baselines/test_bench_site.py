@@ -426,10 +426,10 @@ def test_committed_site_in_a_real_browser(tmp_path: Path) -> None:
         driver.quit()
 
 
-def test_rerun_best_finds_a_demo_started_row_by_its_label() -> None:
+def testrerun_best_finds_a_demo_started_row_by_its_label() -> None:
     """The site films the best row's seed again; a PI² row's label names its start
     (``pi2 [init demo]``), and the re-run finds that cell, not none or both starts."""
-    from baselines.bench.site import _rerun_best
+    from baselines.bench.site import rerun_best
 
     config = {
         "experiment": "t", "tasks": [{"id": "lfd_gym/SitUpJoint-v0"}],
@@ -438,7 +438,7 @@ def test_rerun_best_finds_a_demo_started_row_by_its_label() -> None:
                      {"name": "pi2", "steps": 60, "kwargs": {"init": "zero"}}],
         "seeds": 1, "evaluation": {"episodes": 1, "points": 1}, "reference": {"n_demos": 2},
     }  # fmt: skip
-    row = _rerun_best(config, "lfd_gym/SitUpJoint-v0", "pi2 [init demo]", "none", 0)
+    row = rerun_best(config, "lfd_gym/SitUpJoint-v0", "pi2 [init demo]", "none", 0)
     assert row["status"] == "done" and row["cell"].learner_kwargs["init"] == "demo"
     with pytest.raises(ValueError, match=r"0 cells .* pi2 \[init one\]"):
-        _rerun_best(config, "lfd_gym/SitUpJoint-v0", "pi2 [init one]", "none", 0)
+        rerun_best(config, "lfd_gym/SitUpJoint-v0", "pi2 [init one]", "none", 0)
