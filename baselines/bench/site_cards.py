@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import inspect
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 __all__ = ["CARDS", "PAPERS", "EnvCard", "Reproduction", "docstring_sections", "env_facts"]
@@ -167,6 +167,23 @@ CARDS: dict[str, EnvCard] = {
         reproductions=(Reproduction("boxlift/summary.md", "Section IV (the world's checks)"),),
     ),
 }
+
+
+_V1 = {
+    "lfd_gym/WalkJoint-v1": "no forward credit kept through a fall, success upright and held "
+    "for 0.2 s, progress zeroed by a fall, 2.0 s episodes",
+    "lfd_gym/AppleReach-v1": "a staged non-negative reward (reach, orient, grasp), success worth "
+    "the rest of the horizon, a lost fruit worth nothing and its progress 0",
+    "lfd_gym/BoxLift-v1": "a staged non-negative reward following the contact phases (height "
+    "counts only when grasped), success worth the rest of the horizon, a fall worth nothing",
+}
+for _id, _what in _V1.items():
+    _v0 = CARDS[_id.replace("-v1", "-v0")]
+    CARDS[_id] = replace(
+        _v0,
+        summary=f"{_v0.summary} v1 of the id: {_what} (the manual's Rewards and Episode End "
+        "below; lfd_gym.exploits: no scripted trick beats the demonstrator on it).",
+    )
 
 
 def docstring_sections(obj: Any) -> dict[str, str]:

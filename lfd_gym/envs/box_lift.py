@@ -346,6 +346,10 @@ class BoxLiftEnv(ExactCopy, MujocoEnv):
       a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact. Later (same
       id: the same observations, rewards, flags and recorded rows): the padding rows are 0.0,
       not NaN, so that equal infos compare equal under Gymnasium's ``data_equivalence``.
+    * Superseded by ``lfd_gym/BoxLift-v1`` (its reward, success test and progress have the task
+      as their optimum: ``lfd_gym.exploits``, ``results/exploits``). This id stays registered
+      and steps bit for bit as before, so that the results made on it reproduce; Gymnasium
+      warns that it is out of date.
     """
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"]}  # noqa: RUF012

@@ -90,6 +90,10 @@ class WalkJointEnv(JointTargetControl, WalkBase):
       a fixed shape with ``info["sensor_trace_len"]``; pickle and deepcopy exact. Later (same
       id: the same observations, rewards, flags and recorded rows): the padding rows are 0.0,
       not NaN, so that equal infos compare equal under Gymnasium's ``data_equivalence``.
+    * Superseded by ``lfd_gym/WalkJoint-v1`` (its reward, success test and progress have the task
+      as their optimum: ``lfd_gym.exploits``, ``results/exploits``). This id stays registered
+      and steps bit for bit as before, so that the results made on it reproduce; Gymnasium
+      warns that it is out of date.
     """
 
     def __init__(
