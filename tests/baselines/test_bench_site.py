@@ -93,7 +93,7 @@ def test_playback_speed() -> None:
 
 
 def test_every_task_has_a_card_and_its_reproductions_exist() -> None:
-    assert set(CARDS) == set(lfd_gym.ENV_IDS)
+    assert set(CARDS) == set(lfd_gym.REGISTERED_IDS)
     for task, card in CARDS.items():
         for rep in card.reproductions:
             assert (ROOT / "results" / rep.path).is_file(), (task, rep.path)
