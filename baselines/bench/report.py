@@ -141,18 +141,21 @@ def learner_label(learner: str, config: Any) -> str:
     ``pi2 [init zero]``; a cell stored before ``init`` existed started at zero and reads
     ``pi2``. A PI²/REPS setting that differs from the learner's default
     (``baselines.bench.episodic.DEFAULTS``) follows, ``pi2 [init demo, noise_std=0.1]``, so that
-    two entries of one learner that differ in it are two rows, never one. The shaping column
-    says the rest (``none`` or the shaping's name)."""
+    two entries of one learner that differ in it are two rows, never one (``early_end``'s
+    default ``worst`` is left out; a cell stored before ``early_end`` existed used
+    ``absorbing`` and reads without it). The shaping column says the rest (``none`` or the
+    shaping's name)."""
     kwargs = (config or {}).get("learner_kwargs") or {} if isinstance(config, dict) else {}
     if learner not in ("pi2", "reps"):
         return learner
-    from baselines.bench.episodic import DEFAULTS
+    from baselines.bench.episodic import DEFAULTS, EARLY_ENDS
 
     init = kwargs.get("init")
     parts = [f"init {init}"] if init else []
+    default = {**DEFAULTS[learner], "early_end": EARLY_ENDS[0]}
     parts += [
         f"{k}={v}" for k, v in sorted(kwargs.items())
-        if k != "init" and DEFAULTS[learner].get(k) != v
+        if k != "init" and default.get(k) != v
     ]  # fmt: skip
     return f"{learner} [{', '.join(parts)}]" if parts else learner
 

@@ -87,6 +87,10 @@ def test_cells_name_their_start_and_rows_say_it():
     default = {"learner_kwargs": {"init": "demo", "noise_std": 0.5, "h": 10.0}}
     assert learner_label("pi2", default) == "pi2 [init demo]"
     assert learner_label("reps", {"learner_kwargs": {"epsilon": 1.0}}) == "reps [epsilon=1.0]"
+    worst = {"learner_kwargs": {"init": "demo", "early_end": "worst"}}  # the default rule
+    assert learner_label("pi2", worst) == "pi2 [init demo]"
+    old = {"learner_kwargs": {"init": "demo", "early_end": "absorbing"}}
+    assert learner_label("pi2", old) == "pi2 [init demo, early_end=absorbing]"
 
 
 @pytest.mark.slow

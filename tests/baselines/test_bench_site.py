@@ -426,7 +426,7 @@ def test_committed_site_in_a_real_browser(tmp_path: Path) -> None:
         driver.quit()
 
 
-def testrerun_best_finds_a_demo_started_row_by_its_label() -> None:
+def test_rerun_best_finds_a_demo_started_row_by_its_label() -> None:
     """The site films the best row's seed again; a PI² row's label names its start
     (``pi2 [init demo]``), and the re-run finds that cell, not none or both starts."""
     from baselines.bench.site import rerun_best
