@@ -256,17 +256,19 @@ def run(max_children: int, names: list[str] | None = None) -> float:
 
 
 def load_verdicts() -> dict[str, dict[str, str]]:
-    """``{mutant name: {"verdict", "why"}}`` from ``benchmarks/mutation_verdicts.py``: each
-    entry of its ``VERDICTS`` gives one reason for the mutants it lists."""
+    """``{mutant name: {"verdict", "why"}}`` from ``benchmarks/mutation_verdicts*.py`` (one
+    file per area may add its own): each entry of a file's ``VERDICTS`` gives one reason for
+    the mutants it lists; a mutant with two verdicts is an error."""
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location(
-        "verdicts", ROOT / "benchmarks/mutation_verdicts.py"
-    )
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    entries: list[dict[str, object]] = []
+    for path in sorted(ROOT.glob("benchmarks/mutation_verdicts*.py")):
+        spec = importlib.util.spec_from_file_location(f"verdicts_{path.stem}", path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        entries += module.VERDICTS
     out: dict[str, dict[str, str]] = {}
-    for entry in module.VERDICTS:
+    for entry in entries:
         if entry["verdict"] not in ("equivalent", "open", "killed since"):
             raise ValueError(f"unknown verdict {entry['verdict']!r}")
         for name in entry["mutants"]:
