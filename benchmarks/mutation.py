@@ -258,7 +258,8 @@ def run(max_children: int, names: list[str] | None = None) -> float:
 def load_verdicts() -> dict[str, dict[str, str]]:
     """``{mutant name: {"verdict", "why"}}`` from ``benchmarks/mutation_verdicts*.py`` (one
     file per area may add its own): each entry of a file's ``VERDICTS`` gives one reason for
-    the mutants it lists; a mutant with two verdicts is an error."""
+    the mutants it lists. A mutant may have one verdict besides "open" (an "equivalent" or
+    "killed since" written later replaces an "open" one); two such verdicts are an error."""
     import importlib.util
 
     entries: list[dict[str, object]] = []
@@ -272,9 +273,10 @@ def load_verdicts() -> dict[str, dict[str, str]]:
         if entry["verdict"] not in ("equivalent", "open", "killed since"):
             raise ValueError(f"unknown verdict {entry['verdict']!r}")
         for name in entry["mutants"]:
-            if name in out:
+            if name in out and "open" not in (out[name]["verdict"], entry["verdict"]):
                 raise ValueError(f"{name}: two verdicts")
-            out[name] = {"verdict": entry["verdict"], "why": entry["why"]}
+            if name not in out or out[name]["verdict"] == "open":
+                out[name] = {"verdict": entry["verdict"], "why": entry["why"]}
     return out
 
 
