@@ -228,8 +228,8 @@ class SitUpEnv(SitUpBase):
     ## Episode End
     Terminates after the second decision (t = 1.2 s). Truncates, with ``info["physics_error"]``,
     if MuJoCo reports an instability. ``info["is_success"]``: sitting at 1.2 s (head inertial
-    pitch in [-20, 30] degrees, both hip pitch encoders >= 70 degrees, head >= 0.25 m above its
-    lying height).
+    pitch in [-0.35, 0.52] rad, about -20 to 30 degrees; both hip pitch encoders >= 1.22 rad,
+    about 70 degrees; head >= 0.25 m above its lying height).
 
     ## Progress
     ``info["task_progress"]`` (graded, in [0, 1], 1 exactly when sitting; ``lfd_gym.scores``
