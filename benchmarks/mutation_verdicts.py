@@ -142,14 +142,10 @@ VERDICTS: list[dict[str, object]] = [
     },
     {
         "verdict": "equivalent",
-        "why": "LCS coding: the codes `chr(BASE - i)` instead of `chr(BASE + i)` are still "
-        "distinct, and distinct from the filler, and the LCS only tests equality; "
-        "'XXXX' between the reference's (or the current sequence's) codes never matches a "
-        "code of the other, which are private-use characters, so the LCS length is the same.",
-        "mutants": [
-            *_names(f"{_LCS}ǁLabelCoderǁ__init__", 13, 16, 19),
-            *_names(f"{_LCS}ǁLabelCoderǁencode", 3),
-        ],
+        "why": "LCS coding: the filler 'XXXX' between the reference's (or the current "
+        "sequence's) codes never matches a code of the other, which are private-use "
+        "characters, and the LCS only tests equality, so the LCS length is the same.",
+        "mutants": _names(f"{_LCS}ǁLabelCoderǁencode", 3),
     },
     {
         "verdict": "equivalent",
