@@ -22,6 +22,7 @@ Writes ``results/boxlift_falls/``: ``rollouts.csv``, ``summary.md``, ``meta.json
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import time
@@ -33,7 +34,7 @@ import pandas as pd
 
 import lfd_gym  # noqa: F401 - registers the ids
 from baselines.bench.cells import _init_demo, _shaped
-from baselines.bench.config import expand, load_config
+from baselines.bench.config import cell_hash, expand, load_config
 from baselines.bench.configs import shipped
 from baselines.bench.episodic import EpisodicSearch
 from baselines.bench.store import read_raw_cells
@@ -45,12 +46,17 @@ COMMITTED = "results/leaderboard/cells.jsonl.gz"
 
 
 def cell_of(seed: int) -> Any:
-    """The headline leaderboard's PI² cell of ``BoxLift-v0``, shaping ``none``, ``seed``."""
+    """The headline leaderboard's PI² cell of ``BoxLift-v0``, shaping ``none``, ``seed``, as it
+    was run: before ``early_end`` existed (``baselines.bench.episodic``: the absorbing rule,
+    0 after a roll-out's end, which :func:`rollouts` keeps by telling PI² of no failure), so
+    without that kwarg and with the key of the committed raw cell."""
     cells = [c for c in expand(load_config(shipped()["leaderboard"])) if c.task == TASK
              and c.learner == "pi2" and c.shaping == "none" and c.seed == seed]  # fmt: skip
     if len(cells) != 1:
         raise ValueError(f"seed must be one of the leaderboard's BoxLift-v0 PI² seeds, got {seed}")
-    return cells[0]
+    kwargs = {k: v for k, v in cells[0].learner_kwargs.items() if k != "early_end"}
+    cell = dataclasses.replace(cells[0], learner_kwargs=kwargs)
+    return dataclasses.replace(cell, key=cell_hash(cell.resolved()))
 
 
 def rollouts(seed: int) -> list[dict[str, Any]]:
