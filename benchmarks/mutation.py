@@ -21,6 +21,17 @@ Usage::
 
     python benchmarks/mutation.py               # run the scope, write results/mutation/
     python benchmarks/mutation.py --report-only # write the files from mutants/ as it stands
+    python benchmarks/mutation.py --rescore     # rescore.md: its mutants.csv, today's verdicts
+
+``--rescore`` counts the survivors of the committed run (``results/mutation/mutants.csv``) that a
+verdict file marks *killed since* (a test written after the run, verified against that run's
+``mutants/`` with ``MUTANT_UNDER_TEST=<name> pytest <the test>``: fails, and passes without the
+mutant) as killed, and those marked *equivalent* as left out, beside mutmut's own score.
+
+Mutant numbers are mutmut's, per function, over the lines the tests cover
+(``mutate_only_covered_lines``): a new test that covers more of a function renumbers its mutants,
+so a verdict names a mutant of one run. ``--resume`` is valid only while the covered lines stay
+the same; after tests are added, run from scratch and check the verdicts against the new diffs.
 
 mutmut keeps its results in ``mutants/`` (git-ignored); a second run re-runs only the mutants
 whose function, or whose tests, changed. Runs on one core (``--max-children 1``): about 40 min
@@ -165,8 +176,9 @@ LEFT_OUT = (
     "equal to them, and `_first_failure_numpy` is in scope.",
 )
 
-#: mutmut's exit-code meanings (``mutmut.stats.status_by_exit_code``), as this report counts them.
-KILLED = ("killed", "timeout")
+#: mutmut's exit-code meanings (``mutmut.stats.status_by_exit_code``), as this report counts them:
+#: a mutant whose tests failed, timed out or crashed the test process was caught.
+KILLED = ("killed", "timeout", "segfault")
 
 
 def patterns() -> list[str]:
@@ -378,6 +390,55 @@ def report(out: Path, wall_time_s: float, command: str) -> dict[str, object]:
     return result
 
 
+def rescore(out: Path) -> dict[str, object]:
+    """Write ``out/rescore.md`` from ``out/mutants.csv`` (the committed run) and the verdict
+    files as they are now (module docstring); return the counts."""
+    from baselines.results import atomic_write_text
+
+    verdicts = load_verdicts()
+    with open(out / "mutants.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    status = Counter(r["status"] for r in rows)
+    caught = sum(status[s] for s in KILLED)
+    survivors = [r["mutant"] for r in rows if r["status"] not in (*KILLED, "not checked")]
+    kinds = Counter(verdicts.get(n, {}).get("verdict", "open") for n in survivors)
+    checked = len(rows) - status["not checked"]
+    mutmut_score = caught / max(checked - kinds["equivalent"], 1)
+    score = (caught + kinds["killed since"]) / max(checked - kinds["equivalent"], 1)
+    opened = sorted(n for n in survivors if verdicts.get(n, {}).get("verdict", "open") == "open")
+    lines = [
+        "# Mutation score with the verdicts of today",
+        "",
+        "`python benchmarks/mutation.py --rescore`: the run of `summary.md` (`mutants.csv`) "
+        "with the verdict files `benchmarks/mutation_verdicts*.py` as they are now. A survivor "
+        "*killed since* was caught by a test written after the run, verified against that "
+        "run's mutants (`MUTANT_UNDER_TEST=<name> pytest <test>` fails; without the mutant it "
+        "passes); an *equivalent* one cannot change behaviour (the reason is in its verdict).",
+        "",
+        "| mutants | caught by the run | survivors | killed since | equivalent | open | "
+        "score of the run | score with the tests since |",
+        "|---|---|---|---|---|---|---|---|",
+        f"| {checked} | {caught} | {len(survivors)} | {kinds['killed since']} | "
+        f"{kinds['equivalent']} | {kinds['open']} | {100 * mutmut_score:.1f} % | "
+        f"**{100 * score:.1f} %** |",
+        "",
+        "Score = caught / (mutants - equivalent survivors).",
+        "",
+        f"Open survivors ({len(opened)}): " + (", ".join(f"`{n}`" for n in opened) or "none."),
+        "",
+    ]
+    atomic_write_text(out / "rescore.md", "\n".join(lines))
+    return {
+        "mutants": checked,
+        "caught": caught,
+        "killed_since": kinds["killed since"],
+        "equivalent": kinds["equivalent"],
+        "open": kinds["open"],
+        "score_of_the_run": round(mutmut_score, 4),
+        "score": round(score, 4),
+    }
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--max-children", type=int, default=1, help="parallel mutants (default 1)")
@@ -393,7 +454,13 @@ def main() -> None:
     )
     p.add_argument("--wall-time", type=float, default=None,
                    help="with --report-only: the wall time (s) of the run it reports")  # fmt: skip
+    p.add_argument("--rescore", action="store_true",
+                   help="write rescore.md from the results folder's mutants.csv and today's "
+                   "verdicts, run nothing")  # fmt: skip
     args = p.parse_args()
+    if args.rescore:
+        print(json.dumps(rescore(ROOT / args.out), indent=2))
+        return
     names = unfinished() if args.resume else None
     wall = 0.0 if args.report_only else run(args.max_children, names)
     if args.report_only and args.wall_time is not None:

@@ -141,10 +141,11 @@ VERDICTS: list[dict[str, object]] = [
         "mutants": _names(f"{_STORE}_stale", 13),
     },
     {
-        "verdict": "equivalent",
-        "why": "LCS coding: the filler 'XXXX' between the reference's (or the current "
-        "sequence's) codes never matches a code of the other, which are private-use "
-        "characters, and the LCS only tests equality, so the LCS length is the same.",
+        "verdict": "killed since",
+        "why": "LCS coding with the filler 'XXXX' between the codes: argued equivalent at "
+        "first (the filler never matches a private-use code), which was wrong: the fillers of "
+        "the two sequences match each other and lengthen the LCS. Killed by the tests written "
+        "after the run (the check re-run of mutmut, the same diff: killed).",
         "mutants": _names(f"{_LCS}ǁLabelCoderǁencode", 3),
     },
     {
