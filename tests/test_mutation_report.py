@@ -1,0 +1,52 @@
+"""``python benchmarks/mutation.py --rescore``: a survivor without a verdict stays open and keeps
+the score below 1; killed-since ones count as caught, equivalent ones leave the denominator."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+from benchmarks import mutation
+
+
+def _write(out: Path, rows: list[tuple[str, str]]) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "mutants.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["mutant", "area", "status", "verdict"])
+        for name, status in rows:
+            w.writerow([name, "x", status, ""])
+
+
+def test_rescore_counts_verdicts_and_leaves_an_unjudged_survivor_open(tmp_path, monkeypatch):
+    verdicts = {
+        "m.x_f__mutmut_2": {"verdict": "killed since", "why": "t"},
+        "m.x_f__mutmut_3": {"verdict": "equivalent", "why": "e"},
+    }
+    monkeypatch.setattr(mutation, "load_verdicts", lambda: verdicts)
+    rows = [
+        ("m.x_f__mutmut_1", "killed"),
+        ("m.x_f__mutmut_2", "survived"),
+        ("m.x_f__mutmut_3", "survived"),
+        ("m.x_f__mutmut_4", "segfault"),
+        ("m.x_f__mutmut_5", "survived"),  # no verdict: open
+    ]
+    _write(tmp_path, rows)
+    got = mutation.rescore(tmp_path)
+    assert got["caught"] == 2 and got["killed_since"] == 1 and got["equivalent"] == 1
+    assert got["open"] == 1
+    assert got["score_of_the_run"] == 0.5  # 2 caught of 5 - 1 equivalent
+    assert got["score"] == 0.75  # 3 of 4: the open survivor keeps it below 1
+    text = (tmp_path / "rescore.md").read_text()
+    assert "Open survivors (1): `m.x_f__mutmut_5`" in text and "**75.0 %**" in text
+    verdicts["m.x_f__mutmut_5"] = {"verdict": "killed since", "why": "t2"}
+    assert mutation.rescore(tmp_path)["score"] == 1.0
+
+
+def test_the_committed_rescore_reproduces_from_the_committed_run(tmp_path):
+    """results/mutation/rescore.md is what --rescore writes from the committed mutants.csv and
+    the verdict files as committed (a verdict changed without a rescore fails here)."""
+    root = Path(__file__).resolve().parent.parent / "results" / "mutation"
+    (tmp_path / "mutants.csv").write_bytes((root / "mutants.csv").read_bytes())
+    mutation.rescore(tmp_path)
+    assert (tmp_path / "rescore.md").read_text() == (root / "rescore.md").read_text()
