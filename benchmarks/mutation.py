@@ -45,6 +45,7 @@ import csv
 import fnmatch
 import json
 import os
+import re
 import subprocess
 import sys
 import time
@@ -292,8 +293,42 @@ def load_verdicts() -> dict[str, dict[str, str]]:
     return out
 
 
-def report(out: Path, wall_time_s: float, command: str) -> dict[str, object]:
-    """Write ``summary.md``, ``mutants.csv`` and ``meta.json`` to ``out``; return the counts."""
+def summary_diffs(path: Path) -> dict[str, str]:
+    """``{mutant name: its diff}`` of every survivor a ``summary.md`` of :func:`report` lists."""
+    pattern = r"### `([^`]+)` \([^)]*\): [^\n]*\n\n.*?\n\n```diff\n(.*?)```"
+    return {n: d.strip() for n, d in re.findall(pattern, path.read_text(), re.S)}
+
+
+def carried_verdicts(
+    verdicts: dict[str, dict[str, str]], written_for: Path, diffs: dict[str, str]
+) -> dict[str, dict[str, str]]:
+    """The verdicts written for the mutants of another run (its ``summary.md``,
+    ``written_for``) given to this run's survivors (``diffs``: name -> diff) whose function and
+    diff are those of a judged mutant there: mutmut numbers the mutants of a function over its
+    covered lines, so a test that covers more of it renumbers them (module docstring)."""
+    old = summary_diffs(written_for)
+    by_diff = {
+        (name.rpartition("__mutmut_")[0], old[name]): v
+        for name, v in verdicts.items()
+        if name in old
+    }
+    out = {}
+    for name, diff in diffs.items():
+        v = by_diff.get((name.rpartition("__mutmut_")[0], diff.strip()))
+        if v is not None:
+            out[name] = v
+    return out
+
+
+def report(
+    out: Path, wall_time_s: float, command: str, verdicts_for: Path | None = None
+) -> dict[str, object]:
+    """Write ``summary.md``, ``mutants.csv`` and ``meta.json`` to ``out``; return the counts.
+
+    ``verdicts_for``: the ``summary.md`` of the run whose mutant names the verdict files use;
+    each survivor of this run then takes the verdict of the mutant with its function and diff
+    there (:func:`carried_verdicts`), none where no such mutant was judged.
+    """
     from importlib.metadata import version
 
     from baselines.results import atomic_write_text, write_meta
@@ -307,6 +342,9 @@ def report(out: Path, wall_time_s: float, command: str) -> dict[str, object]:
     ]
     counts = Counter(status for _, _, status in rows)
     survivors = [(n, a) for n, a, s in rows if s not in (*KILLED, "not checked")]
+    if verdicts_for is not None:
+        diffs = {n: _diff(n, statuses[n][1]) for n, _ in survivors}
+        verdicts = carried_verdicts(verdicts, verdicts_for, diffs)
     verdict_counts = Counter(verdicts.get(n, {}).get("verdict", "open") for n, _ in survivors)
     equivalent = [n for n, _ in survivors if verdicts.get(n, {}).get("verdict") == "equivalent"]
     killed = sum(counts[s] for s in KILLED)
@@ -454,6 +492,9 @@ def main() -> None:
     )
     p.add_argument("--wall-time", type=float, default=None,
                    help="with --report-only: the wall time (s) of the run it reports")  # fmt: skip
+    p.add_argument("--verdicts-for", default=None, metavar="SUMMARY",
+                   help="the summary.md of the run whose mutant names the verdict files use: "
+                   "verdicts are carried to this run's survivors by function and diff")  # fmt: skip
     p.add_argument("--rescore", action="store_true",
                    help="write rescore.md from the results folder's mutants.csv and today's "
                    "verdicts, run nothing")  # fmt: skip
@@ -468,7 +509,8 @@ def main() -> None:
     command = "python benchmarks/mutation.py" + (" --resume" if args.resume else "")
     if args.report_only and args.command:
         command = args.command
-    print(json.dumps(report(ROOT / args.out, wall, command), indent=2))
+    carried = None if args.verdicts_for is None else ROOT / args.verdicts_for
+    print(json.dumps(report(ROOT / args.out, wall, command, carried), indent=2))
 
 
 if __name__ == "__main__":

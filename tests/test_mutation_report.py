@@ -50,3 +50,20 @@ def test_the_committed_rescore_reproduces_from_the_committed_run(tmp_path):
     (tmp_path / "mutants.csv").write_bytes((root / "mutants.csv").read_bytes())
     mutation.rescore(tmp_path)
     assert (tmp_path / "rescore.md").read_text() == (root / "rescore.md").read_text()
+
+
+def test_verdicts_are_carried_by_function_and_diff_not_by_number(tmp_path):
+    """A new test that covers more of a function renumbers its mutants: the verdict follows
+    the diff (mutant 3 of the old run is mutant 5 of the new one), never the number."""
+    old = tmp_path / "summary.md"
+    old.write_text(
+        "### `m.x_f__mutmut_3` (a): equivalent\n\nwhy\n\n```diff\n-a = 1\n+a = 2\n```\n\n"
+        "### `m.x_g__mutmut_1` (a): open\n\nno verdict yet\n\n```diff\n-b\n+c\n```\n"
+    )
+    verdicts = {"m.x_f__mutmut_3": {"verdict": "equivalent", "why": "e"}}
+    new = {"m.x_f__mutmut_5": "-a = 1\n+a = 2", "m.x_f__mutmut_3": "-a = 1\n+a = 3"}
+    assert mutation.carried_verdicts(verdicts, old, new) == {
+        "m.x_f__mutmut_5": verdicts["m.x_f__mutmut_3"]
+    }
+    # the same diff in another function is another mutant
+    assert mutation.carried_verdicts(verdicts, old, {"m.x_h__mutmut_3": "-a = 1\n+a = 2"}) == {}
