@@ -37,9 +37,8 @@ def test_write_meta_records_the_numerics_fingerprint_that_decides_the_bits(tmp_p
     fp = results.numerics_fingerprint()
     canonical = json.dumps(fp, sort_keys=True, separators=(",", ":")).encode()
     assert meta["numerics_fingerprint"] == hashlib.sha256(canonical).hexdigest()[:16]
-    # another dispatch path is another digest
-    monkeypatch.setattr(
-        results, "numerics_fingerprint", lambda: {**fp, "numpy_dispatch": ["X86_V3"]}
-    )
+    # another dispatch path is another digest (one target more than this process's)
+    other_path = {**fp, "numpy_dispatch": [*fp["numpy_dispatch"], "ANOTHER_TARGET"]}
+    monkeypatch.setattr(results, "numerics_fingerprint", lambda: other_path)
     other = write_meta(tmp_path, command="x", seeds=None, wall_time_s=0.0)
     assert other["numerics_fingerprint"] != meta["numerics_fingerprint"]
