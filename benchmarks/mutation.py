@@ -305,7 +305,8 @@ def carried_verdicts(
     """The verdicts written for the mutants of another run (its ``summary.md``,
     ``written_for``) given to this run's survivors (``diffs``: name -> diff) whose function and
     diff are those of a judged mutant there: mutmut numbers the mutants of a function over its
-    covered lines, so a test that covers more of it renumbers them (module docstring)."""
+    covered lines, so a test that covers more of it renumbers them (module docstring). A
+    verdict naming a mutant that run did not list is read as one of this run's."""
     old = summary_diffs(written_for)
     by_diff = {
         (name.rpartition("__mutmut_")[0], old[name]): v
@@ -315,6 +316,8 @@ def carried_verdicts(
     out = {}
     for name, diff in diffs.items():
         v = by_diff.get((name.rpartition("__mutmut_")[0], diff.strip()))
+        if v is None and name in verdicts and name not in old:
+            v = verdicts[name]  # written for this run: a mutant the other run did not list
         if v is not None:
             out[name] = v
     return out
@@ -370,9 +373,10 @@ def report(
         "|---|---|---|---|---|---|---|---|",
         f"| {len(rows)} | {counts['killed']} | {counts['survived']} | {counts['timeout']} | "
         f"{counts['no tests']} | {counts['not checked']} | {len(equivalent)} | "
-        f"**{100 * score:.1f} %** |",
+        f"**{100 * score:.2f} %** |",
         "",
-        "Score = (killed + timeout) / (checked mutants - equivalent survivors); mutants not "
+        "Score = (killed + timeout + segfault) / (checked mutants - equivalent survivors); "
+        "mutants not "
         "checked (the run stopped before them) are left out of it. Per area:",
         "",
         "| area | killed | checked | not checked |",
@@ -458,7 +462,7 @@ def rescore(out: Path) -> dict[str, object]:
         "|---|---|---|---|---|---|---|---|",
         f"| {checked} | {caught} | {len(survivors)} | {kinds['killed since']} | "
         f"{kinds['equivalent']} | {kinds['open']} | {100 * mutmut_score:.1f} % | "
-        f"**{100 * score:.1f} %** |",
+        f"**{100 * score:.2f} %** |",
         "",
         "Score = caught / (mutants - equivalent survivors).",
         "",

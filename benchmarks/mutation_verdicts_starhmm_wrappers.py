@@ -76,4 +76,13 @@ VERDICTS: list[dict[str, object]] = [
             *_names(f"{_STARHMM}ǁSTARHMMǁ_phase_terms", 11),
         ],
     },
+    {
+        "verdict": "killed since",
+        "why": "The only survivor of the run from scratch (results/mutation_fresh, its "
+        "numbering): the range error names `type(None)` instead of the wrapper. "
+        "tests/reward_shaping/test_mutation_wrappers.py::test_a_subgoal_above_one_is_rejected "
+        "now matches the whole message (verified: fails under MUTANT_UNDER_TEST, passes "
+        "without).",
+        "mutants": ["reward_shaping.wrappers.xǁSubgoalShapingǁ_checked__mutmut_9"],
+    },
 ]

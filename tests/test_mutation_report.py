@@ -38,7 +38,7 @@ def test_rescore_counts_verdicts_and_leaves_an_unjudged_survivor_open(tmp_path, 
     assert got["score_of_the_run"] == 0.5  # 2 caught of 5 - 1 equivalent
     assert got["score"] == 0.75  # 3 of 4: the open survivor keeps it below 1
     text = (tmp_path / "rescore.md").read_text()
-    assert "Open survivors (1): `m.x_f__mutmut_5`" in text and "**75.0 %**" in text
+    assert "Open survivors (1): `m.x_f__mutmut_5`" in text and "**75.00 %**" in text
     verdicts["m.x_f__mutmut_5"] = {"verdict": "killed since", "why": "t2"}
     assert mutation.rescore(tmp_path)["score"] == 1.0
 
@@ -67,3 +67,21 @@ def test_verdicts_are_carried_by_function_and_diff_not_by_number(tmp_path):
     }
     # the same diff in another function is another mutant
     assert mutation.carried_verdicts(verdicts, old, {"m.x_h__mutmut_3": "-a = 1\n+a = 2"}) == {}
+
+
+def test_a_verdict_for_a_mutant_the_other_run_did_not_list_is_this_runs(tmp_path):
+    old = tmp_path / "summary.md"
+    old.write_text("### `m.x_f__mutmut_3` (a): open\n\nno verdict yet\n\n```diff\n-a\n+b\n```\n")
+    mine = {"verdict": "killed since", "why": "t"}
+    # m.x_f__mutmut_9 is not in the other run's summary: its verdict is this run's
+    assert (
+        mutation.carried_verdicts({"m.x_f__mutmut_9": mine}, old, {"m.x_f__mutmut_9": "-c\n+d"})[
+            "m.x_f__mutmut_9"
+        ]
+        == mine
+    )
+    # m.x_f__mutmut_3 is: its verdict belongs to that run's mutant 3, not to this run's
+    assert (
+        mutation.carried_verdicts({"m.x_f__mutmut_3": mine}, old, {"m.x_f__mutmut_3": "-c\n+d"})
+        == {}
+    )

@@ -72,8 +72,11 @@ def test_reset_passes_options_and_sets_subgoal() -> None:
 
 
 def test_a_subgoal_above_one_is_rejected() -> None:
-    """g = 1.5 (above the [0, 1] range) raises ValueError; g = 0.9 is accepted."""
-    with pytest.raises(ValueError, match=r"not in \[0, 1\]"):
+    """g = 1.5 (above the [0, 1] range) raises ValueError naming the wrapper that produced it;
+    g = 0.9 is accepted."""
+    with pytest.raises(
+        ValueError, match=r"^TraceLength produced sub-goal value 1.5, not in \[0, 1\]"
+    ):
         TraceLength(ScriptEnv([np.zeros(10), np.zeros(1)]), factor=1.5).reset(seed=0)
     _, info = TraceLength(ScriptEnv([np.zeros(10), np.zeros(1)]), factor=0.9).reset(seed=0)
     assert info["subgoal"] == pytest.approx(0.9)
