@@ -12,7 +12,8 @@ killed or no longer exists).
 from __future__ import annotations
 
 
-def _names(prefix: str, *numbers: int) -> list[str]:
+def names(prefix: str, *numbers: int) -> list[str]:
+    """mutmut's names of the mutants ``numbers`` of the function ``prefix``."""
     return [f"{prefix}__mutmut_{n}" for n in numbers]
 
 
@@ -31,15 +32,15 @@ VERDICTS: list[dict[str, object]] = [
         "documented ones: floats, ints, bools) each result is the same float64 value; only "
         "the exception raised for a non-numeric input could differ.",
         "mutants": [
-            *_names(f"{_PI2}pi2_update", 14, 16),
-            *_names(f"{_PI2}probability_weights", 3, 5),
-            *_names("baselines.reps.xǁREPSǁupdate", 3, 5),
-            *_names(f"{_POWER}mde", 7, 9),
-            *_names(f"{_POWER}pooled_residuals", 3, 5),
-            *_names(f"{_REPORT}episodes_to_convergence", 2),
-            *_names(f"{_REPORT}poi_ci", 5, 7, 9, 11),
-            *_names(f"{_REPORT}iqm_ci", 5, 7),
-            *_names("reward_shaping.rsst.x_n_essential", 3, 5),
+            *names(f"{_PI2}pi2_update", 14, 16),
+            *names(f"{_PI2}probability_weights", 3, 5),
+            *names("baselines.reps.xǁREPSǁupdate", 3, 5),
+            *names(f"{_POWER}mde", 7, 9),
+            *names(f"{_POWER}pooled_residuals", 3, 5),
+            *names(f"{_REPORT}episodes_to_convergence", 2),
+            *names(f"{_REPORT}poi_ci", 5, 7, 9, 11),
+            *names(f"{_REPORT}iqm_ci", 5, 7),
+            *names("reward_shaping.rsst.x_n_essential", 3, 5),
         ],
     },
     {
@@ -48,8 +49,8 @@ VERDICTS: list[dict[str, object]] = [
         "sequences built from the same source, of equal length by construction: strict only "
         "raises on unequal lengths, which cannot occur.",
         "mutants": [
-            *_names(f"{_REPORT}episodes_to_convergence", 18, 21, 22),
-            *_names("reward_shaping.pts.xǁIncrementalPTSǁevents", 11, 14, 15),
+            *names(f"{_REPORT}episodes_to_convergence", 18, 21, 22),
+            *names("reward_shaping.pts.xǁIncrementalPTSǁevents", 11, 14, 15),
         ],
     },
     {
@@ -57,10 +58,10 @@ VERDICTS: list[dict[str, object]] = [
         "why": "An SQL statement's keywords and names in another case: SQLite's keywords, table "
         "and column names are case-insensitive.",
         "mutants": [
-            *_names(f"{_STORE}ǁStoreǁattempts", 7, 8),
-            *_names(f"{_STORE}ǁStoreǁstatuses", 7, 8),
-            *_names(f"{_STORE}ǁStoreǁ_claim", 10, 11, 18, 19, 43, 44),
-            *_names(f"{_STORE}ǁStoreǁclaim_cell", 8, 9),
+            *names(f"{_STORE}ǁStoreǁattempts", 7, 8),
+            *names(f"{_STORE}ǁStoreǁstatuses", 7, 8),
+            *names(f"{_STORE}ǁStoreǁ_claim", 10, 11, 18, 19, 43, 44),
+            *names(f"{_STORE}ǁStoreǁclaim_cell", 8, 9),
         ],
     },
     {
@@ -72,7 +73,7 @@ VERDICTS: list[dict[str, object]] = [
         "maximum of 0 three lines above. The start `x0 = 2` instead of 1: the dual is strictly "
         "convex in eta, so L-BFGS-B stops at the same minimiser (to its ftol 1e-15, gtol "
         "1e-12; the KL test holds to 2e-8 either way).",
-        "mutants": _names("baselines.reps.x_reps_weights", 24, 43, 46, 55, 63),
+        "mutants": names("baselines.reps.x_reps_weights", 24, 43, 46, 55, 63),
     },
     {
         "verdict": "equivalent",
@@ -84,8 +85,8 @@ VERDICTS: list[dict[str, object]] = [
         "halvings change the bisection's result only below double precision (60 halvings "
         "already shrink the bracket below one ulp of the MDE).",
         "mutants": [
-            *_names(f"{_POWER}mde", 22, 30, 67, 77, 86, 90, 92),
-            *_names(f"{_POWER}_iqm", 8),
+            *names(f"{_POWER}mde", 22, 30, 67, 77, 86, 90, 92),
+            *names(f"{_POWER}_iqm", 8),
         ],
     },
     {
@@ -95,20 +96,20 @@ VERDICTS: list[dict[str, object]] = [
         "so disabling the shortcut (`np.all(None)`, `x != x[0]`) changes nothing; "
         "`alternative='two-sided'` is scipy's default and scipy lower-cases it "
         "(`'TWO-SIDED'` gives the same p-value, checked).",
-        "mutants": _names(f"{_REPORT}_mwu", 2, 3, 5, 15, 17),
+        "mutants": names(f"{_REPORT}_mwu", 2, 3, 5, 15, 17),
     },
     {
         "verdict": "equivalent",
         "why": "PI²'s weights when every roll-out costs the same: the span fallback (1.0 -> "
         "2.0) divides `S - min S`, which is 0 there, so `exp(0) = 1` for every roll-out "
         "whatever the divisor.",
-        "mutants": _names(f"{_PI2}_probabilities", 17),
+        "mutants": names(f"{_PI2}_probabilities", 17),
     },
     {
         "verdict": "equivalent",
         "why": "`np.einsum('KC,KC->C', ...)`: einsum subscripts are any letters, upper case "
         "included; the contraction is the same.",
-        "mutants": _names("reward_shaping.wrappers.xǁEuclideanShapingǁ_update", 24),
+        "mutants": names("reward_shaping.wrappers.xǁEuclideanShapingǁ_update", 24),
     },
     {
         "verdict": "equivalent",
@@ -117,8 +118,8 @@ VERDICTS: list[dict[str, object]] = [
         "to the numba kernel, which reads only columns 0-3 of each quaternion row (numba is a "
         "declared dependency; the numpy fallback is never used).",
         "mutants": [
-            *_names("lfd_gym.envs.walk.x__tilted", 11),
-            *_names("lfd_gym.envs.walk.xǁWalkBaseǁ_step_outcome", 3),
+            *names("lfd_gym.envs.walk.x__tilted", 11),
+            *names("lfd_gym.envs.walk.xǁWalkBaseǁ_step_outcome", 3),
         ],
     },
     {
@@ -129,16 +130,16 @@ VERDICTS: list[dict[str, object]] = [
         "`False` is; the successes list is never empty and holds Python bools, so "
         "`np.asarray` gives a bool array with or without `dtype=bool`.",
         "mutants": [
-            *_names("baselines.qlearning.x_epsilon_greedy", 1),
-            *_names("baselines.qlearning.xǁQLearningǁepisode", 52, 54),
-            *_names("baselines.qlearning.xǁQLearningǁrun", 53, 55),
+            *names("baselines.qlearning.x_epsilon_greedy", 1),
+            *names("baselines.qlearning.xǁQLearningǁepisode", 52, 54),
+            *names("baselines.qlearning.xǁQLearningǁrun", 53, 55),
         ],
     },
     {
         "verdict": "equivalent",
         "why": "The store's stale test splits `host:pid` with `partition` instead of "
         "`rpartition`: the same split, since a host name (RFC 1123) holds no ':'.",
-        "mutants": _names(f"{_STORE}_stale", 13),
+        "mutants": names(f"{_STORE}_stale", 13),
     },
     {
         "verdict": "killed since",
@@ -146,20 +147,20 @@ VERDICTS: list[dict[str, object]] = [
         "first (the filler never matches a private-use code), which was wrong: the fillers of "
         "the two sequences match each other and lengthen the LCS. Killed by the tests written "
         "after the run (the check re-run of mutmut, the same diff: killed).",
-        "mutants": _names(f"{_LCS}ǁLabelCoderǁencode", 3),
+        "mutants": names(f"{_LCS}ǁLabelCoderǁencode", 3),
     },
     {
         "verdict": "equivalent",
         "why": "`STARHMM.log_likelihood` with `want_stats` True or None: the E-step then also "
         "computes the sufficient statistics, but the total it returns first is the forward "
         "pass's sum either way (read: `_estep`).",
-        "mutants": _names("reward_shaping.starhmm.xǁSTARHMMǁlog_likelihood", 10, 12, 13),
+        "mutants": names("reward_shaping.starhmm.xǁSTARHMMǁlog_likelihood", 10, 12, 13),
     },
     {
         "verdict": "equivalent",
         "why": "WalkJoint's supported command `lambda: 0` instead of `lambda: None`: "
         "`_advance` calls it and ignores what it returns.",
-        "mutants": _names("lfd_gym.envs.walk_joint.xǁWalkJointEnvǁstep", 7),
+        "mutants": names("lfd_gym.envs.walk_joint.xǁWalkJointEnvǁstep", 7),
     },
     {
         "verdict": "equivalent",
@@ -168,7 +169,7 @@ VERDICTS: list[dict[str, object]] = [
         "of them); 3 + i instead of 2 + i for the unvisited keeps them last, by index; "
         "`argsort` without `kind='stable'` (NumPy's default introsort) sorts fewer than 17 "
         "values by insertion sort, which is stable.",
-        "mutants": _names("reward_shaping.wrappers.x_demonstrated_phase_order", 28, 45, 50, 52),
+        "mutants": names("reward_shaping.wrappers.x_demonstrated_phase_order", 28, 45, 50, 52),
     },
     {
         "verdict": "equivalent",
@@ -176,8 +177,8 @@ VERDICTS: list[dict[str, object]] = [
         "explicitly or not; the subgoal wrapper's `info.get('is_success', None)` (or no "
         "default) is falsy exactly when the `False` default is.",
         "mutants": [
-            *_names("reward_shaping.pts.xǁIncrementalPTSǁextend", 17),
-            *_names("reward_shaping.wrappers.xǁSubgoalShapingǁstep", 23, 25),
+            *names("reward_shaping.pts.xǁIncrementalPTSǁextend", 17),
+            *names("reward_shaping.wrappers.xǁSubgoalShapingǁstep", 23, 25),
         ],
     },
     {
@@ -185,7 +186,7 @@ VERDICTS: list[dict[str, object]] = [
         "why": "RSST's essential count when the largest singular value is 0 (`s[0] < 0` instead "
         "of `<= 0`): the input is sorted descending and non-negative, so all values are 0, and "
         "the count of values > 0 that follows is 0, the early return's value.",
-        "mutants": _names("reward_shaping.rsst.x_n_essential", 10),
+        "mutants": names("reward_shaping.rsst.x_n_essential", 10),
     },
     {
         "verdict": "equivalent",
@@ -195,8 +196,8 @@ VERDICTS: list[dict[str, object]] = [
         "the action and every later draw are the same; dropping `method='L-BFGS-B'` is "
         "`method=None` (see the REPS entry above).",
         "mutants": [
-            *_names("baselines.qlearning.x_epsilon_greedy", 9),
-            *_names("baselines.reps.x_reps_weights", 30),
+            *names("baselines.qlearning.x_epsilon_greedy", 9),
+            *names("baselines.reps.x_reps_weights", 30),
         ],
     },
     {
@@ -207,8 +208,8 @@ VERDICTS: list[dict[str, object]] = [
         "match, and the default `attempts=1`: a test of `claim_cell` on a done cell with the "
         "default attempts would kill the last three.",
         "mutants": [
-            *_names(f"{_STORE}ǁStoreǁ_claim", 29, 33),
-            *_names(f"{_STORE}ǁStoreǁclaim_cell", 1, 15, 16),
+            *names(f"{_STORE}ǁStoreǁ_claim", 29, 33),
+            *names(f"{_STORE}ǁStoreǁclaim_cell", 1, 15, 16),
         ],
     },
     {
@@ -216,7 +217,7 @@ VERDICTS: list[dict[str, object]] = [
         "why": "AppleReach's contact flags: no selected test checks which flag a contact "
         "sets (a test placing the apple against each finger and the palm by MuJoCo state, "
         "with `mj_geomDistance` as the oracle, would), nor their dtype.",
-        "mutants": _names(
+        "mutants": names(
             "lfd_gym.envs.apple_reach.xǁAppleReachEnvǁcontact_flags", 3, 12, 14, 15, 17, 19, 20, 21
         ),
     },
@@ -228,10 +229,10 @@ VERDICTS: list[dict[str, object]] = [
         "`and`); a zero-row block in `IncrementalPTS.extend` (the early return). Tests with "
         "singular values built at those tolerances would kill the RSST ones.",
         "mutants": [
-            *_names("lfd_gym.envs.walk.x__tilted", 18),
-            *_names("reward_shaping.rsst.x_n_essential", 6, 14, 20, 21, 25, 31, 33, 37, 38),
-            *_names("reward_shaping.rsst.x_n_essential", 40, 41, 42, 45),
-            *_names("reward_shaping.pts.xǁIncrementalPTSǁextend", 11),
+            *names("lfd_gym.envs.walk.x__tilted", 18),
+            *names("reward_shaping.rsst.x_n_essential", 6, 14, 20, 21, 25, 31, 33, 37, 38),
+            *names("reward_shaping.rsst.x_n_essential", 40, 41, 42, 45),
+            *names("reward_shaping.pts.xǁIncrementalPTSǁextend", 11),
         ],
     },
     {
@@ -244,12 +245,12 @@ VERDICTS: list[dict[str, object]] = [
         "(tests/reward_shaping/test_starhmm.py has one, outside the selection) would kill "
         "most.",
         "mutants": [
-            *_names("reward_shaping.starhmm.xǁOnlineFilterǁupdate", 4, 6, 7, 15, 18, 20, 24),
-            *_names("reward_shaping.starhmm.xǁOnlineFilterǁupdate", 26, 28, 75, 78),
-            *_names("reward_shaping.starhmm.xǁSTARHMMǁpredict_proba", 14),
-            *_names("reward_shaping.starhmm.xǁSTARHMMǁtransition_prob", 3, 5, 13, 15, 17, 18),
-            *_names("reward_shaping.starhmm.xǁSTARHMMǁtransition_prob", 19, 20, 21, 24, 35),
-            *_names("reward_shaping.starhmm.xǁSTARHMMǁtransition_prob", 38, 48),
+            *names("reward_shaping.starhmm.xǁOnlineFilterǁupdate", 4, 6, 7, 15, 18, 20, 24),
+            *names("reward_shaping.starhmm.xǁOnlineFilterǁupdate", 26, 28, 75, 78),
+            *names("reward_shaping.starhmm.xǁSTARHMMǁpredict_proba", 14),
+            *names("reward_shaping.starhmm.xǁSTARHMMǁtransition_prob", 3, 5, 13, 15, 17, 18),
+            *names("reward_shaping.starhmm.xǁSTARHMMǁtransition_prob", 19, 20, 21, 24, 35),
+            *names("reward_shaping.starhmm.xǁSTARHMMǁtransition_prob", 38, 48),
         ],
     },
     {
@@ -260,11 +261,11 @@ VERDICTS: list[dict[str, object]] = [
         "termination without `is_success` (paper mode counts it a failure): a stub-env test "
         "per item would kill them.",
         "mutants": [
-            *_names("reward_shaping.wrappers.xǁPhaseLikelihoodShapingǁ_update", 1, 3, 4, 5),
-            *_names("reward_shaping.wrappers.xǁPhaseLikelihoodShapingǁ_update", 7, 8, 25, 26),
-            *_names("reward_shaping.wrappers.xǁSubgoalShapingǁ_checked", 7),
-            *_names("reward_shaping.wrappers.xǁSubgoalShapingǁreset", 3, 5, 24),
-            *_names("reward_shaping.wrappers.xǁSubgoalShapingǁstep", 28),
+            *names("reward_shaping.wrappers.xǁPhaseLikelihoodShapingǁ_update", 1, 3, 4, 5),
+            *names("reward_shaping.wrappers.xǁPhaseLikelihoodShapingǁ_update", 7, 8, 25, 26),
+            *names("reward_shaping.wrappers.xǁSubgoalShapingǁ_checked", 7),
+            *names("reward_shaping.wrappers.xǁSubgoalShapingǁreset", 3, 5, 24),
+            *names("reward_shaping.wrappers.xǁSubgoalShapingǁstep", 28),
         ],
     },
     {
@@ -277,10 +278,10 @@ VERDICTS: list[dict[str, object]] = [
         "supported-ignores-the-action test passes under this mutant: the same observations "
         "for actions -1 and +1).",
         "mutants": [
-            *_names(f"{_POWER}converged", 8),
-            *_names("reward_shaping.rsst.x_change_points", 4),
-            *_names("reward_shaping.wrappers.x_demonstrated_phase_order", 54),
-            *_names("lfd_gym.envs.walk_joint.xǁWalkJointEnvǁstep", 5),
+            *names(f"{_POWER}converged", 8),
+            *names("reward_shaping.rsst.x_change_points", 4),
+            *names("reward_shaping.wrappers.x_demonstrated_phase_order", 54),
+            *names("lfd_gym.envs.walk_joint.xǁWalkJointEnvǁstep", 5),
         ],
     },
     {
@@ -291,9 +292,9 @@ VERDICTS: list[dict[str, object]] = [
         "hand, the test run and failed, the source restored. Not re-run by mutmut (its "
         "re-collection costs 8 minutes), so counted as survivors in the score.",
         "mutants": [
-            *_names(f"{_POWER}mde", 1, 2, 54, 101),
-            *_names(f"{_REPORT}iqm_ci", 31, 32),
-            *_names(f"{_REPORT}poi_ci", 52, 53),
+            *names(f"{_POWER}mde", 1, 2, 54, 101),
+            *names(f"{_REPORT}iqm_ci", 31, 32),
+            *names(f"{_REPORT}poi_ci", 52, 53),
         ],
     },
     {
@@ -302,7 +303,7 @@ VERDICTS: list[dict[str, object]] = [
         "is near its target, since there delta > c and `below` counts simulated differences "
         "below -2c, none for these residuals; a test with heavy-tailed residuals at a low "
         "power target would separate them.",
-        "mutants": _names(f"{_POWER}mde", 83),
+        "mutants": names(f"{_POWER}mde", 83),
     },
     {
         "verdict": "open",
@@ -312,11 +313,11 @@ VERDICTS: list[dict[str, object]] = [
         "exactly 20 degrees: tests with the head set outside the grid by MuJoCo state and "
         "running a Walk-v0 episode to its last decision would kill all but the boundary one.",
         "mutants": [
-            *_names("lfd_gym.envs.walk.x__clip_cell", 12, 23, 24, 33, 34),
-            *_names("lfd_gym.envs.walk.xǁWalkBaseǁ_step_outcome", 15),
-            *_names("lfd_gym.envs.walk.xǁWalkBaseǁis_upright", 4),
-            *_names("lfd_gym.envs.walk.xǁWalkEnvǁstep", 22, 35),
-            *_names("lfd_gym.envs.walk_joint.xǁWalkJointEnvǁstep", 64),
+            *names("lfd_gym.envs.walk.x__clip_cell", 12, 23, 24, 33, 34),
+            *names("lfd_gym.envs.walk.xǁWalkBaseǁ_step_outcome", 15),
+            *names("lfd_gym.envs.walk.xǁWalkBaseǁis_upright", 4),
+            *names("lfd_gym.envs.walk.xǁWalkEnvǁstep", 22, 35),
+            *names("lfd_gym.envs.walk_joint.xǁWalkJointEnvǁstep", 64),
         ],
     },
     {
@@ -325,8 +326,8 @@ VERDICTS: list[dict[str, object]] = [
         "`normalise_scores`' argument name and its non-negative message (no test matches "
         "these messages; `pytest.raises(..., match=...)` would kill them).",
         "mutants": [
-            *_names("reward_shaping.rsst.x_change_points", 16, 24, 25),
-            *_names("reward_shaping.rsst.x_normalise_scores", 18, 20, 21, 22, 27),
+            *names("reward_shaping.rsst.x_change_points", 16, 24, 25),
+            *names("reward_shaping.rsst.x_normalise_scores", 18, 20, 21, 22, 27),
         ],
     },
     {
@@ -335,8 +336,8 @@ VERDICTS: list[dict[str, object]] = [
         "given; `logsumexp`'s fallback shift for a non-finite maximum 1.0 instead of 0.0: such "
         "a row is all -inf (the result -inf either way) or holds +inf (+inf either way).",
         "mutants": [
-            *_names("reward_shaping.rsst.x_normalise_scores", 41),
-            *_names("reward_shaping.starhmm.x_logsumexp", 18),
+            *names("reward_shaping.rsst.x_normalise_scores", 41),
+            *names("reward_shaping.starhmm.x_logsumexp", 18),
         ],
     },
     {
@@ -347,8 +348,8 @@ VERDICTS: list[dict[str, object]] = [
         "`normalise_scores` by hand on a short raw score with a peak at the edge would kill "
         "them.",
         "mutants": [
-            *_names("reward_shaping.rsst.x_normalise_scores", 32, 40),
-            *_names("reward_shaping.rsst.x_rsst_raw_scores", 19),
+            *names("reward_shaping.rsst.x_normalise_scores", 32, 40),
+            *names("reward_shaping.rsst.x_rsst_raw_scores", 19),
         ],
     },
     {
@@ -364,9 +365,9 @@ VERDICTS: list[dict[str, object]] = [
         "`logsumexp` on [1000, 1000] and on rows of different scale, and of the E-step's "
         "posteriors against hmmlearn on a tiny model, would kill them.",
         "mutants": [
-            *_names("reward_shaping.starhmm.x_logsumexp", 4, 7, 11, 34, 36),
-            *_names("reward_shaping.starhmm.xǁSTARHMMǁ_estep", 46, 60, 64, 77, 79, 89, 109),
-            *_names("reward_shaping.starhmm.xǁSTARHMMǁ_phase_terms", 11),
+            *names("reward_shaping.starhmm.x_logsumexp", 4, 7, 11, 34, 36),
+            *names("reward_shaping.starhmm.xǁSTARHMMǁ_estep", 46, 60, 64, 77, 79, 89, 109),
+            *names("reward_shaping.starhmm.xǁSTARHMMǁ_phase_terms", 11),
         ],
     },
     {
@@ -374,7 +375,7 @@ VERDICTS: list[dict[str, object]] = [
         "why": "The grasp's hold test `>` instead of `>=` against `hold_time - 1e-9`: the held "
         "time is a sum of 0.1 s steps, which lands within rounding of a multiple of 0.1 and "
         "so never exactly on `hold_time - 1e-9` (the margin exists for that rounding).",
-        "mutants": _names("lfd_gym.envs.box_lift.xǁBoxLiftEnvǁ_reward", 25),
+        "mutants": names("lfd_gym.envs.box_lift.xǁBoxLiftEnvǁ_reward", 25),
     },
     {
         "verdict": "open",
@@ -386,8 +387,8 @@ VERDICTS: list[dict[str, object]] = [
         "(`axis=+1` is `axis=-1` only in 2-D). Tests setting the state by MuJoCo (as "
         "tests/envs/test_success_oracles.py does for lift and move-left) would kill them.",
         "mutants": [
-            *_names("lfd_gym.envs.box_lift.xǁBoxLiftEnvǁ_reward", 7, 9, 26, 31, 32, 37, 38, 39),
-            *_names("lfd_gym.envs.box_lift.x_phase_of_contacts", 9, 14),
+            *names("lfd_gym.envs.box_lift.xǁBoxLiftEnvǁ_reward", 7, 9, 26, 31, 32, 37, 38, 39),
+            *names("lfd_gym.envs.box_lift.x_phase_of_contacts", 9, 14),
         ],
     },
     {
@@ -396,8 +397,8 @@ VERDICTS: list[dict[str, object]] = [
         "a selected test; RSST's scored range for w > n + 1 (`max(n, w - 2)`): the tests use "
         "w <= n + 1.",
         "mutants": [
-            *_names("lfd_gym.envs.sit_up.xǁSitUpEnvǁstep", 33, 36, 42),
-            *_names("reward_shaping.rsst.x_rsst_raw_scores", 25),
+            *names("lfd_gym.envs.sit_up.xǁSitUpEnvǁstep", 33, 36, 42),
+            *names("reward_shaping.rsst.x_rsst_raw_scores", 25),
         ],
     },
 ]

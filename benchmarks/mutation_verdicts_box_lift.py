@@ -11,10 +11,7 @@ the open ones of ``benchmarks/mutation_verdicts.py`` for the same mutants.
 
 from __future__ import annotations
 
-
-def _names(prefix: str, *numbers: int) -> list[str]:
-    return [f"{prefix}__mutmut_{n}" for n in numbers]
-
+from benchmarks.mutation_verdicts import names
 
 _BOX = "lfd_gym.envs.box_lift.x"
 _ENV = f"{_BOX}ǁBoxLiftEnvǁ"
@@ -27,7 +24,7 @@ VERDICTS: list[dict[str, object]] = [
         "`phase_of_contacts` on a single (13,) vector (`axis=+1` raises on a 1-D array) and on "
         "a (2, n, 13) batch (`axis=+1` reduces the wrong axis), against the manual's phase "
         "table.",
-        "mutants": _names(f"{_BOX}_phase_of_contacts", 9, 14),
+        "mutants": names(f"{_BOX}_phase_of_contacts", 9, 14),
     },
     {
         "verdict": "killed since",
@@ -35,7 +32,7 @@ VERDICTS: list[dict[str, object]] = [
         "`BoxLiftEnv.phase(contacts)` with each of the 13 features alone and the two-hand "
         "combinations, at a reset state of phase 1 (so ignoring the given vector shows), "
         "against the manual's phases 1-5.",
-        "mutants": _names(f"{_ENV}phase", 3, 6, 7, 8, 19, 21),
+        "mutants": names(f"{_ENV}phase", 3, 6, 7, 8, 19, 21),
     },
     {
         "verdict": "killed since",
@@ -43,7 +40,7 @@ VERDICTS: list[dict[str, object]] = [
         "segments: all-zero distances give all 13 features at a reset without hand contact, "
         "and each of the 30 finger segments alone within 1 cm makes its finger's feature 1 "
         "(`|` turned into `&`, or a segment read twice, drop one).",
-        "mutants": _names(f"{_ENV}finger_contacts", 3, 30, 31, 32, 33),
+        "mutants": names(f"{_ENV}finger_contacts", 3, 30, 31, 32, 33),
     },
     {
         "verdict": "killed since",
@@ -51,14 +48,14 @@ VERDICTS: list[dict[str, object]] = [
         "0.01 m (hand geoms and table) give no contact, one float below gives contact. "
         "`finger_contacts(dists)` takes any distances; the strict test is what makes "
         "`object_distances`' bounding-sphere lower bounds (>= 1 cm) exact for the features.",
-        "mutants": _names(f"{_ENV}finger_contacts", 6, 47),
+        "mutants": names(f"{_ENV}finger_contacts", 6, 47),
     },
     {
         "verdict": "killed since",
         "why": f"{_TESTS}test_control_cost_is_minus_weight_times_the_squared_action: "
         "`reward_ctrl` = -0.001 * 2.5 for a = 0.5 in all ten entries (the manual's "
         "`-ctrl_cost_weight |a|^2`).",
-        "mutants": _names(f"{_ENV}_reward", 101, 102),
+        "mutants": names(f"{_ENV}_reward", 101, 102),
     },
     {
         "verdict": "killed since",
@@ -69,14 +66,14 @@ VERDICTS: list[dict[str, object]] = [
         f"0 in phases 1, 2, 3, 5) and {_TESTS}test_grasp_succeeds_on_the_150th_step_in_phase_"
         "4_and_pays_the_bonus_then (150 steps of 0.1 s = the 15 s hold: no success and "
         "`reward_success` 0 before, success and 10 at the 150th; `+ 1e-9` makes it the 151st).",
-        "mutants": _names(f"{_ENV}_reward", 26, 31, 32, 37, 38, 39, 40, 41, 45, 46, 47),
+        "mutants": names(f"{_ENV}_reward", 26, 31, 32, 37, 38, 39, 40, 41, 45, 46, 47),
     },
     {
         "verdict": "killed since",
         "why": f"{_TESTS}test_an_object_15_cm_below_its_rest_has_fallen_and_5_cm_has_not: "
         "the fall flag `_reward` returns (and `step` terminates on) for the object set 15 cm "
         "below its resting height by `data.qpos`, in every task.",
-        "mutants": _names(f"{_ENV}_reward", 7, 105),
+        "mutants": names(f"{_ENV}_reward", 7, 105),
     },
     {
         "verdict": "killed since",
@@ -84,14 +81,14 @@ VERDICTS: list[dict[str, object]] = [
         "object set exactly 0.10 m left of its start 0.0 (the manual's '10 cm left', a float "
         "below is no success) and on the table (table distance from `object_distances`; "
         "exactly 0.01 m is off it, as in the contact feature).",
-        "mutants": _names(f"{_ENV}_reward", 78, 81),
+        "mutants": names(f"{_ENV}_reward", 78, 81),
     },
     {
         "verdict": "killed since",
         "why": f"{_TESTS}test_move_left_terms_are_the_leftward_travel_and_minus_the_height: "
         "the move-left terms are exactly `reward_left`, `reward_height`, `reward_ctrl`, with "
         "10 * 0.03 and -10 * 0.02 for the box set 3 cm left and 2 cm up, 0 below its rest.",
-        "mutants": _names(f"{_ENV}_reward", 88, 89, 91, 96),
+        "mutants": names(f"{_ENV}_reward", 88, 89, 91, 96),
     },
     {
         "verdict": "equivalent",
@@ -104,6 +101,6 @@ VERDICTS: list[dict[str, object]] = [
         "so the subtraction is exact (Sterbenz) and h is a multiple of 2^-53. The floats "
         "0.05 and 0.1 are not (their lowest set bits are 2^-56 and 2^-55), so h is never "
         "equal to either (checked for 2000 floats either side of each threshold and object).",
-        "mutants": _names(f"{_ENV}_reward", 9, 56),
+        "mutants": names(f"{_ENV}_reward", 9, 56),
     },
 ]

@@ -10,10 +10,7 @@ them. These later non-open verdicts replace the open ones of ``mutation_verdicts
 
 from __future__ import annotations
 
-
-def _names(prefix: str, *numbers: int) -> list[str]:
-    return [f"{prefix}__mutmut_{n}" for n in numbers]
-
+from benchmarks.mutation_verdicts import names
 
 _TESTS = "tests/envs/test_mutation_envs.py"
 _WALK = "lfd_gym.envs.walk.x"
@@ -29,7 +26,7 @@ VERDICTS: list[dict[str, object]] = [
         "a bool array; `ncon == 1` returns zeros for the single contact; `!=`, `&` for `|` and "
         "`c | _TREE` set wrong flags); the both-fingers and twig-through-finger tests pin "
         "[1,1,0,0] and [0,0,0,1]. Verified by MUTANT_UNDER_TEST, each mutant.",
-        "mutants": _names(
+        "mutants": names(
             "lfd_gym.envs.apple_reach.xǁAppleReachEnvǁcontact_flags", 3, 12, 14, 15, 17, 19, 20, 21
         ),
     },
@@ -41,7 +38,7 @@ VERDICTS: list[dict[str, object]] = [
         "0.25 m above the reset's) and asserts each boundary counts as sitting (kills `<` for "
         "`<=` and `>` for `>=`), and that a head only 0.1 m up is not sitting (kills the rise "
         "as head + lying height). Verified by MUTANT_UNDER_TEST, each mutant.",
-        "mutants": _names("lfd_gym.envs.sit_up.xǁSitUpBaseǁis_sitting", 6, 11, 12, 14, 15),
+        "mutants": names("lfd_gym.envs.sit_up.xǁSitUpBaseǁis_sitting", 6, 11, 12, 14, 15),
     },
     {
         "verdict": "killed since",
@@ -50,7 +47,7 @@ VERDICTS: list[dict[str, object]] = [
         "after each step of (1, 1) and (0, 0) from seed 0 (kills `sitting=None` and the key "
         "dropped); test_physics_blow_up_is_reported_in_info[SitUpEnv] (qvel = 1e12) asserts "
         "info['physics_error'] (kills `None` for `error`). Verified by MUTANT_UNDER_TEST.",
-        "mutants": _names("lfd_gym.envs.sit_up.xǁSitUpEnvǁstep", 33, 36, 42),
+        "mutants": names("lfd_gym.envs.sit_up.xǁSitUpEnvǁstep", 33, 36, 42),
     },
     {
         "verdict": "killed since",
@@ -61,7 +58,7 @@ VERDICTS: list[dict[str, object]] = [
         "state_index() and head_cell() against the nearest cell computed from the manual's "
         "literal ranges (kills the clip bounds nx + 1, ny + 1, ny - 2, max(iz, 1), nz + 1). "
         "Verified by MUTANT_UNDER_TEST, each mutant.",
-        "mutants": _names(f"{_WALK}__clip_cell", 12, 23, 24, 33, 34),
+        "mutants": names(f"{_WALK}__clip_cell", 12, 23, 24, 33, 34),
     },
     {
         "verdict": "killed since",
@@ -73,8 +70,8 @@ VERDICTS: list[dict[str, object]] = [
         "is exactly radians(20) to data.xquat: upright, and not one ulp further (kills `<`). "
         "Verified by MUTANT_UNDER_TEST.",
         "mutants": [
-            *_names(f"{_WALK}__tilted", 18),
-            *_names("lfd_gym.envs.walk.xǁWalkBaseǁis_upright", 4),
+            *names(f"{_WALK}__tilted", 18),
+            *names("lfd_gym.envs.walk.xǁWalkBaseǁis_upright", 4),
         ],
     },
     {
@@ -87,9 +84,9 @@ VERDICTS: list[dict[str, object]] = [
         "[WalkEnv] and [WalkJointEnv] (qvel = 1e12) assert info['physics_error'] (kill `None` "
         "for `error`). Verified by MUTANT_UNDER_TEST, each mutant.",
         "mutants": [
-            *_names("lfd_gym.envs.walk.xǁWalkBaseǁ_step_outcome", 15),
-            *_names("lfd_gym.envs.walk.xǁWalkEnvǁstep", 22, 35),
-            *_names("lfd_gym.envs.walk_joint.xǁWalkJointEnvǁstep", 43),
+            *names("lfd_gym.envs.walk.xǁWalkBaseǁ_step_outcome", 15),
+            *names("lfd_gym.envs.walk.xǁWalkEnvǁstep", 22, 35),
+            *names("lfd_gym.envs.walk_joint.xǁWalkJointEnvǁstep", 43),
         ],
     },
 ]

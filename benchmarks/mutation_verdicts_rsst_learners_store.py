@@ -10,10 +10,7 @@ behaviour for a valid input, ``why`` says why. These replace the open verdicts o
 
 from __future__ import annotations
 
-
-def _names(prefix: str, *numbers: int) -> list[str]:
-    return [f"{prefix}__mutmut_{n}" for n in numbers]
-
+from benchmarks.mutation_verdicts import names
 
 _RSST = "reward_shaping.rsst.x_"
 _LCS = "reward_shaping.lcs.xǁLabelCoderǁ__init__"
@@ -30,7 +27,7 @@ VERDICTS: list[dict[str, object]] = [
         "at scale 1e3 (25) and exactly one tie below the mean with s_1 = 1e9, tie 1.0 (31); a "
         "cluster below 1 kept whole (41, 42) and a cluster step of exactly one tie (45, 25). "
         "Verified by MUTANT_UNDER_TEST.",
-        "mutants": _names(f"{_RSST}n_essential", 6, 14, 20, 21, 25, 31, 41, 42, 45),
+        "mutants": names(f"{_RSST}n_essential", 6, 14, 20, 21, 25, 31, 41, 42, 45),
     },
     {
         "verdict": "killed since",
@@ -40,8 +37,8 @@ VERDICTS: list[dict[str, object]] = [
         "sample, and fails on an empty one), test_change_points_min_separation_error_message. "
         "Verified by MUTANT_UNDER_TEST.",
         "mutants": [
-            *_names(f"{_RSST}normalise_scores", 18, 20, 21, 22, 27, 32),
-            *_names(f"{_RSST}change_points", 16, 24, 25),
+            *names(f"{_RSST}normalise_scores", 18, 20, 21, 22, 27, 32),
+            *names(f"{_RSST}change_points", 16, 24, 25),
         ],
     },
     {
@@ -52,7 +49,7 @@ VERDICTS: list[dict[str, object]] = [
         "surrogates U+DFFF...). Verified by MUTANT_UNDER_TEST. (The equivalent verdict of "
         "benchmarks/mutation_verdicts.py on LabelCoder.__init__ 13, 16, 19 names mutants that "
         "were killed; its diffs are those of 14, 17, 20.)",
-        "mutants": _names(_LCS, 14, 17, 20),
+        "mutants": names(_LCS, 14, 17, 20),
     },
     {
         "verdict": "killed since",
@@ -65,11 +62,11 @@ VERDICTS: list[dict[str, object]] = [
         "test_claim_judges_staleness_at_the_claims_own_time (_claim 29, 33: a clock read after "
         "`now`). Verified by MUTANT_UNDER_TEST.",
         "mutants": [
-            *_names(f"{_Q}episode", 17, 24),
-            *_names(f"{_Q}run", 37, 39),
-            *_names("baselines.bench.power.x_mde", 83),
-            *_names(f"{_STORE}claim_cell", 1, 15, 16),
-            *_names(f"{_STORE}_claim", 29, 33),
+            *names(f"{_Q}episode", 17, 24),
+            *names(f"{_Q}run", 37, 39),
+            *names("baselines.bench.power.x_mde", 83),
+            *names(f"{_STORE}claim_cell", 1, 15, 16),
+            *names(f"{_STORE}_claim", 29, 33),
         ],
     },
     {
@@ -84,7 +81,7 @@ VERDICTS: list[dict[str, object]] = [
         "count): a zero counts only if mean <= tie, i.e. sum(s) <= 1e-9 m s_1, which needs "
         "m >= 1e9 singular values (RSST's m = min(w, n)). A random probe of 20000 spectra near "
         "the tolerances gave identical counts under each mutant.",
-        "mutants": _names(f"{_RSST}n_essential", 33, 37, 38, 40),
+        "mutants": names(f"{_RSST}n_essential", 33, 37, 38, 40),
     },
     {
         "verdict": "equivalent",
@@ -98,8 +95,8 @@ VERDICTS: list[dict[str, object]] = [
         "mutants make it larger or equal, never smaller. A bitwise probe (3000 short raw "
         "scores, 200 signals with w up to 8 > n + 2) agreed under each mutant.",
         "mutants": [
-            *_names(f"{_RSST}normalise_scores", 40),
-            *_names(f"{_RSST}rsst_raw_scores", 19, 25),
+            *names(f"{_RSST}normalise_scores", 40),
+            *names(f"{_RSST}rsst_raw_scores", 19, 25),
         ],
     },
     {
@@ -109,7 +106,7 @@ VERDICTS: list[dict[str, object]] = [
         "reaches `_RSSTBank.extend`, which for k = 0 only zeroes its `_n_new` (which "
         "IncrementalPTS never reads) and returns, and `_events = None` drops a cache that "
         "`events()` rebuilds from the unchanged bank (the same list).",
-        "mutants": _names("reward_shaping.pts.xǁIncrementalPTSǁextend", 11),
+        "mutants": names("reward_shaping.pts.xǁIncrementalPTSǁextend", 11),
     },
     {
         "verdict": "equivalent",
@@ -120,8 +117,8 @@ VERDICTS: list[dict[str, object]] = [
         "holds the Python bools `episode` returns, so `np.asarray` gives a bool array with or "
         "without `dtype=bool`.",
         "mutants": [
-            *_names(f"{_Q}episode", 60, 62),
-            *_names(f"{_Q}run", 34, 65, 67),
+            *names(f"{_Q}episode", 60, 62),
+            *names(f"{_Q}run", 34, 65, 67),
         ],
     },
 ]

@@ -9,10 +9,7 @@ file in mutmut's working copy with ``MUTANT_UNDER_TEST=<name>`` (fails) and
 
 from __future__ import annotations
 
-
-def _names(prefix: str, *numbers: int) -> list[str]:
-    return [f"{prefix}__mutmut_{n}" for n in numbers]
-
+from benchmarks.mutation_verdicts import names
 
 _STARHMM = "reward_shaping.starhmm.x"
 _WRAPPERS = "reward_shaping.wrappers.x"
@@ -31,12 +28,12 @@ VERDICTS: list[dict[str, object]] = [
         "long-double states/actions/features (the numba kernel takes neither), its "
         "`predictive`/`filtered` attributes and a states array of the wrong width.",
         "mutants": [
-            *_names(f"{_STARHMM}_logsumexp", 4, 7, 11, 34, 36),
-            *_names(f"{_STARHMM}ǁOnlineFilterǁupdate", 4, 6, 7, 15, 18, 20, 24, 26, 28, 75, 78),
-            *_names(f"{_STARHMM}ǁSTARHMMǁ_estep", 64, 109),
-            *_names(f"{_STARHMM}ǁSTARHMMǁpredict_proba", 14),
-            *_names(f"{_STARHMM}ǁSTARHMMǁtransition_prob", 3, 5, 13, 15, 17, 18, 19, 20, 21),
-            *_names(f"{_STARHMM}ǁSTARHMMǁtransition_prob", 24, 35, 38, 48),
+            *names(f"{_STARHMM}_logsumexp", 4, 7, 11, 34, 36),
+            *names(f"{_STARHMM}ǁOnlineFilterǁupdate", 4, 6, 7, 15, 18, 20, 24, 26, 28, 75, 78),
+            *names(f"{_STARHMM}ǁSTARHMMǁ_estep", 64, 109),
+            *names(f"{_STARHMM}ǁSTARHMMǁpredict_proba", 14),
+            *names(f"{_STARHMM}ǁSTARHMMǁtransition_prob", 3, 5, 13, 15, 17, 18, 19, 20, 21),
+            *names(f"{_STARHMM}ǁSTARHMMǁtransition_prob", 24, 35, 38, 48),
         ],
     },
     {
@@ -49,10 +46,10 @@ VERDICTS: list[dict[str, object]] = [
         "samples 0, 3, 6, 9 (reset's g included, a step without a model sample keeps g), and "
         "a filtered distribution that rounds to 1 + 4e-16 is clamped to 1.0.",
         "mutants": [
-            *_names(f"{_WRAPPERS}ǁPhaseLikelihoodShapingǁ_update", 1, 3, 4, 5, 7, 8, 25, 26),
-            *_names(f"{_WRAPPERS}ǁSubgoalShapingǁ_checked", 7),
-            *_names(f"{_WRAPPERS}ǁSubgoalShapingǁreset", 3, 5, 24),
-            *_names(f"{_WRAPPERS}ǁSubgoalShapingǁstep", 28),
+            *names(f"{_WRAPPERS}ǁPhaseLikelihoodShapingǁ_update", 1, 3, 4, 5, 7, 8, 25, 26),
+            *names(f"{_WRAPPERS}ǁSubgoalShapingǁ_checked", 7),
+            *names(f"{_WRAPPERS}ǁSubgoalShapingǁreset", 3, 5, 24),
+            *names(f"{_WRAPPERS}ǁSubgoalShapingǁstep", 28),
         ],
     },
     {
@@ -63,7 +60,7 @@ VERDICTS: list[dict[str, object]] = [
         "the per-trajectory list is returned only with `want_stats=False`, and both callers "
         "(`log_likelihood` and the BIC) take element [0], the total, which is still summed "
         "from `ll`.",
-        "mutants": _names(f"{_STARHMM}ǁSTARHMMǁ_estep", 46, 60),
+        "mutants": names(f"{_STARHMM}ǁSTARHMMǁ_estep", 46, 60),
     },
     {
         "verdict": "equivalent",
@@ -72,8 +69,8 @@ VERDICTS: list[dict[str, object]] = [
         "logits `phi @ initiation.T` have shape (n, kappa), always 2-d (`phi` is stacked "
         "with a bias column by `_std_features`).",
         "mutants": [
-            *_names(f"{_STARHMM}ǁSTARHMMǁ_estep", 89),
-            *_names(f"{_STARHMM}ǁSTARHMMǁ_phase_terms", 11),
+            *names(f"{_STARHMM}ǁSTARHMMǁ_estep", 89),
+            *names(f"{_STARHMM}ǁSTARHMMǁ_phase_terms", 11),
         ],
     },
     {
